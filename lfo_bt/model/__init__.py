@@ -1,0 +1,1 @@
+"""The task model (paper Sec. III): contact states, tasks, skill parameters, postures."""

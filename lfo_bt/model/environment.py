@@ -1,0 +1,135 @@
+"""The environment model: what a scene *means*, apart from how it is simulated.
+
+The encoder labels grasp and release locations with the names of semantic areas
+(``table-top``, ``shelf-top``, …), and the decoder computes grasp and release positions
+inside those areas on site (paper Sec. IV-C-3, Table II).  Both need the same names, so
+they live here, in one JSON file per scene (``scenes/<scene>/environment.json``).
+
+Units: metres, radians; positions and box centres in the world frame; quaternions
+``[w, x, y, z]``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from lfo_bt.errors import BadInput
+
+__all__ = ["Area", "ObjectInfo", "Articulation", "RobotMount", "EnvironmentModel", "load_environment", "scene_dir"]
+
+Vec3 = tuple[float, float, float]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class Area(_Strict):
+    """A semantic area: an axis-aligned box in the world frame."""
+
+    name: str
+    center: Vec3 = Field(description="box centre [m, world]")
+    size: Vec3 = Field(description="full edge lengths [m]")
+
+    def contains(self, p: np.ndarray | Vec3, margin: float = 0.0) -> bool:
+        """Whether point ``p`` [m, world] lies inside the box grown by ``margin`` [m]."""
+        d = np.abs(np.asarray(p, float) - np.asarray(self.center))
+        return bool(np.all(d <= np.asarray(self.size) / 2 + margin))
+
+
+class ObjectInfo(_Strict):
+    """A free object the robot can grasp, with the attributes a demonstrator may say."""
+
+    name: str
+    attributes: dict[str, str] = Field(default_factory=dict, description="e.g. {'color': 'red'}")
+    area: str = Field(description="the area it starts in")
+    body: str = Field(description="MuJoCo body name")
+
+
+class Articulation(_Strict):
+    """A jointed part of the furniture (fridge door, drawer) with its handle."""
+
+    name: str
+    kind: Literal["revolute", "prismatic"]
+    joint: str = Field(description="MuJoCo joint name")
+    handle_area: str
+    axis: Vec3 = Field(description="joint axis, unit [world]")
+    anchor: Vec3 = Field(description="a point on the joint axis [m, world] (revolute)")
+    range: tuple[float, float] = Field(description="closed stop, open stop [rad or m]")
+
+
+class RobotMount(_Strict):
+    """Where the robot's pelvis is fixed in the world."""
+
+    base_position: Vec3 = Field(description="pelvis origin [m, world]")
+    base_quaternion: tuple[float, float, float, float] = Field(default=(1.0, 0.0, 0.0, 0.0), description="[w, x, y, z]")
+
+
+class EnvironmentModel(_Strict):
+    """Semantic areas, objects, articulations and the robot mount of one scene."""
+
+    scene: str
+    robot: RobotMount
+    areas: list[Area]
+    objects: list[ObjectInfo] = Field(default_factory=list)
+    articulations: list[Articulation] = Field(default_factory=list)
+
+    def area(self, name: str) -> Area:
+        for a in self.areas:
+            if a.name == name:
+                return a
+        raise KeyError(f"no area {name!r} in scene {self.scene!r}; areas: {', '.join(a.name for a in self.areas)}")
+
+    def object(self, name: str) -> ObjectInfo:
+        for o in self.objects:
+            if o.name == name:
+                return o
+        raise KeyError(f"no object {name!r} in scene {self.scene!r}; objects: {', '.join(o.name for o in self.objects)}")
+
+    def articulation(self, name: str) -> Articulation:
+        for a in self.articulations:
+            if a.name == name:
+                return a
+        raise KeyError(f"no articulation {name!r} in scene {self.scene!r}")
+
+    def area_at(self, p: np.ndarray | Vec3, margin: float = 0.05) -> str | None:
+        """Name of the area containing ``p`` (the smallest one if several do), else the
+        nearest within ``margin`` [m] — how a grasp or release location is labelled."""
+        inside = [a for a in self.areas if a.contains(p)]
+        if inside:
+            return min(inside, key=lambda a: float(np.prod(a.size))).name
+        near = [a for a in self.areas if a.contains(p, margin)]
+        if near:
+            return min(near, key=lambda a: float(np.linalg.norm(np.asarray(p) - np.asarray(a.center)))).name
+        return None
+
+
+def scene_dir(scene: str) -> Path:
+    """Folder of a built-in scene (``scenes/<scene>/``)."""
+    import scenes
+
+    return Path(scenes.__file__).resolve().parent / scene
+
+
+def load_environment(scene_or_path: str | Path) -> EnvironmentModel:
+    """Load a scene's environment model by scene name or by path to its JSON file."""
+    p = Path(scene_or_path)
+    if not p.suffix:
+        p = scene_dir(str(scene_or_path)) / "environment.json"
+        if not p.exists():
+            import scenes
+
+            known = sorted(d.name for d in Path(scenes.__file__).parent.iterdir() if (d / "environment.json").exists())
+            raise BadInput("lfo-bt", f"unknown scene {str(scene_or_path)!r}; known: {', '.join(known) or 'none'}")
+    try:
+        data = json.loads(p.read_text())
+        return EnvironmentModel.model_validate(data)
+    except (OSError, json.JSONDecodeError) as exc:
+        raise BadInput(str(p), str(exc)) from exc
+    except ValidationError as exc:
+        raise BadInput(str(p), [(".".join(map(str, e["loc"])), e["msg"]) for e in exc.errors()]) from exc
