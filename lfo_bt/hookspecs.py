@@ -1,0 +1,67 @@
+"""The hooks a plugin may implement.  Only specs live here.
+
+Discovery: every entry point in the group ``lfo_bt`` is loaded and registered on one
+``pluggy.PluginManager`` (see :mod:`lfo_bt.plugins`).  Implement a hook with
+``from lfo_bt import hookimpl``.
+
+Registration hooks receive a ``register`` callback, so the host validates and
+deduplicates what plugins offer (llm's ``register_models(register)`` pattern).  The
+per-task hooks are ``firstresult``: every task plugin sees the call and the one whose type
+matches answers; the others return ``None``.  :class:`lfo_bt.tasks.TaskPlugin` implements
+all four for a task plugin, so a plugin author writes methods, not hook plumbing.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import pluggy
+
+hookspec = pluggy.HookspecMarker("lfo_bt")
+
+
+@hookspec
+def lfo_bt_register_tasks(register: Callable[[Any], None]) -> None:
+    """Called once when the registry is built.  Call ``register(spec)`` with a
+    :class:`lfo_bt.tasks.TaskSpec` for each task type the plugin provides (its name, contact
+    states, skill-parameter model and verbs)."""
+
+
+@hookspec
+def lfo_bt_register_backends(register: Callable[[str, Callable[..., Any]], None]) -> None:
+    """Called once.  Call ``register(name, factory)``; ``factory(scene="kitchen", **options)``
+    returns an object implementing :class:`lfo_bt.backend.Backend`."""
+
+
+@hookspec
+def lfo_bt_register_recording_formats(register: Callable[[str, Any], None]) -> None:
+    """Called once.  Call ``register(name, reader)``; ``reader.sniff(path) -> bool`` says
+    whether it reads a file, ``reader.read(path, environment)`` returns a demonstration."""
+
+
+@hookspec(firstresult=True)
+def lfo_bt_encode_skill(task_type: str, segment: Any, context: Any) -> Any:
+    """Encoder daemon: called for each detected task.  Return the task's filled skill
+    parameters (an instance of its skill model) from the demonstration ``segment``, or
+    ``None`` if ``task_type`` is not yours."""
+
+
+@hookspec(firstresult=True)
+def lfo_bt_fit_score(task_type: str, segment: Any, context: Any) -> float | None:
+    """Called to disambiguate candidate task sequences ("open": line or arc?).  Return how
+    well ``segment`` fits ``task_type`` — higher is better — or ``None`` if not yours."""
+
+
+@hookspec(firstresult=True)
+def lfo_bt_decoder_behaviour(task: Any, context: Any) -> Any:
+    """Called by the tree builder for each task.  Return a ``py_trees`` behaviour that
+    executes ``task`` on ``context.backend``, computing on-site parameters from the world
+    state at ``initialise()`` — or ``None`` if the task type is not yours."""
+
+
+@hookspec(firstresult=True)
+def lfo_bt_postcondition(task: Any, world: Any, context: Any) -> Any:
+    """Called after a task runs (and by evaluators).  Return a
+    :class:`lfo_bt.tasks.Check` saying whether ``world`` is in the task's end state, or
+    ``None`` if the task type is not yours."""

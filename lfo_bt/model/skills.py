@@ -1,0 +1,156 @@
+"""Skill parameters of every task type (paper Tables I and II).
+
+Only what a *daemon* fills from the demonstration is stored.  What the robot computes on
+site — the grasp position and the release position (Table II) — is deliberately absent:
+the object will not be where it was during the demonstration.
+
+Conventions (SI units throughout):
+
+* points and vectors are 3-tuples in the skill's ``frame`` (``world`` unless said);
+* every ``axis`` is the unit direction of the **force the hand applies on the object**
+  during the task — up for a pick (PC-NC), down for a place (NC-PC), the pull direction
+  for opening a drawer (OP-PR), into the surface for wiping (PC-PC);
+* ``force`` is the default magnitude on that axis [N], which ``lfo-bt run --force``
+  can override;
+* directions are validated: finite and normalized (|v| = 1 ± 1e-3).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+
+__all__ = [
+    "Frame",
+    "Vec2",
+    "Vec3",
+    "UnitVec3",
+    "SkillParameters",
+    "GraspSkill",
+    "ReleaseSkill",
+    "WaypointsSkill",
+    "DetachingAxisSkill",
+    "AttachingAxisSkill",
+    "PlaneSkill",
+    "LineSkill",
+    "ArcSkill",
+    "GraspType",
+    "DEFAULT_FORCE_N",
+]
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Vec2 = tuple[Finite, Finite]
+Vec3 = tuple[Finite, Finite, Finite]
+Frame = Literal["world", "object", "environment-area"]
+
+#: Default force magnitude a daemon writes when the demonstration cannot tell [N].
+DEFAULT_FORCE_N = 5.0
+_UNIT_TOL = 1e-3
+
+
+def _unit(v: tuple[float, float, float]) -> tuple[float, float, float]:
+    n = math.sqrt(sum(x * x for x in v))
+    if abs(n - 1.0) > _UNIT_TOL:
+        raise ValueError(f"not a unit vector (norm {n:.4g})")
+    return v
+
+
+UnitVec3 = Annotated[Vec3, AfterValidator(_unit)]
+Force = Annotated[float, Field(ge=0.0, allow_inf_nan=False, description="force magnitude on the axis [N]")]
+
+
+class SkillParameters(BaseModel):
+    """Base of all skill models: strict (unknown fields are an error, not ignored)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    frame: Frame = Field(default="world", description="frame of every point and vector below")
+
+
+# --- Table II: grasp and release -----------------------------------------------------------
+
+#: Grasp types, collapsed as Microsoft's encoder collapses its 12 taxonomy names.
+GraspType = Literal["power", "precision", "hook"]
+
+
+class GraspSkill(SkillParameters):
+    """Table II, grasp: filled by the daemon. The grasp *position* is computed on site."""
+
+    object: str = Field(min_length=1, description="target object name, as in the environment model")
+    attributes: dict[str, str] = Field(default_factory=dict, description="spoken attributes, e.g. {'color': 'red'}")
+    grasp_type: GraspType = "power"
+    hand: Literal["right", "left"] = Field(description="manipulating hand (the demonstrator's own)")
+    location: str = Field(min_length=1, description="grasp location: a semantic area of the environment model")
+
+
+class ReleaseSkill(SkillParameters):
+    """Table II, release: the release *position* inside the area is computed on site."""
+
+    location: str = Field(min_length=1, description="release location: a semantic area of the environment model")
+
+
+# --- Table I: position goal ------------------------------------------------------------------
+
+
+class WaypointsSkill(SkillParameters):
+    """NC-NC: the hand's path as spatially discretized waypoints [m]."""
+
+    waypoints: list[Vec3] = Field(min_length=2, description="hand positions along the path [m]")
+
+
+# --- Table I: force goal ---------------------------------------------------------------------
+
+
+class _AxisForceSkill(SkillParameters):
+    axis: UnitVec3 = Field(description="unit direction of the force the hand applies on the object")
+    force: Force = DEFAULT_FORCE_N
+
+
+class DetachingAxisSkill(_AxisForceSkill):
+    """NC-PC, OP-PR, OR-RV (Table I: detaching axis direction; force on the axis)."""
+
+
+class AttachingAxisSkill(_AxisForceSkill):
+    """PC-NC, PR-OP, RV-OR (Table I: attaching axis direction; force on the axis)."""
+
+
+# --- Table I: hybrid ------------------------------------------------------------------------
+
+
+class PlaneSkill(SkillParameters):
+    """PC-PC: a trajectory in the maintained 2-D plane, pressed along the surface normal."""
+
+    origin: Vec3 = Field(description="plane origin, where the stroke starts [m]")
+    plane_axes: tuple[UnitVec3, UnitVec3] = Field(description="orthonormal in-plane axes (u, v)")
+    trajectory: list[Vec2] = Field(min_length=2, description="hand path in plane coordinates (u, v) [m]")
+    axis: UnitVec3 = Field(description="force direction: into the surface (−normal)")
+    force: Force = DEFAULT_FORCE_N
+
+    @model_validator(mode="after")
+    def _orthonormal(self) -> PlaneSkill:
+        u, v = self.plane_axes
+        if abs(sum(a * b for a, b in zip(u, v))) > 1e-2:
+            raise ValueError("plane_axes: u and v are not orthogonal")
+        return self
+
+
+class LineSkill(SkillParameters):
+    """PR-PR: a 1-D distance along a line; force allowed only in the plane orthogonal to it."""
+
+    origin: Vec3 = Field(description="hand position at the start [m]")
+    axis: UnitVec3 = Field(description="line direction (normal of the force plane)")
+    distance: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = Field(description="travel along axis [m]")
+    force: Force = DEFAULT_FORCE_N
+
+
+class ArcSkill(SkillParameters):
+    """RV-RV: an arc (angle, radius) about a hinge; force toward the rotation centre."""
+
+    center: Vec3 = Field(description="a point on the hinge axis, level with the hand [m]")
+    hinge_axis: UnitVec3 = Field(description="rotation axis; the angle is signed by the right-hand rule")
+    radius: Annotated[float, Field(gt=0.0, allow_inf_nan=False)] = Field(description="hand distance from the axis [m]")
+    angle: Finite = Field(description="rotation of the hand about hinge_axis [rad]")
+    axis: UnitVec3 = Field(description="direction from the hand to the rotation centre at the start")
+    force: Force = DEFAULT_FORCE_N

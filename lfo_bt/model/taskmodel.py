@@ -1,0 +1,235 @@
+"""The task-model document: operations of chained tasks, each with its skill parameters.
+
+A GMR operation is ``grasp, task…, release`` (Fig. 2c), and consecutive tasks must chain:
+the end state of one is the start state of the next (PC-NC → NC-NC → NC-PC).  Which task
+types exist — and which skill model each carries — is not known here: task plugins declare
+it, and :func:`document_model` builds the concrete pydantic model (a discriminated union on
+``type``) from the registry.  So a third-party task validates exactly like a built-in one,
+and ``lfo-bt schema`` prints the schema of what is installed.
+
+Other tools read ``operations[i].tasks[j].type``: keep these names.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
+
+from lfo_bt.errors import BadInput
+from lfo_bt.model.posture import PostureSequence
+from lfo_bt.model.skills import SkillParameters
+from lfo_bt.model.states import GRASP, RELEASE, ContactState
+
+if TYPE_CHECKING:  # pragma: no cover
+    from lfo_bt.plugins import Registry
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "Provenance",
+    "Task",
+    "Operation",
+    "TaskModelDocument",
+    "document_model",
+    "validate_document",
+    "load_task_model",
+    "write_task_model",
+    "format_loc",
+]
+
+SCHEMA_VERSION = "1.0"
+
+
+class Provenance(BaseModel):
+    """Where a task model came from, so a result can be traced to its demonstration."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    source: str | None = Field(default=None, description="demonstration file, or 'hand-written'")
+    encoder: str | None = Field(default=None, description="encoder name and version")
+    created: str | None = Field(default=None, description="ISO 8601 time of encoding")
+    notes: str | None = None
+
+
+class Task(BaseModel):
+    """One task model: a task type and its skill parameters, plus the demonstrated posture."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    type: str = Field(description="'grasp', 'release' or a transition such as 'PC-NC'")
+    skill: SkillParameters
+    posture: PostureSequence | None = Field(default=None, description="per-frame arm posture (Sec. III-B)")
+    t_start: float | None = Field(default=None, allow_inf_nan=False, description="segment start in the demonstration [s]")
+    t_end: float | None = Field(default=None, allow_inf_nan=False, description="segment end in the demonstration [s]")
+
+
+class Operation(BaseModel):
+    """A GMR operation: grasp, tasks…, release."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    name: str | None = Field(default=None, description="human-readable label, e.g. 'pick-carry-place cup'")
+    tasks: list[Task]
+
+
+class TaskModelDocument(BaseModel):
+    """A task-model file: what was said, where it came from, and the operations in order."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    schema_version: Literal["1.0"] = SCHEMA_VERSION
+    instruction: str = Field(description="the demonstrator's verbal instruction")
+    scene: str | None = Field(default=None, description="environment model the areas refer to, e.g. 'kitchen'")
+    provenance: Provenance = Field(default_factory=Provenance)
+    operations: list[Operation] = Field(min_length=1)
+
+
+@functools.lru_cache(maxsize=8)
+def _document_model_for(types: tuple[tuple[str, type[SkillParameters]], ...]) -> type[TaskModelDocument]:
+    task_models = [
+        create_model(f"Task[{t}]", __base__=Task, type=(Literal[t], ...), skill=(model, ...))  # type: ignore[call-overload]
+        for t, model in types
+    ]
+    union: Any = Annotated[Union[tuple(task_models)], Field(discriminator="type")]  # noqa: UP007
+    op = create_model("Operation", __base__=Operation, tasks=(list[union], Field(min_length=2)))
+    return create_model("TaskModelDocument", __base__=TaskModelDocument, operations=(list[op], Field(min_length=1)))
+
+
+def document_model(registry: Registry | None = None) -> type[TaskModelDocument]:
+    """The concrete document model for the task types the registry knows."""
+    if registry is None:
+        from lfo_bt.plugins import get_registry
+
+        registry = get_registry()
+    return _document_model_for(tuple(sorted((t, s.skill_model) for t, s in registry.tasks.items())))
+
+
+def format_loc(loc: tuple[Any, ...], tags: set[str] = frozenset()) -> str:  # type: ignore[assignment]
+    """``('operations', 0, 'tasks', 2, 'PC-NC', 'skill', 'axis')`` → ``operations[0].tasks[2].skill.axis``.
+
+    The discriminator tag pydantic inserts after a task index is dropped: users never wrote it.
+    """
+    out = ""
+    prev: Any = None
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        elif isinstance(prev, int) and part in tags:
+            pass
+        else:
+            out += ("." if out else "") + str(part)
+        prev = part
+    return out
+
+
+def _pydantic_problems(exc: ValidationError, tags: set[str]) -> list[tuple[str, str]]:
+    problems = []
+    for e in exc.errors():
+        path = format_loc(tuple(e["loc"]), tags)
+        msg = str(e["msg"]).removeprefix("Value error, ")
+        if e["type"] == "union_tag_invalid":
+            path += ".type"
+            msg = f"unknown task type {e['ctx'].get('tag')!r}; known: {', '.join(sorted(tags))}"
+        elif e["type"] == "union_tag_not_found":
+            path += ".type"
+            msg = "missing task type"
+        elif e["type"] == "literal_error" and path == "schema_version":
+            msg = f"unsupported schema_version {e.get('input')!r}; this lfo-bt reads {SCHEMA_VERSION!r}"
+        elif e["type"] == "finite_number":
+            msg = f"not a finite number ({e.get('input')!r})"
+        problems.append((path, msg))
+    return problems
+
+
+def chain_problems(doc: TaskModelDocument, registry: Registry) -> list[tuple[str, str]]:
+    """Contact-state chaining of every operation (Fig. 2c), as ``(json_path, message)``."""
+    problems: list[tuple[str, str]] = []
+    for i, op in enumerate(doc.operations):
+        where = f"operations[{i}].tasks"
+        types = [t.type for t in op.tasks]
+        if types[0] != GRASP:
+            problems.append((f"{where}[0].type", f"an operation starts with 'grasp', not {types[0]!r}"))
+        if types[-1] != RELEASE:
+            problems.append((where, f"the operation does not end with 'release' (its last task is {types[-1]!r})"))
+        middle = list(enumerate(types))[1:-1]
+        if not middle:
+            problems.append((where, "no task between 'grasp' and 'release'"))
+        prev_end: ContactState | None = None
+        prev_type = ""
+        for j, t in middle:
+            if t in (GRASP, RELEASE):
+                problems.append((f"{where}[{j}].type", f"{t!r} inside an operation: start a new operation instead"))
+                prev_end = None
+                continue
+            spec = registry.tasks[t]
+            if prev_end is None and j == 1 and spec.start == ContactState.NC:
+                problems.append(
+                    (f"{where}[{j}].type", f"{t} starts in NC, but a grasped object rests in contact; it cannot start free")
+                )
+            if prev_end is not None and spec.start != prev_end:
+                problems.append(
+                    (f"{where}[{j}].type", f"{t} starts in {spec.start.value}, but the previous task {prev_type} ends in {prev_end.value}")
+                )
+            prev_end, prev_type = spec.end, t
+    return problems
+
+
+def validate_document(data: Any, source: str = "<document>", registry: Registry | None = None) -> TaskModelDocument:
+    """Validate a parsed JSON value as a task-model document; raise ``BadInput`` listing every
+    problem with its JSON path."""
+    if registry is None:
+        from lfo_bt.plugins import get_registry
+
+        registry = get_registry()
+    if not isinstance(data, dict):
+        raise BadInput(source, f"a task model is a JSON object, not {type(data).__name__}")
+    model = document_model(registry)
+    tags = set(registry.tasks)
+    try:
+        doc = model.model_validate(data)
+    except ValidationError as exc:
+        raise BadInput(source, _pydantic_problems(exc, tags)) from None
+    problems = chain_problems(doc, registry)
+    if problems:
+        raise BadInput(source, problems)
+    return doc
+
+
+def load_task_model(path: str | os.PathLike[str], registry: Registry | None = None) -> TaskModelDocument:
+    """Read and validate a task-model JSON file."""
+    p = str(path)
+    try:
+        text = Path(p).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise BadInput(p, f"cannot read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise BadInput(p, "not a UTF-8 text file") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise BadInput(p, f"not valid JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})") from None
+    return validate_document(data, p, registry)
+
+
+def dump_document(doc: TaskModelDocument) -> str:
+    """The document as pretty JSON text (what ``write_task_model`` writes)."""
+    return json.dumps(doc.model_dump(mode="json", exclude_none=True), indent=2, allow_nan=False) + "\n"
+
+
+def write_task_model(doc: TaskModelDocument, path: str | os.PathLike[str]) -> None:
+    """Write atomically: a reader never sees half a file, and a failure leaves none."""
+    text = dump_document(doc)
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent or Path("."))
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

@@ -1,0 +1,149 @@
+"""The verb knowledge base (paper Table III) and the task detector's verbal half.
+
+Verbs are owned by task plugins (``TaskSpec.verbs``), so a new plugin brings its verbs
+along; this module only gathers them, finds them in an utterance (with a small
+rule-based lemmatizer, so "picked", "opens" and "wiping" match) and serializes their
+candidate task sequences in utterance order into GMR sequences (Sec. IV-B).
+"""
+
+from __future__ import annotations
+
+import itertools
+import re
+from dataclasses import dataclass
+
+from lfo_bt.model.states import GRASP, RELEASE
+from lfo_bt.plugins import Registry, get_registry
+
+__all__ = ["VerbMatch", "knowledge_base", "tokenize", "lemmatize", "find_verbs", "merge_sequences", "gmr_sequences"]
+
+Sequence_ = tuple[str, ...]
+
+# Irregular forms of the knowledge base's verbs (and a few common ones).
+_IRREGULAR = {
+    "took": "take", "taken": "take", "taking": "take",
+    "laid": "lay", "lain": "lay",
+    "brought": "bring", "held": "hold", "swept": "sweep", "shook": "shake", "shaken": "shake",
+    "fell": "fall", "fallen": "fall", "cutting": "cut", "putting": "put",
+    "stirred": "stir", "stirring": "stir", "dipped": "dip", "dipping": "dip", "mopped": "mop",
+    "mopping": "mop", "scrubbed": "scrub", "scrubbing": "scrub", "dropped": "drop", "dropping": "drop",
+    "plugged": "plug", "plugging": "plug", "rubbed": "rub", "rubbing": "rub", "grabbed": "grab",
+    "grabbing": "grab", "flipped": "flip", "flipping": "flip", "chopped": "chop", "chopping": "chop",
+    "shut": "shut", "shutting": "shut",
+}
+_TOKEN = re.compile(r"[A-Za-z]+(?:'[a-z]+)?")
+
+
+@dataclass(frozen=True)
+class VerbMatch:
+    """A verb of the knowledge base found in an utterance."""
+
+    word: str  #: as spoken
+    lemma: str  #: its base form, the knowledge base's key
+    start: int  #: character offset in the utterance
+    candidates: tuple[Sequence_, ...]  #: candidate task sequences (Table III)
+    owners: tuple[str, ...]  #: the task types whose plugins declared it
+
+
+def knowledge_base(registry: Registry | None = None) -> dict[str, tuple[tuple[Sequence_, ...], tuple[str, ...]]]:
+    """verb → (candidate sequences, owning task types), merged over all task plugins."""
+    registry = registry or get_registry()
+    kb: dict[str, tuple[list[Sequence_], list[str]]] = {}
+    for t, spec in registry.tasks.items():
+        for verb, seqs in spec.verbs.items():
+            cands, owners = kb.setdefault(verb, ([], []))
+            owners.append(t)
+            for s in seqs:
+                if tuple(s) not in cands:
+                    cands.append(tuple(s))
+    return {v: (tuple(c), tuple(o)) for v, (c, o) in sorted(kb.items())}
+
+
+def tokenize(text: str) -> list[tuple[str, int]]:
+    """Words and their character offsets."""
+    return [(m.group(0), m.start()) for m in _TOKEN.finditer(text)]
+
+
+def _candidates(word: str) -> list[str]:
+    w = word.lower()
+    out = [w]
+    if w in _IRREGULAR:
+        out.insert(0, _IRREGULAR[w])
+    for suffix in ("ing", "ed"):
+        if w.endswith(suffix) and len(w) > len(suffix) + 2:
+            stem = w[: -len(suffix)]
+            out += [stem, stem + "e"]
+            if len(stem) > 2 and stem[-1] == stem[-2]:
+                out.append(stem[:-1])
+            if suffix == "ed" and stem.endswith("i"):
+                out.append(stem[:-1] + "y")
+    if w.endswith("ies") and len(w) > 4:
+        out.append(w[:-3] + "y")
+    if w.endswith("es") and len(w) > 3:
+        out.append(w[:-2])
+    if w.endswith("s") and not w.endswith("ss") and len(w) > 3:
+        out.append(w[:-1])
+    return out
+
+
+def lemmatize(word: str, vocabulary: set[str] | dict[str, object] | None = None) -> str:
+    """Base form of ``word``: the first rule-derived candidate in ``vocabulary`` (the
+    knowledge base's verbs by default), else the lower-cased word."""
+    vocab = vocabulary if vocabulary is not None else knowledge_base()
+    for c in _candidates(word):
+        if c in vocab:
+            return c
+    return word.lower()
+
+
+def find_verbs(text: str, registry: Registry | None = None) -> list[VerbMatch]:
+    """The knowledge-base verbs of ``text``, in utterance order."""
+    kb = knowledge_base(registry)
+    found = []
+    for word, start in tokenize(text):
+        lemma = lemmatize(word, kb)
+        if lemma in kb:
+            cands, owners = kb[lemma]
+            found.append(VerbMatch(word, lemma, start, cands, owners))
+    return found
+
+
+def merge_sequences(sequences: list[Sequence_]) -> list[str]:
+    """Serialize chosen per-verb sequences into one GMR sequence.
+
+    ``grasp``/``release`` verbs are implied by the frame (every operation has them); where
+    one verb's sequence ends with the task the next one starts with (pick → ``…NC-NC`` and
+    place → ``NC-NC…``), the shared task is one task, not two.
+    """
+    tasks: list[str] = []
+    for seq in sequences:
+        for i, t in enumerate(s for s in seq if s not in (GRASP, RELEASE)):
+            if i == 0 and tasks and tasks[-1] == t:
+                continue
+            tasks.append(t)
+    return [GRASP, *tasks, RELEASE]
+
+
+def _chains(seq: list[str], registry: Registry) -> bool:
+    middle = seq[1:-1]
+    if not middle:
+        return False
+    for a, b in zip(middle, middle[1:]):
+        if registry.tasks[a].end != registry.tasks[b].start:
+            return False
+    return True
+
+
+def gmr_sequences(matches: list[VerbMatch], registry: Registry | None = None) -> list[list[str]]:
+    """Every GMR sequence the verbs allow (one candidate per verb), keeping those that chain.
+
+    One sequence for "Pick up a red cup and place it on the shelf."; two for "Open the
+    fridge." (prismatic or revolute) — the encoder's trajectory fit picks between them.
+    """
+    registry = registry or get_registry()
+    out: list[list[str]] = []
+    for combo in itertools.product(*(m.candidates for m in matches)):
+        seq = merge_sequences(list(combo))
+        if seq not in out and all(t in registry.tasks for t in seq) and _chains(seq, registry):
+            out.append(seq)
+    return out
