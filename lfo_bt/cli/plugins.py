@@ -1,0 +1,44 @@
+"""``lfo-bt plugins``: installed plugins — task types with their states and verbs, backends,
+recording formats, the distributions they come from, and any that failed to load."""
+
+from __future__ import annotations
+
+import argparse
+
+from rich.console import Console
+from rich.table import Table
+
+from lfo_bt.plugins import get_registry
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("plugins", help="list installed plugins", description=__doc__)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    reg = get_registry()
+    console = Console(soft_wrap=True)
+    tasks = Table(title="task types", show_lines=False)
+    for col in ("type", "states", "control", "skill model", "daemon", "behaviour", "verbs"):
+        tasks.add_column(col)
+    for t, spec in reg.tasks.items():
+        impl = reg.plugin(t).implemented() if hasattr(reg.plugin(t), "implemented") else {}
+        states = f"{spec.start.value}→{spec.end.value}" if spec.start else "hand"
+        tasks.add_row(
+            t, states, spec.control, spec.skill_model.__name__,
+            "yes" if impl.get("daemon") else "no", "yes" if impl.get("behaviour") else "no",
+            ", ".join(spec.verbs) or "-",
+        )
+    console.print(tasks)
+    console.print(f"backends: {', '.join(reg.backends) or 'none'}")
+    console.print(f"recording formats: {', '.join(reg.recording_formats) or 'none'}")
+    dists = Table(title="plugins (entry-point group lfo_bt)")
+    for col in ("name", "distribution", "version", "hooks"):
+        dists.add_column(col)
+    for info in reg.plugins:
+        dists.add_row(info.name, info.distribution, info.version, ", ".join(h.removeprefix("lfo_bt_") for h in info.hooks))
+    console.print(dists)
+    for name, err in reg.failures:
+        console.print(f"[red]failed:[/red] {name}: {err}")
+    return 0

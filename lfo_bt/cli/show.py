@@ -1,0 +1,70 @@
+"""``lfo-bt show FILE``: a task model's operations and tasks as a tree, with their key
+skill parameters (rounded, with units) and a summary of the demonstrated postures."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections import Counter
+
+from rich.console import Console
+from rich.tree import Tree
+
+from lfo_bt.model.taskmodel import Task, load_task_model
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("show", help="print a task model as a tree", description=__doc__)
+    p.add_argument("file", metavar="FILE")
+    p.set_defaults(func=run)
+
+
+def _fmt(value: object) -> str:
+    if isinstance(value, float):
+        return f"{value:.3g}"
+    if isinstance(value, (tuple, list)):
+        if value and all(isinstance(v, (tuple, list)) for v in value):
+            return f"{len(value)} points"
+        return "(" + ", ".join(_fmt(v) for v in value) + ")"
+    if isinstance(value, dict):
+        return ", ".join(f"{k}={v}" for k, v in value.items()) or "-"
+    return str(value)
+
+
+_UNITS = {"force": " N", "radius": " m", "distance": " m"}
+
+
+def skill_summary(task: Task) -> str:
+    """Key skill parameters of a task on one line."""
+    parts = []
+    for name, value in task.skill.model_dump(exclude={"frame"}).items():
+        if name == "angle":
+            parts.append(f"angle={math.degrees(value):.1f}°")
+        else:
+            parts.append(f"{name}={_fmt(value)}{_UNITS.get(name, '')}")
+    return "  ".join(parts)
+
+
+def _posture_summary(task: Task) -> str | None:
+    if not task.posture or not task.posture.frames:
+        return None
+    frames = task.posture.frames
+    seg = "right_upper_arm"
+    common = Counter(getattr(f, seg).value for f in frames).most_common(1)[0][0]
+    fore = Counter(f.right_forearm.value for f in frames).most_common(1)[0][0]
+    return f"posture: {len(frames)} frames; mostly right upper arm {common}, forearm {fore}"
+
+
+def run(args: argparse.Namespace) -> int:
+    doc = load_task_model(args.file)
+    root = Tree(f"[bold]{args.file}[/bold]  “{doc.instruction}”  scene={doc.scene or '-'}")
+    for i, op in enumerate(doc.operations):
+        branch = root.add(f"operation {i}: {op.name or ''}".rstrip(": "))
+        for j, task in enumerate(op.tasks):
+            times = f" [{task.t_start:.2f}–{task.t_end:.2f} s]" if task.t_start is not None and task.t_end is not None else ""
+            node = branch.add(f"[bold]{task.type}[/bold]{times}  {skill_summary(task)}")
+            posture = _posture_summary(task)
+            if posture:
+                node.add(posture)
+    Console(soft_wrap=True).print(root)
+    return 0

@@ -1,0 +1,29 @@
+"""``lfo-bt validate FILE…``: check task-model files; every problem with its JSON path."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from lfo_bt.errors import BadInput
+from lfo_bt.model.taskmodel import load_task_model
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("validate", help="check task-model files", description=__doc__)
+    p.add_argument("files", nargs="+", metavar="FILE", help="task-model JSON files")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    bad = 0
+    for f in args.files:
+        try:
+            doc = load_task_model(f)
+        except BadInput as exc:
+            bad += 1
+            print(f"error: {exc}", file=sys.stderr)
+            continue
+        n_tasks = sum(len(op.tasks) for op in doc.operations)
+        print(f"ok {f}: {len(doc.operations)} operation(s), {n_tasks} tasks")
+    return 2 if bad else 0
