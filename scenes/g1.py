@@ -1,0 +1,254 @@
+"""The Unitree G1 (29 DoF + two Dex3 hands) assembled for MuJoCo with ``mujoco.MjSpec``.
+
+Why an assembly step at all: the package's URDF is made for kinematics, not for simulating
+manipulation.  Loaded as is, MuJoCo fuses the fixed-joint links (the palm disappears into
+the wrist) and drops the visuals, the legs flop, and the arm sags under position control.
+So we inject a ``<mujoco><compiler .../></mujoco>`` block, fix the pelvis at standing height,
+cut the legs off, put gravity compensation on every robot body, and add position actuators
+with the gains measured in ``G1-NOTES.md``.
+
+Collision: robot geoms collide with the world (furniture, objects) but never with each
+other (``contype``/``conaffinity`` bits), so clearance between the arm and the torso has to
+come from the IK side.  Hands keep the URDF's own convex-hull meshes and small boxes, which
+held a cup in the feasibility run; visual meshes are kept for rendering only.
+
+Joint names are the URDF's, unchanged: the motion code loads the same URDF (without
+meshes) into placo and the two meet on those names alone.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+
+__all__ = [
+    "G1_URDF_NAME",
+    "g1_description_dir",
+    "g1_urdf_path",
+    "build_g1_spec",
+    "WAIST_JOINTS",
+    "ARM_JOINTS",
+    "HAND_JOINTS",
+    "HAND_BODIES",
+    "PALM_BODY",
+    "ROBOT_CONTYPE",
+    "WORLD_CONTYPE",
+    "WORLD_CONAFFINITY",
+    "hand_closure_targets",
+]
+
+log = logging.getLogger("lfo_bt.scenes.g1")
+
+G1_URDF_NAME = "g1_29dof_with_hand_rev_1_0.urdf"
+
+#: Collision bits.  Robot geoms: contype 2, conaffinity 0 -> they touch the world but not
+#: each other.  World geoms: contype 1, conaffinity 1|2 -> they touch each other and the robot.
+ROBOT_CONTYPE, ROBOT_CONAFFINITY = 2, 0
+WORLD_CONTYPE, WORLD_CONAFFINITY = 1, 3
+
+WAIST_JOINTS = ("waist_yaw_joint", "waist_roll_joint", "waist_pitch_joint")
+ARM_JOINTS = {
+    side: tuple(
+        f"{side}_{j}_joint"
+        for j in ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "wrist_roll", "wrist_pitch", "wrist_yaw")
+    )
+    for side in ("left", "right")
+}
+HAND_JOINTS = {
+    side: tuple(
+        f"{side}_hand_{j}_joint" for j in ("thumb_0", "thumb_1", "thumb_2", "middle_0", "middle_1", "index_0", "index_1")
+    )
+    for side in ("left", "right")
+}
+PALM_BODY = {side: f"{side}_hand_palm_link" for side in ("left", "right")}
+#: Bodies whose contacts count as "the hand touches something" (palm, fingers, and the
+#: wrist-yaw link the palm is bolted to).
+HAND_BODIES = {
+    side: (f"{side}_wrist_yaw_link", PALM_BODY[side])
+    + tuple(j.replace("_joint", "_link") for j in HAND_JOINTS[side])
+    for side in ("left", "right")
+}
+
+#: Closed-hand finger angles [rad] for the right hand; the left hand is mirrored (sign flip).
+#: thumb_0 stays at 0: it only tilts the thumb's plane (G1-NOTES).  Targets past the point
+#: where fingers meet the object are fine: the torque limit caps the squeeze.
+_RIGHT_CLOSED = {
+    "thumb_0": 0.0,
+    "thumb_1": -0.9,
+    "thumb_2": -1.6,
+    "middle_0": 1.45,
+    "middle_1": 1.6,
+    "index_0": 1.45,
+    "index_1": 1.6,
+}
+
+
+@dataclass(frozen=True)
+class _Gains:
+    kp: float  # [Nm/rad]
+    kv: float  # [Nm s/rad]
+    force: float  # [Nm] symmetric torque limit
+    armature: float  # [kg m^2]
+
+
+def _gains(joint: str) -> _Gains | None:
+    """Position-actuator gains per joint, from G1-NOTES (measured to hold a cup and pull a door)."""
+    if joint.startswith("waist"):
+        return _Gains(400.0, 20.0, 88.0 if "yaw" in joint else 35.0, 0.05)
+    if any(k in joint for k in ("shoulder", "elbow")):
+        return _Gains(200.0, 8.0, 25.0, 0.03)
+    if "wrist_roll" in joint:
+        return _Gains(60.0, 1.5, 5.0, 0.01)
+    if "wrist" in joint:
+        return _Gains(40.0, 1.5, 5.0, 0.01)
+    if "thumb_0" in joint:
+        return _Gains(4.0, 0.05, 2.45, 0.002)
+    if "_hand_" in joint:
+        return _Gains(3.0, 0.05, 1.4, 0.002)
+    return None
+
+
+def g1_description_dir() -> Path:
+    """Folder ``g1_description`` of the installed ``example-robot-data`` (cmeel prefix).
+
+    Searched on ``sys.path`` and under ``sys.prefix`` so it works in any venv without
+    copying meshes into the repository.
+    """
+    rel = Path("share/example-robot-data/robots/g1_description")
+    candidates: list[Path] = []
+    for entry in sys.path:
+        p = Path(entry or ".")
+        candidates.append(p / "cmeel.prefix" / rel)
+        # the cmeel prefix's own site-packages sits at <prefix>/lib/pythonX.Y/site-packages
+        if p.name == "site-packages" and p.parent.parent.parent.name == "cmeel.prefix":
+            candidates.append(p.parent.parent.parent / rel)
+    vi = sys.version_info
+    candidates.append(Path(sys.prefix) / f"lib/python{vi.major}.{vi.minor}/site-packages/cmeel.prefix" / rel)
+    candidates.append(Path(sys.prefix) / rel)
+    for c in candidates:
+        if (c / "urdf" / G1_URDF_NAME).is_file():
+            return c.resolve()
+    raise FileNotFoundError(
+        f"{G1_URDF_NAME} not found; install example-robot-data (searched {len(candidates)} places, "
+        f"e.g. {candidates[0]})"
+    )
+
+
+def g1_urdf_path() -> Path:
+    """Absolute path of the G1-with-hands URDF shipped by ``example-robot-data``."""
+    return g1_description_dir() / "urdf" / G1_URDF_NAME
+
+
+def _urdf_for_mujoco(urdf: Path, meshdir: Path) -> str:
+    """URDF text with a ``<mujoco><compiler/></mujoco>`` block: keep visuals, keep the
+    fixed-joint links (palm, head) as bodies, and find meshes by file name in ``meshdir``."""
+    text = urdf.read_text()
+    head_end = text.index(">", text.index("<robot")) + 1
+    block = (
+        f'<mujoco><compiler meshdir="{meshdir}" discardvisual="false" fusestatic="false" '
+        f'strippath="true" balanceinertia="true"/></mujoco>'
+    )
+    return text[:head_end] + block + text[head_end:]
+
+
+def _delete_subtree(spec: mujoco.MjSpec, body_name: str) -> None:
+    body = spec.body(body_name)
+    if body is None:
+        raise KeyError(f"G1 URDF has no body {body_name!r}")
+    spec.delete(body)
+
+
+def build_g1_spec(
+    base_position: tuple[float, float, float] = (0.0, 0.0, 0.793),
+    base_quaternion: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0),
+    timestep: float = 0.004,
+) -> mujoco.MjSpec:
+    """The G1 upper body with hands as an ``MjSpec``, pelvis fixed at ``base_position`` [m, world]
+    with orientation ``base_quaternion`` [w, x, y, z].
+
+    Scenes add their furniture to ``spec.worldbody`` of the returned spec.  ``timestep`` [s]:
+    4 ms kept the cup grasp stable in the feasibility run and is about twice as fast as 2 ms.
+    """
+    d = g1_description_dir()
+    spec = mujoco.MjSpec.from_string(_urdf_for_mujoco(d / "urdf" / G1_URDF_NAME, d / "meshes"))
+    spec.modelname = "g1_kitchen"
+    for leg in ("left_hip_pitch_link", "right_hip_pitch_link"):
+        _delete_subtree(spec, leg)
+    used = {g.meshname for g in spec.geoms if g.type == mujoco.mjtGeom.mjGEOM_MESH}
+    for mesh in list(spec.meshes):
+        if mesh.name not in used:
+            spec.delete(mesh)  # leg meshes: loading them costs compile time for nothing
+    for name in ("pelvis", "left_hand_palm_link", "right_hand_palm_link", "head_link", "torso_link"):
+        if spec.body(name) is None:
+            raise RuntimeError(f"G1 assembly lost body {name!r}: is fusestatic still on?")
+
+    pelvis = spec.body("pelvis")
+    pelvis.pos = list(base_position)
+    pelvis.quat = list(base_quaternion)
+
+    opt = spec.option
+    opt.timestep = timestep
+    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    opt.noslip_iterations = 0
+
+    for body in spec.bodies:
+        if body.name != "world":
+            body.gravcomp = 1.0
+
+    for geom in spec.geoms:
+        visual = geom.contype == 0 and geom.conaffinity == 0
+        if visual:
+            geom.group = 2  # visual-only meshes
+        else:
+            geom.contype, geom.conaffinity = ROBOT_CONTYPE, ROBOT_CONAFFINITY
+            geom.group = 3  # robot collision, hidden in renders
+            geom.condim = 4  # torsional friction helps hold a cup upright
+            geom.friction = [1.0, 0.02, 0.001]
+            geom.rgba = [0.6, 0.6, 0.7, 0.3]
+
+    for joint in spec.joints:
+        g = _gains(joint.name)
+        if g is None:
+            raise RuntimeError(f"no gains for G1 joint {joint.name!r}")
+        joint.armature = g.armature
+        act = spec.add_actuator()
+        act.name = joint.name.replace("_joint", "")
+        act.target = joint.name
+        act.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        act.set_to_position(kp=g.kp, kv=g.kv)
+        act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.ctrlrange = list(joint.range)
+        act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.forcerange = [-g.force, g.force]
+
+    for side in ("left", "right"):
+        palm = spec.body(PALM_BODY[side])
+        site = palm.add_site()
+        site.name = f"{side}_palm"
+        site.size = [0.005, 0.005, 0.005]
+        site.group = 4
+        # the grasp point of a cup in the palm frame (G1-NOTES): useful to show and to test
+        grasp = palm.add_site()
+        grasp.name = f"{side}_grasp_point"
+        grasp.pos = [0.085, 0.052 if side == "right" else -0.052, 0.0]
+        grasp.size = [0.006, 0.006, 0.006]
+        grasp.group = 4
+    return spec
+
+
+def hand_closure_targets(side: str, closure: float) -> dict[str, float]:
+    """Finger joint targets [rad] for a hand closure in 0 (open) .. 1 (closed).
+
+    The left hand's joint ranges are the mirror image of the right's, so its targets are the
+    right's with the sign flipped.
+    """
+    if side not in ("left", "right"):
+        raise ValueError(f"side must be 'left' or 'right', not {side!r}")
+    c = min(max(float(closure), 0.0), 1.0)
+    sign = 1.0 if side == "right" else -1.0
+    return {f"{side}_hand_{k}_joint": sign * c * v for k, v in _RIGHT_CLOSED.items()}
