@@ -18,7 +18,7 @@ from typing import Any
 import pluggy
 
 from lfo_bt import hookspecs
-from lfo_bt.errors import BadInput, UnknownPlugin
+from lfo_bt.errors import UnknownPlugin
 from lfo_bt.tasks import TaskSpec
 
 __all__ = ["GROUP", "PluginInfo", "Registry", "make_plugin_manager", "get_registry"]
@@ -102,7 +102,8 @@ def make_plugin_manager(extra: list[Any] = (), load_entry_points: bool = True) -
 
     def register_task(spec: TaskSpec) -> None:
         if not isinstance(spec, TaskSpec):
-            raise BadInput("plugins", f"register_tasks got {spec!r}, not a TaskSpec")
+            reg.failures.append((repr(spec), "register_tasks was given something that is not a TaskSpec; ignored"))
+            return
         if spec.type in reg.tasks:
             reg.failures.append((spec.type, "task type registered twice; the second was ignored"))
             return
