@@ -53,7 +53,7 @@ AZURE_KINECT_JOINTS: tuple[str, ...] = (
 #: Joints the encoder needs in every frame: the body frame (spine, shoulders) and both arms.
 #: A recording without them is not a body the encoder can read.
 BODY_JOINTS: tuple[str, ...] = (
-    "PELVIS", "SPINE_CHEST",
+    "PELVIS", "SPINE_NAVEL", "SPINE_CHEST",
     "SHOULDER_LEFT", "ELBOW_LEFT", "WRIST_LEFT", "HAND_LEFT",
     "SHOULDER_RIGHT", "ELBOW_RIGHT", "WRIST_RIGHT", "HAND_RIGHT",
 )
