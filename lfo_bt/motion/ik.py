@@ -204,7 +204,8 @@ class IKOptions:
 
     max_iterations: int = 100  # "reach" phase
     posture_seed_iterations: int = 15  # "posture" phase (0 disables)
-    polish_iterations: int = 30  # "polish" phase, hand task hard (0 disables)
+    polish_iterations: int = 40  # "polish" phase (0 disables)
+    polish_factor: float = 0.01  # posture and regularization weights × this in "polish"
     min_iterations: int = 2
     max_step: float = 0.15  # largest joint change per QP step [rad] (keeps the linearized
     #                        self-collision constraint valid between steps)
@@ -217,10 +218,12 @@ class IKOptions:
     arm_regularization: float = 1e-5  # pulls arms toward the start configuration
     damping: float = 1e-6  # placo regularization of the step
     self_collision: bool = True
-    self_collision_margin: float = 0.005  # minimum distance kept between checked pairs [m]
-    self_collision_trigger: float = 0.03  # distance at which the constraint activates [m]
+    self_collision_margin: float = 0.01  # distance the QP keeps between checked pairs [m];
+    #                                     box–box contacts settle ~5 mm inside it (linearized)
+    self_collision_trigger: float = 0.04  # distance at which the constraint activates [m]
     joint_limit_margin: float = 0.01  # kept inside the URDF limits [rad]
     move_other_arm: bool = False  # an arm without hand target or posture keeps its pose
+    lock_waist: bool = False  # keep the 3 waist joints where they are
     raise_on_failure: bool = True
 
 
@@ -390,6 +393,9 @@ def solve_ik(
         if not options.move_other_arm and s not in active:
             for j in ARM_JOINTS[s]:
                 solver.mask_dof(j)
+    if options.lock_waist:
+        for j in WAIST_JOINTS:
+            solver.mask_dof(j)
     solver.enable_joint_limits(True)
     # trust region: placo's velocity limits bound |dq| ≤ v_max·dt per step
     solver.dt = 0.01
@@ -428,8 +434,18 @@ def solve_ik(
         robot.set_joint(n, min(max(v, lo + m), hi - m))
     robot.update_kinematics()
 
-    def iterate(phase: str, n_max: int, tol: float) -> tuple[int, bool]:
-        """Run up to ``n_max`` QP steps; True when the largest joint step fell below ``tol``."""
+    def hands_close(fraction: float) -> bool:
+        for t in hands:
+            r = _hand_residual(kin, t)
+            if r.position_error > fraction * options.position_tolerance:
+                return False
+            if t.orientation != "none" and r.orientation_error > fraction * options.orientation_tolerance:
+                return False
+        return True
+
+    def iterate(phase: str, n_max: int, tol: float, close: float = 0.0) -> tuple[int, bool]:
+        """Run up to ``n_max`` QP steps; True when the largest joint step fell below ``tol``
+        (or, with ``close`` > 0, when every hand is within ``close`` × its tolerance)."""
         for i in range(1, n_max + 1):
             q_before = kin.q()
             try:
@@ -444,7 +460,7 @@ def solve_ik(
                 h.update()
             for sg in seg_tasks:
                 sg.update()
-            if i >= options.min_iterations and step < tol:
+            if i >= options.min_iterations and (step < tol or (close and step < 1e-3 and hands_close(close))):
                 return i, True
         return n_max, False
 
@@ -452,8 +468,9 @@ def solve_ik(
     try:
         # Phase "posture": without hand tasks, bend the arm into the demonstrated shape – a
         # seed on the demonstrated branch, so the hand task does not fold the elbow the
-        # other way.  Phase "reach": hand soft + posture soft.  Phase "polish": hand hard
-        # (exact), posture soft in its null space, so the posture costs no hand accuracy.
+        # other way.  Phase "reach": hand + posture, both soft.  Phase "polish": posture and
+        # regularization weakened 100×, so the posture costs (almost) no hand accuracy.
+        # (A hard hand task was tried for "polish": it oscillates near wrist singularities.)
         if seg_tasks and options.posture_seed_iterations and hand_tasks:
             for h in hand_tasks:
                 h.configure("soft", 0.0)
@@ -468,21 +485,15 @@ def solve_ik(
         n, converged = iterate("reach", options.max_iterations, options.step_tolerance * 100)
         it += n
         if hand_tasks and options.polish_iterations:
-            for h in hand_tasks:
-                h.configure("hard")
-            try:
-                n, converged = iterate("polish", options.polish_iterations, options.step_tolerance)
-                it += n
-            except PlanningError as e:
-                # an exact hand task can conflict with a limit or the collision margin:
-                # fall back to the soft compromise with a much weaker posture
-                log.debug("polish phase infeasible (%s); soft fallback", e)
-                for h in hand_tasks:
-                    h.configure("soft", 1.0)
-                for sg in seg_tasks:
-                    sg.scale(0.01)
-                n, converged = iterate("polish-soft", options.polish_iterations, options.step_tolerance)
-                it += n
+            # weaken everything that competes with the hands; the posture found in "reach"
+            # stays (it is a nearby optimum) while the hand error shrinks by the same factor
+            f = options.polish_factor
+            for sg in seg_tasks:
+                sg.scale(f)
+            waist.configure("waist_upright", "soft", options.waist_regularization * f)
+            arm_ref.configure("arm_regularization", "soft", options.arm_regularization * f)
+            n, converged = iterate("polish", options.polish_iterations, options.step_tolerance, close=0.05)
+            it += n
     finally:
         for n_, (lo, hi) in saved.items():
             robot.set_joint_limits(n_, lo, hi)
