@@ -1,0 +1,90 @@
+"""Task model → one py_trees tree.
+
+::
+
+    {-} <instruction>                          operations in order
+        {-} operation 0: pick-carry-place cup
+            --> precondition: cup in table-top, right hand free
+            --> grasp                          (task plugin's behaviour)
+            --> grasp done?                    (task plugin's postcondition)
+            -^- holding cup                    (guard: contact read from the world)
+                {-} tasks
+                    --> PC-NC
+                    --> PC-NC done?
+                    --> NC-NC  …
+            --> release
+            --> release done?
+
+Every behaviour comes from the task's plugin (``lfo_bt_decoder_behaviour``), every check from
+its postcondition (``lfo_bt_postcondition``): the builder knows no concrete task.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import py_trees
+
+from lfo_bt.decoder.guards import Condition, HoldingGuard
+from lfo_bt.errors import BadInput
+from lfo_bt.model.taskmodel import TaskModelDocument
+from lfo_bt.plugins import Registry, get_registry
+
+__all__ = ["build_tree"]
+
+
+def _behaviour(registry: Registry, task: Any, context: Any, where: str) -> py_trees.behaviour.Behaviour:
+    plugin = registry.plugin(task.type)
+    try:
+        node = plugin.behaviour(task, context)
+    except NotImplementedError as exc:
+        raise BadInput(where, str(exc)) from None
+    if not isinstance(node, py_trees.behaviour.Behaviour):
+        raise BadInput(where, f"the {task.type} plugin returned {node!r}, not a py_trees behaviour")
+    return node
+
+
+def _postcondition(registry: Registry, task: Any, context: Any, label: str) -> Condition:
+    plugin = registry.plugin(task.type)
+    return Condition(f"{label} done?", lambda: plugin.postcondition(task, context.world(), context), context.record_failure)
+
+
+def build_tree(doc: TaskModelDocument, context: Any, registry: Registry | None = None) -> py_trees.behaviour.Behaviour:
+    """Build the tree of a validated document for execution on ``context``."""
+    registry = registry or get_registry()
+    root = py_trees.composites.Sequence(doc.instruction or "task model", memory=True)
+    for i, op in enumerate(doc.operations):
+        grasp, *middle, release = op.tasks
+        hand, obj = grasp.skill.hand, grasp.skill.object
+        seq = py_trees.composites.Sequence(f"operation {i}: {op.name or obj}", memory=True)
+        pre = Condition(
+            f"precondition: {obj} in {grasp.skill.location}, {hand} hand free",
+            lambda g=grasp: context.grasp_precondition(g),
+            context.record_failure,
+        )
+        tasks = py_trees.composites.Sequence("tasks", memory=True)
+        for j, task in enumerate(middle, start=1):
+            label = f"{task.type}" if [t.type for t in middle].count(task.type) == 1 else f"{task.type} ({j})"
+            node = _behaviour(registry, task, context, f"operations[{i}].tasks[{j}]")
+            node.name = label
+            tasks.add_children([node, _postcondition(registry, task, context, label)])
+        guard = HoldingGuard(
+            f"holding {obj}",
+            tasks,
+            holding=lambda h=hand, o=obj: context.holding(h, o),
+            dt=context.dt,
+            on_fail=context.record_failure,
+        )
+        seq.add_children(
+            [
+                pre,
+                _behaviour(registry, grasp, context, f"operations[{i}].tasks[0]"),
+                _postcondition(registry, grasp, context, "grasp"),
+                guard,
+                _behaviour(registry, release, context, f"operations[{i}].tasks[{len(op.tasks) - 1}]"),
+                _postcondition(registry, release, context, "release"),
+            ]
+        )
+        root.add_child(seq)
+    return root
+

@@ -1,0 +1,92 @@
+"""The fixed-rate control loop that executes a tree on a backend.
+
+Each control cycle: tick the tree once (leaves set joint and hand targets), advance the
+backend by one control period, record statuses.  The loop runs on robot time — as fast as
+the simulation allows, or paced to the wall clock with ``realtime=True`` (viewer,
+hardware), on ``time.perf_counter()`` deadlines rather than py_trees' drifting
+``tick_tock``.  When the tree fails, the robot is brought to rest with a jerk-limited
+ruckig stop from its current state before the run returns: a failed guard never leaves an
+arm swinging.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import py_trees
+from py_trees.common import Status
+
+from lfo_bt.decoder.monitor import TreeMonitor
+
+__all__ = ["RunResult", "run_tree"]
+
+
+@dataclass
+class RunResult:
+    outcome: str  #: "success" | "failure"
+    reason: str
+    sim_time: float  #: robot time at the end [s]
+    wall_time: float  #: [s]
+    cycles: int
+    tick_seconds: list[float] = field(default_factory=list)  #: per-cycle engine time (tick) [s]
+
+    @property
+    def realtime_factor(self) -> float:
+        return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")
+
+
+def run_tree(
+    root: py_trees.behaviour.Behaviour,
+    context,
+    monitor: TreeMonitor,
+    max_time: float = 120.0,
+    realtime: bool = False,
+) -> RunResult:
+    """Tick ``root`` until it succeeds or fails (or ``max_time`` [s] of robot time passes)."""
+    dt = context.dt
+    t0_wall = time.perf_counter()
+    t_start = context.time()
+    cycles = 0
+    ticks: list[float] = []
+    reason = ""
+    next_deadline = time.perf_counter()
+    while True:
+        a = time.perf_counter()
+        try:
+            root.tick_once()
+        except Exception as exc:  # a bug in a behaviour must still stop the robot and show the node failed
+            tip = root.tip() or root
+            reason = f"{tip.name}: {type(exc).__name__}: {exc}"
+            monitor.mark_failed(tip, context.time() - t_start, reason)
+            context.safe_stop()
+            raise
+        ticks.append(time.perf_counter() - a)
+        context.step()
+        cycles += 1
+        t = context.time() - t_start
+        monitor.record(t)
+        if root.status in (Status.SUCCESS, Status.FAILURE):
+            break
+        if t > max_time:
+            reason = f"timed out after {max_time:.0f} s of robot time in {(root.tip() or root).name}"
+            root.stop(Status.INVALID)
+            monitor.mark_failed(root, t, reason)
+            break
+        if realtime:
+            next_deadline += dt
+            pause = next_deadline - time.perf_counter()
+            if pause > 0:
+                time.sleep(pause)
+    ok = root.status == Status.SUCCESS
+    if not ok:
+        reason = reason or context.failure_reason() or (root.tip() or root).feedback_message or "the tree failed"
+        context.safe_stop()
+    return RunResult(
+        outcome="success" if ok else "failure",
+        reason="" if ok else reason,
+        sim_time=context.time() - t_start,
+        wall_time=time.perf_counter() - t0_wall,
+        cycles=cycles,
+        tick_seconds=ticks,
+    )
