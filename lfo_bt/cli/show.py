@@ -34,15 +34,17 @@ def _fmt(value: object) -> str:
 _UNITS = {"force": " N", "radius": " m", "distance": " m"}
 
 
-def skill_summary(task: Task) -> str:
-    """Key skill parameters of a task on one line."""
+def skill_lines(task: Task) -> list[str]:
+    """Key skill parameters of a task, one ``name = value unit`` each."""
     parts = []
     for name, value in task.skill.model_dump(exclude={"frame"}).items():
         if name == "angle":
-            parts.append(f"angle={math.degrees(value):.1f}°")
+            parts.append(f"angle = {math.degrees(value):.1f}°")
         else:
-            parts.append(f"{name}={_fmt(value)}{_UNITS.get(name, '')}")
-    return "  ".join(parts)
+            parts.append(f"{name} = {_fmt(value)}{_UNITS.get(name, '')}")
+    if task.skill.frame != "world":
+        parts.append(f"frame = {task.skill.frame}")
+    return parts
 
 
 def _posture_summary(task: Task) -> str | None:
@@ -52,7 +54,7 @@ def _posture_summary(task: Task) -> str | None:
     seg = "right_upper_arm"
     common = Counter(getattr(f, seg).value for f in frames).most_common(1)[0][0]
     fore = Counter(f.right_forearm.value for f in frames).most_common(1)[0][0]
-    return f"posture: {len(frames)} frames; mostly right upper arm {common}, forearm {fore}"
+    return f"posture: {len(frames)} frames, mostly {common} / {fore} (right upper arm / forearm)"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -62,9 +64,11 @@ def run(args: argparse.Namespace) -> int:
         branch = root.add(f"operation {i}: {op.name or ''}".rstrip(": "))
         for j, task in enumerate(op.tasks):
             times = f" [{task.t_start:.2f}–{task.t_end:.2f} s]" if task.t_start is not None and task.t_end is not None else ""
-            node = branch.add(f"[bold]{task.type}[/bold]{times}  {skill_summary(task)}")
+            node = branch.add(f"[bold]{task.type}[/bold]{times}")
+            for line in skill_lines(task):
+                node.add(line)
             posture = _posture_summary(task)
             if posture:
                 node.add(posture)
-    Console(soft_wrap=True).print(root)
+    Console(soft_wrap=True, width=200).print(root)
     return 0
