@@ -210,6 +210,7 @@ class IKOptions:
     max_step: float = 0.15  # largest joint change per QP step [rad] (keeps the linearized
     #                        self-collision constraint valid between steps)
     step_tolerance: float = 1e-7  # stop when the largest joint step is below this [rad]
+    reach_step_tolerance: float = 1e-4  # "reach" hands over to "polish" below this step [rad]
     position_tolerance: float = 1e-3  # hand error that counts as reached [m]
     orientation_tolerance: float = math.radians(1.0)  # [rad]
     posture_weight: float = 5e-3
@@ -471,7 +472,10 @@ def solve_ik(
         # other way.  Phase "reach": hand + posture, both soft.  Phase "polish": posture and
         # regularization weakened 100×, so the posture costs (almost) no hand accuracy.
         # (A hard hand task was tried for "polish": it oscillates near wrist singularities.)
-        if seg_tasks and options.posture_seed_iterations and hand_tasks:
+        # (skipped when the start already shows the demonstrated codes, e.g. warm starts
+        # along a path: the seed would only cost iterations there)
+        on_branch = all(kin.posture_codes(p.side) == (p.upper_arm, p.forearm) for p in postures)
+        if seg_tasks and options.posture_seed_iterations and hand_tasks and not on_branch:
             for h in hand_tasks:
                 h.configure("soft", 0.0)
             for sg in seg_tasks:
@@ -482,8 +486,9 @@ def solve_ik(
                 h.configure("soft", 1.0)
             for sg in seg_tasks:
                 sg.scale(1.0)
-        n, converged = iterate("reach", options.max_iterations, options.step_tolerance * 100)
+        n, converged = iterate("reach", options.max_iterations, options.reach_step_tolerance)
         it += n
+        log.debug("reach: %d steps", n)
         if hand_tasks and options.polish_iterations:
             # weaken everything that competes with the hands; the posture found in "reach"
             # stays (it is a nearby optimum) while the hand error shrinks by the same factor
@@ -492,7 +497,7 @@ def solve_ik(
                 sg.scale(f)
             waist.configure("waist_upright", "soft", options.waist_regularization * f)
             arm_ref.configure("arm_regularization", "soft", options.arm_regularization * f)
-            n, converged = iterate("polish", options.polish_iterations, options.step_tolerance, close=0.05)
+            n, converged = iterate("polish", options.polish_iterations, options.step_tolerance, close=0.2)
             it += n
     finally:
         for n_, (lo, hi) in saved.items():

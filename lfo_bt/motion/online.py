@@ -60,6 +60,11 @@ class JerkLimitedTrajectory:
         q, dq, _ = self._traj.at_time(min(max(float(t), 0.0), self.duration))
         return np.asarray(q), np.asarray(dq)
 
+    def joint_targets(self, t: float) -> dict[str, float]:
+        """Joint positions at ``t`` as {joint name: [rad]}, the shape backends stream."""
+        q, _ = self.sample(t)
+        return dict(zip(self.joint_names, map(float, q)))
+
     def sample_full(self, t: float) -> MotionState:
         q, dq, ddq = self._traj.at_time(min(max(float(t), 0.0), self.duration))
         return MotionState(np.asarray(q), np.asarray(dq), np.asarray(ddq))

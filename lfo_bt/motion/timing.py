@@ -73,6 +73,11 @@ class TimedTrajectory:
         tt = self._t(t)
         return np.asarray(self._spline(tt)), np.asarray(self._spline(tt, 1))
 
+    def joint_targets(self, t: float) -> dict[str, float]:
+        """Joint positions at ``t`` as {joint name: [rad]}, the shape backends stream."""
+        q, _ = self.sample(t)
+        return dict(zip(self.joint_names, map(float, q)))
+
     def sample_acceleration(self, t: float | np.ndarray) -> np.ndarray:
         """Joint accelerations [rad/s²] at ``t`` [s]."""
         return np.asarray(self._spline(self._t(t), 2))
