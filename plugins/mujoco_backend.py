@@ -1,0 +1,319 @@
+"""The MuJoCo backend plugin: the G1 in a simulated scene, behind :class:`lfo_bt.backend.Backend`.
+
+Registered through the entry point ``mujoco = "plugins.mujoco_backend"`` like any
+third-party backend.  The scene is compiled once per backend; a reset with other seeds
+moves furniture by writing the static bodies' ``model.body_pos`` and places the free
+objects through their free joints — then only physics moves anything: the robot's
+position actuators, and contact.
+
+Control: one :meth:`MujocoBackend.step` is one control period (default 125 Hz) made of
+physics substeps (default 4 ms each, implicitfast, elliptic friction cones).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+from collections.abc import Mapping
+from pathlib import Path
+
+if not os.environ.get("DISPLAY"):
+    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering on headless machines
+
+import mujoco
+import numpy as np
+
+from lfo_bt import hookimpl
+from lfo_bt.backend import ArticulationState, HandContact, HandSide, ObjectPose, WorldState, hand_closure
+from lfo_bt.model.environment import EnvironmentModel
+from plugins.mujoco_render import Mp4Writer, offscreen_renderer, png_bytes
+from scenes.catalog import build_scene
+from scenes.g1 import ARM_JOINTS, HAND_BODIES, HAND_JOINTS, PALM_BODY, WAIST_JOINTS, hand_closure_targets
+
+__all__ = ["MujocoBackend", "make_backend", "lfo_bt_register_backends"]
+
+log = logging.getLogger("lfo_bt.plugins.mujoco")
+
+#: Bodies whose pose a reset may set: static furniture (offsets) — never written after reset.
+_FURNITURE_BODIES = ("table", "shelf", "cabinet", "fridge")
+
+
+class MujocoBackend:
+    """The G1 in a MuJoCo scene.  See :class:`lfo_bt.backend.Backend` for the contract.
+
+    ``model`` and ``data`` are public for tests and benchmarks that need simulator facts
+    (e.g. to measure the real-time factor); task code must go through the protocol.
+    """
+
+    name = "mujoco"
+
+    def __init__(
+        self,
+        scene: str = "kitchen",
+        seed: int | None = None,
+        randomize: bool = False,
+        timestep: float = 0.004,
+        control_rate: float = 125.0,
+        settle_time: float = 0.2,
+    ):
+        substeps = round(1.0 / (control_rate * timestep))
+        if substeps < 1 or abs(substeps * timestep * control_rate - 1.0) > 1e-6:
+            raise ValueError(f"control period 1/{control_rate} s is not a multiple of the timestep {timestep} s")
+        self.scene = scene
+        self.control_rate = float(control_rate)
+        self.substeps = substeps
+        self.settle_time = settle_time  # [s] physics run at reset so objects rest on their supports
+        self._built = build_scene(scene, seed=seed, randomize=randomize, timestep=timestep)
+        self.model: mujoco.MjModel = self._built.model
+        self.data = mujoco.MjData(self.model)
+        self.compile_time = self._built.compile_time
+        self.environment: EnvironmentModel = self._built.environment
+        self.layout = self._built.layout
+        self._index()
+        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        self._video: Mp4Writer | None = None
+        self._video_cfg: tuple[str, int, int, float] | None = None
+        self._next_frame_t = 0.0
+        self.reset(seed, randomize)
+
+    # --- indexing -------------------------------------------------------------------------
+    def _index(self) -> None:
+        m = self.model
+        self._act: dict[str, int] = {}
+        for a in range(m.nu):
+            j = int(m.actuator_trnid[a, 0])
+            self._act[mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j)] = a
+        self._joint_names = tuple(self._act)
+        self._jq = {n: int(m.jnt_qposadr[m.joint(n).id]) for n in self._joint_names}
+        self._jv = {n: int(m.jnt_dofadr[m.joint(n).id]) for n in self._joint_names}
+        self._q_idx = np.array([self._jq[n] for n in self._joint_names])
+        self._v_idx = np.array([self._jv[n] for n in self._joint_names])
+        self._geom_side = np.full(m.ngeom, -1, dtype=int)  # 0 right, 1 left
+        self._geom_kind = np.zeros(m.ngeom, dtype=int)  # 1 thumb, 2 finger, 0 palm/wrist
+        for k, side in enumerate(("right", "left")):
+            for b in HAND_BODIES[side]:
+                bid = m.body(b).id
+                for g in np.flatnonzero(m.geom_bodyid == bid):
+                    if m.geom_contype[g] or m.geom_conaffinity[g]:
+                        self._geom_side[g] = k
+                        self._geom_kind[g] = 1 if "thumb" in b else (2 if ("index" in b or "middle" in b) else 0)
+        self._body_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, i) or f"body{i}" for i in range(m.nbody)]
+        self._palm_id = {s: m.body(PALM_BODY[s]).id for s in ("right", "left")}
+        self._objects = {o.name: m.body(o.body).id for o in self.environment.objects}
+        self._obj_free = {}
+        for o in self.environment.objects:
+            bid = m.body(o.body).id
+            jid = int(m.body_jntadr[bid])
+            if jid < 0 or m.jnt_type[jid] != mujoco.mjtJoint.mjJNT_FREE:
+                raise RuntimeError(f"object {o.name!r} (body {o.body!r}) has no free joint")
+            self._obj_free[o.name] = (int(m.jnt_qposadr[jid]), int(m.jnt_dofadr[jid]))
+        self._art = {a.name: (a, int(m.jnt_qposadr[m.joint(a.joint).id]), int(m.jnt_dofadr[m.joint(a.joint).id])) for a in self.environment.articulations}
+        self._closure = {"right": 0.0, "left": 0.0}
+        self._force_buf = np.zeros(6)
+
+    # --- protocol -------------------------------------------------------------------------
+    def joint_names(self) -> tuple[str, ...]:
+        return self._joint_names
+
+    def reset(self, seed: int | None = None, randomize: bool = False) -> WorldState:
+        from scenes.kitchen.layout import environment_model, sample_layout
+
+        m, d = self.model, self.data
+        if self.scene == "kitchen":
+            layout = sample_layout(seed, randomize)
+            self.layout = layout
+            self.environment = environment_model(layout)
+            offsets = {
+                "table": layout.table_offset,
+                "shelf": tuple(a + b for a, b in zip(layout.table_offset, layout.shelf_offset)),
+                "cabinet": layout.cabinet_offset,
+                "fridge": layout.cabinet_offset,
+            }
+            for name, off in offsets.items():
+                m.body_pos[m.body(name).id] = off
+            poses = {
+                "cup": (layout.cup_position(), layout.cup_yaw),
+                "sponge": (layout.sponge_position(), layout.sponge_yaw),
+            }
+        else:  # pragma: no cover - only the kitchen exists so far
+            poses = {}
+        mujoco.mj_resetData(m, d)
+        for name, (p, yaw) in poses.items():
+            qa, _ = self._obj_free[name]
+            d.qpos[qa : qa + 3] = p
+            d.qpos[qa + 3 : qa + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+        d.ctrl[:] = 0.0
+        for n, a in self._act.items():
+            lo, hi = m.actuator_ctrlrange[a]
+            d.ctrl[a] = min(max(0.0, lo), hi)
+            d.qpos[self._jq[n]] = d.ctrl[a]
+        self._closure = {"right": 0.0, "left": 0.0}
+        mujoco.mj_forward(m, d)
+        for _ in range(int(round(self.settle_time / m.opt.timestep))):
+            mujoco.mj_step(m, d)
+        d.time = 0.0
+        self._next_frame_t = 0.0
+        return self.world()
+
+    def world(self) -> WorldState:
+        m, d = self.model, self.data
+        qpos, qvel = d.qpos, d.qvel
+        names = self._joint_names
+        jp = dict(zip(names, qpos[self._q_idx].tolist()))
+        jv = dict(zip(names, qvel[self._v_idx].tolist()))
+        targets = {n: float(d.ctrl[a]) for n, a in self._act.items()}
+        objects = {}
+        for name, (qa, va) in self._obj_free.items():
+            objects[name] = ObjectPose(qpos[qa : qa + 3].copy(), qpos[qa + 3 : qa + 7].copy(), qvel[va : va + 3].copy())
+        arts = {}
+        for name, (a, qa, va) in self._art.items():
+            arts[name] = ArticulationState(name, a.kind, float(qpos[qa]), float(qvel[va]), tuple(a.range))
+        palms = {}
+        for s, bid in self._palm_id.items():
+            T = np.eye(4)
+            T[:3, :3] = d.xmat[bid].reshape(3, 3)
+            T[:3, 3] = d.xpos[bid]
+            palms[s] = T
+        return WorldState(
+            time=float(d.time),
+            joint_positions=jp,
+            joint_velocities=jv,
+            joint_targets=targets,
+            objects=objects,
+            articulations=arts,
+            hands=self._hand_contacts(),
+            palms=palms,
+        )
+
+    def _hand_contacts(self) -> dict[str, HandContact]:
+        m, d = self.model, self.data
+        acc = {0: {}, 1: {}}
+        thumb = {0: set(), 1: set()}
+        finger = {0: set(), 1: set()}
+        n = d.ncon
+        if n:
+            g1 = d.contact.geom1[:n]
+            g2 = d.contact.geom2[:n]
+            s1, s2 = self._geom_side[g1], self._geom_side[g2]
+            for i in np.flatnonzero((s1 >= 0) | (s2 >= 0)):
+                if s1[i] >= 0 and s2[i] >= 0:
+                    continue  # hand on hand: not contact with the world
+                hand_g, other_g = (g1[i], g2[i]) if s1[i] >= 0 else (g2[i], g1[i])
+                side = int(self._geom_side[hand_g])
+                mujoco.mj_contactForce(m, d, int(i), self._force_buf)
+                f = abs(float(self._force_buf[0]))
+                body = self._body_names[m.geom_bodyid[other_g]]
+                acc[side][body] = acc[side].get(body, 0.0) + f
+                kind = self._geom_kind[hand_g]
+                if kind == 1:
+                    thumb[side].add(body)
+                elif kind == 2:
+                    finger[side].add(body)
+        out = {}
+        for k, side in enumerate(("right", "left")):
+            out[side] = HandContact(
+                side=side,  # type: ignore[arg-type]
+                force=float(sum(acc[k].values())),
+                bodies=frozenset(acc[k]),
+                force_by_body=dict(acc[k]),
+                thumb_bodies=frozenset(thumb[k]),
+                finger_bodies=frozenset(finger[k]),
+                closure=self._closure[side],
+            )
+        return out
+
+    def set_joint_targets(self, targets: Mapping[str, float]) -> None:
+        m, d = self.model, self.data
+        for n, v in targets.items():
+            a = self._act.get(n)
+            if a is None:
+                raise KeyError(f"no actuated joint {n!r}; e.g. {', '.join(WAIST_JOINTS + ARM_JOINTS['right'][:2])}, ...")
+            lo, hi = m.actuator_ctrlrange[a]
+            d.ctrl[a] = min(max(float(v), lo), hi)
+
+    def set_hand(self, side: HandSide, closure: float | str) -> None:
+        c = hand_closure(closure)
+        self._closure[side] = c
+        self.set_joint_targets(hand_closure_targets(side, c))
+
+    def hand_joint_names(self, side: HandSide) -> tuple[str, ...]:
+        return HAND_JOINTS[side]
+
+    def step(self, n: int = 1) -> WorldState:
+        self.advance(n)
+        return self.world()
+
+    def advance(self, n: int = 1) -> None:
+        """Like :meth:`step` without building a :class:`WorldState` (fast streaming)."""
+        m, d = self.model, self.data
+        for _ in range(int(n)):
+            for _ in range(self.substeps):
+                mujoco.mj_step(m, d)
+            if self._video is not None and d.time + 1e-9 >= self._next_frame_t:
+                self._record_frame()
+
+    def wait(self, seconds: float) -> WorldState:
+        return self.step(max(1, int(round(seconds * self.control_rate))))
+
+    # --- images ---------------------------------------------------------------------------
+    def _renderer(self, width: int, height: int) -> mujoco.Renderer:
+        key = (width, height)
+        if key not in self._renderers:
+            self._renderers[key] = offscreen_renderer(self.model, width, height)
+        return self._renderers[key]
+
+    def _rgb(self, camera: str | None, width: int, height: int) -> np.ndarray:
+        r = self._renderer(width, height)
+        r.update_scene(self.data, camera=camera or "overview")
+        return r.render()
+
+    def render(self, path: str | Path | None = None, camera: str | None = None, width: int = 640, height: int = 480) -> bytes:
+        png = png_bytes(self._rgb(camera, width, height))
+        if path is not None:
+            Path(path).write_bytes(png)
+        return png
+
+    def start_recording(self, path: str | Path, fps: float = 30.0, camera: str | None = None, width: int = 640, height: int = 480) -> None:
+        self.stop_recording()
+        self._video = Mp4Writer(path, width, height, fps)
+        self._video_cfg = (camera or "overview", width, height, fps)
+        self._next_frame_t = self.data.time
+        self._record_frame()
+
+    def _record_frame(self) -> None:
+        assert self._video is not None and self._video_cfg is not None
+        cam, w, h, fps = self._video_cfg
+        self._video.add(self._rgb(cam, w, h))
+        self._next_frame_t += 1.0 / fps
+
+    def stop_recording(self) -> Path | None:
+        if self._video is None:
+            return None
+        path = self._video.close()
+        log.info("video %s: %d frames", path, self._video.frames)
+        self._video = None
+        return path
+
+    def close(self) -> None:
+        self.stop_recording()
+        for r in self._renderers.values():
+            r.close()
+        self._renderers.clear()
+
+    def __enter__(self) -> "MujocoBackend":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def make_backend(scene: str = "kitchen", **options) -> MujocoBackend:
+    """Backend factory: ``make_backend("kitchen", seed=3, randomize=True)``."""
+    return MujocoBackend(scene, **options)
+
+
+@hookimpl
+def lfo_bt_register_backends(register) -> None:
+    """Offer the MuJoCo simulation as backend ``mujoco``."""
+    register("mujoco", make_backend)
