@@ -64,12 +64,12 @@ class MujocoBackend:
         self.control_rate = float(control_rate)
         self.substeps = substeps
         self.settle_time = settle_time  # [s] physics run at reset so objects rest on their supports
-        self._built = build_scene(scene, seed=seed, randomize=randomize, timestep=timestep)
-        self.model: mujoco.MjModel = self._built.model
+        self.built = build_scene(scene, seed=seed, randomize=randomize, timestep=timestep)
+        self.model: mujoco.MjModel = self.built.model
         self.data = mujoco.MjData(self.model)
-        self.compile_time = self._built.compile_time
-        self.environment: EnvironmentModel = self._built.environment
-        self.layout = self._built.layout
+        self.compile_time = self.built.compile_time
+        self.environment: EnvironmentModel = self.built.environment
+        self.layout = self.built.layout
         self._index()
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
         self._video: Mp4Writer | None = None

@@ -24,9 +24,13 @@ log = logging.getLogger("lfo_bt.plugins.mujoco_render")
 
 
 def _use_egl_if_headless() -> None:
-    if os.environ.get("DISPLAY") or os.environ.get("MUJOCO_GL", "").lower() not in ("", "glfw"):
+    if os.environ.get("DISPLAY"):
         return
     from mujoco.rendering.classic import gl_context
+
+    current = getattr(gl_context, "GLContext", None)
+    if current is not None and not getattr(current, "__module__", "").startswith("mujoco.glfw"):
+        return  # EGL or OSMesa already chosen through MUJOCO_GL
 
     try:
         from mujoco.egl import GLContext as EGLContext

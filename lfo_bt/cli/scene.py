@@ -1,0 +1,71 @@
+"""``lfo-bt scene NAME [--save FILE.xml] [--png FILE.png]``: build a scene, robot included.
+
+``--save`` writes the compiled scene as one MJCF file that plain
+``mujoco.MjModel.from_xml_path`` loads (mesh paths are absolute, into the installed
+``example-robot-data``); ``--png`` renders it offscreen from the overview camera.
+``--seed``/``--randomize`` pick the same layout a backend reset with those values gives.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+from pathlib import Path
+
+from lfo_bt.errors import BadInput
+
+CAMERAS = ("overview", "side", "front", "top")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("scene", help="build a MuJoCo scene: save its MJCF, render a PNG", description=__doc__)
+    p.add_argument("name", metavar="NAME", help="scene name, e.g. kitchen")
+    p.add_argument("--save", metavar="FILE.xml", help="write the compiled scene as one MJCF file")
+    p.add_argument("--png", metavar="FILE.png", help="render the scene offscreen to a PNG")
+    p.add_argument("--camera", default="overview", choices=CAMERAS, help="camera for --png (default: overview)")
+    p.add_argument("--size", default="960x720", metavar="WxH", help="PNG size in pixels (default 960x720)")
+    p.add_argument("--seed", type=int, default=None, help="seed for --randomize")
+    p.add_argument("--randomize", action="store_true", help="randomize object start poses and furniture offsets")
+    p.set_defaults(func=run)
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        w, h = (int(v) for v in args.size.lower().split("x"))
+    except ValueError:
+        raise BadInput("lfo-bt scene", f"--size must look like 960x720, not {args.size!r}") from None
+    backend = None
+    if args.png:
+        from plugins.mujoco_backend import MujocoBackend
+
+        backend = MujocoBackend(args.name, seed=args.seed, randomize=args.randomize)
+        built = backend.built
+    else:
+        from scenes.catalog import build_scene
+
+        built = build_scene(args.name, seed=args.seed, randomize=args.randomize)
+    try:
+        print(f"scene {built.name}: {built.model.nbody} bodies, {built.model.nu} actuators, compiled in {built.compile_time:.2f} s")
+        if args.save:
+            _atomic_write(Path(args.save), built.spec.to_xml().encode())
+            print(f"wrote {args.save}")
+        if backend is not None:
+            _atomic_write(Path(args.png), backend.render(camera=args.camera, width=w, height=h))
+            print(f"wrote {args.png}")
+    finally:
+        if backend is not None:
+            backend.close()
+    return 0
