@@ -204,8 +204,10 @@ class IKOptions:
 
     max_iterations: int = 100  # "reach" phase
     posture_seed_iterations: int = 15  # "posture" phase (0 disables)
-    polish_iterations: int = 40  # "polish" phase (0 disables)
-    polish_factor: float = 0.01  # posture and regularization weights × this in "polish"
+    polish_iterations: int = 80  # "polish" phase (0 disables); most solves stop after a few
+    polish_factor: float = 0.01  # posture weights × this in "polish"
+    polish_regularization_factor: float = 1e-4  # waist/arm regularization × this in "polish"
+    #   (at full stretch even 5e-5 on the waist cost 1 mm of hand error)
     min_iterations: int = 2
     max_step: float = 0.15  # largest joint change per QP step [rad] (keeps the linearized
     #                        self-collision constraint valid between steps)
@@ -215,7 +217,7 @@ class IKOptions:
     orientation_tolerance: float = math.radians(1.0)  # [rad]
     posture_weight: float = 5e-3
     pole_offset_deg: float = 5.0  # aim place-high / place-low this far off the pole
-    waist_regularization: float = 1e-3  # pulls the torso upright
+    waist_regularization: float = 5e-2  # pulls the torso upright (posture tasks are torso-relative)
     arm_regularization: float = 1e-5  # pulls arms toward the start configuration
     damping: float = 1e-6  # placo regularization of the step
     self_collision: bool = True
@@ -273,8 +275,36 @@ def _hand_residual(kin: RobotKinematics, t: HandTarget) -> HandResidual:
     return HandResidual(pos_err, ori, p_tool)
 
 
+def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Smallest rotation taking unit vector ``a`` onto unit vector ``b``."""
+    v = np.cross(a, b)
+    c = float(a @ b)
+    if c < -1.0 + 1e-9:  # opposite: half-turn about any axis normal to a
+        n = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+        n /= np.linalg.norm(n)
+        return 2.0 * np.outer(n, n) - np.eye(3)
+    K = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    return np.eye(3) + K + K @ K / (1.0 + c)
+
+
+def _basis_with_third(axis: np.ndarray) -> np.ndarray:
+    """Rows: two unit vectors normal to ``axis``, then ``axis`` (an orthonormal basis)."""
+    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = np.cross(axis, helper)
+    e1 /= np.linalg.norm(e1)
+    return np.array([e1, np.cross(axis, e1), axis])
+
+
 class _SegmentAxis:
-    """Keeps one arm segment's axis-alignment task pointed at its code, in the moving torso frame."""
+    """Points one arm segment along its code, *relative to the torso* (the body frame).
+
+    A placo relative-orientation task between ``torso_link`` and the segment's link, masked
+    to the two rotation components normal to the segment (its twist stays free), re-aimed
+    every step at the smallest rotation that turns the segment onto the code direction.
+    Being relative, its Jacobian sees that turning the waist turns arm and target alike –
+    a world-frame axis-align task instead let the QP lean the torso to "help" the posture
+    (measured: the waist ran to its ±0.52 rad limits on a simple approach).
+    """
 
     def __init__(self, solver, kin: RobotKinematics, side: str, which: int, code: Direction, weight: float, pole_deg: float):
         self.kin = kin
@@ -283,7 +313,8 @@ class _SegmentAxis:
         # the task acts on the link that carries the segment's distal end
         self.frame = f"{side}_shoulder_yaw_link" if which == 0 else f"{side}_elbow_link"
         self.d_body = direction_vector(code, pole_deg)
-        self.task = solver.add_axisalign_task(self.frame, np.array([0.0, 0.0, -1.0]), np.array([0.0, 0.0, -1.0]))
+        self.task = solver.add_relative_orientation_task(BODY_FRAME, self.frame, np.eye(3))
+        self.task.mask.set_axises("xy", "custom")
         self.name = f"{side}_{'upper_arm' if which == 0 else 'forearm'}_posture"
         self.weight = weight
         self.task.configure(self.name, "soft", weight)
@@ -294,11 +325,14 @@ class _SegmentAxis:
 
     def update(self) -> None:
         k = self.kin
+        T_world_body = k.T_world_frame(BODY_FRAME)
+        R_body_world = T_world_body[:3, :3].T
         pa, pb = k.T_world_frame(self.a)[:3, 3], k.T_world_frame(self.b)[:3, 3]
-        R_world_link = k.T_world_frame(self.frame)[:3, :3]
-        seg = pb - pa
-        self.task.axis_frame = R_world_link.T @ (seg / np.linalg.norm(seg))
-        self.task.targetAxis_world = k.T_world_frame(BODY_FRAME)[:3, :3] @ self.d_body
+        seg = R_body_world @ (pb - pa)
+        seg /= np.linalg.norm(seg)
+        R_body_link = R_body_world @ k.T_world_frame(self.frame)[:3, :3]
+        self.task.R_a_b = _rotation_between(seg, self.d_body) @ R_body_link
+        self.task.mask.R_custom_world = _basis_with_third(seg)
 
 
 class _HandTask:
@@ -480,8 +514,17 @@ def solve_ik(
                 h.configure("soft", 0.0)
             for sg in seg_tasks:
                 sg.scale(1.0 / options.posture_weight)
+            # waist locked here: the posture targets live in the torso frame but are only
+            # re-aimed between steps, so the QP would otherwise "help" them by turning the
+            # torso – and chase its own target
+            if not options.lock_waist:
+                for j in WAIST_JOINTS:
+                    solver.mask_dof(j)
             n, _ = iterate("posture", options.posture_seed_iterations, 1e-4)
             it += n
+            if not options.lock_waist:
+                for j in WAIST_JOINTS:
+                    solver.unmask_dof(j)
             for h in hand_tasks:
                 h.configure("soft", 1.0)
             for sg in seg_tasks:
@@ -495,8 +538,9 @@ def solve_ik(
             f = options.polish_factor
             for sg in seg_tasks:
                 sg.scale(f)
-            waist.configure("waist_upright", "soft", options.waist_regularization * f)
-            arm_ref.configure("arm_regularization", "soft", options.arm_regularization * f)
+            fr = options.polish_regularization_factor
+            waist.configure("waist_upright", "soft", options.waist_regularization * fr)
+            arm_ref.configure("arm_regularization", "soft", options.arm_regularization * fr)
             n, converged = iterate("polish", options.polish_iterations, options.step_tolerance, close=0.2)
             it += n
     finally:
