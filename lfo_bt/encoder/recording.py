@@ -8,7 +8,7 @@ in one place for every sensor, what is repairable:
 
 * a frame with no body, an untracked joint, a NaN: filled by linear interpolation in time
   when the gap is short (≤ :data:`MAX_GAP_S`), held at the ends of the clip;
-* a joint that jumps away from its neighbours for a few frames (a body tracker swapping
+* a joint that jumps away and back within a few frames (a body tracker swapping
   left and right, or flipping an elbow) is treated as missing and filled the same way;
 * anything longer is refused with :class:`~lfo_bt.errors.BadInput` naming the file, the
   frame and the joint: the encoder would otherwise read postures that nobody made.
@@ -47,10 +47,10 @@ __all__ = [
 
 #: Longest gap in a joint's track the reader fills by interpolation [s].
 MAX_GAP_S = 0.25
-#: A joint farther than this from the running median of its own track is an outlier [m].
-OUTLIER_M = 0.15
-#: Half-width of the running-median window used for outliers [frames].
-_HALF_WINDOW = 4
+#: A joint that jumps farther than this in one frame and back is an outlier [m].
+OUTLIER_M = 0.12
+#: Longest excursion (swap, flip) treated as an outlier rather than motion [frames].
+MAX_EXCURSION_FRAMES = 8
 
 
 @runtime_checkable
@@ -96,26 +96,37 @@ def _check_pose(T: np.ndarray, source: str, where: str) -> np.ndarray:
     return T
 
 
-def _running_median(x: np.ndarray, half: int) -> np.ndarray:
-    """NaN-aware running median along axis 0 of (T, …) with edge padding."""
-    pad = np.concatenate([np.repeat(x[:1], half, 0), x, np.repeat(x[-1:], half, 0)], axis=0)
-    win = np.lib.stride_tricks.sliding_window_view(pad, 2 * half + 1, axis=0)
-    with np.errstate(all="ignore"), _quiet():
-        return np.nanmedian(win, axis=-1)
+def _excursions(x: np.ndarray, valid: np.ndarray, jump: float, max_len: int) -> np.ndarray:
+    """Frames where one joint's track leaves and comes back within ``max_len`` frames.
 
-
-class _quiet:
-    """Silence numpy's 'All-NaN slice' warning: an all-missing window is handled after."""
-
-    def __enter__(self):
-        import warnings
-
-        self._w = warnings.catch_warnings()
-        self._w.__enter__()
-        warnings.simplefilter("ignore", RuntimeWarning)
-
-    def __exit__(self, *exc):
-        self._w.__exit__(*exc)
+    A body tracker swapping left and right, or flipping an elbow, moves a joint by tens of
+    centimetres in one frame and back again a few frames later; a hand never does (peak
+    speeds of 2–3 m/s are under 0.1 m per frame at 30 Hz).  A jump over ``jump`` [m] that a
+    later jump undoes — the track returns to where it left, give or take the motion in
+    between — marks the frames in between.  Speed-independent, unlike a running median,
+    so fast waves and wiping strokes are left alone.
+    """
+    T = len(x)
+    out = np.zeros(T, bool)
+    good = np.flatnonzero(valid)
+    if good.size < 3:
+        return out
+    steps = np.linalg.norm(np.diff(x[good], axis=0), axis=1)
+    spikes = np.flatnonzero(steps > jump)  # jump between good[k] and good[k+1]
+    used = -1
+    for a in spikes:
+        if a <= used:
+            continue
+        before = x[good[a]]
+        for b in spikes[spikes > a]:
+            if good[b + 1] - good[a + 1] > max_len:
+                break
+            after = x[good[b + 1]]
+            if np.linalg.norm(after - before) < jump * 0.5 + 0.03 * (good[b + 1] - good[a]):
+                out[good[a + 1]:good[b + 1]] = True
+                used = b
+                break
+    return out
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -180,16 +191,13 @@ def assemble_demonstration(
 
     repairs: list[str] = []
     T = t.size
-    if T >= 2 * _HALF_WINDOW + 1:
-        med = _running_median(P, _HALF_WINDOW)
-        dev = np.linalg.norm(P - med, axis=2)
-        out = np.isfinite(dev) & (dev > OUTLIER_M)
+    for j, name in enumerate(joint_names):
+        out = _excursions(P[:, j], np.isfinite(P[:, j, 0]), OUTLIER_M, MAX_EXCURSION_FRAMES)
         if out.any():
-            for j in np.flatnonzero(out.any(axis=0)):
-                repairs.append(f"{joint_names[j]}: {int(out[:, j].sum())} outlier frame(s) (> {OUTLIER_M} m off "
-                               "its running median) treated as missing")
-            P[out] = np.nan
-            C[out] = 0.0
+            repairs.append(f"{name}: {int(out.sum())} frame(s) jumped > {OUTLIER_M} m and back (tracker swap or "
+                           "flip), treated as missing")
+            P[out, j] = np.nan
+            C[out, j] = 0.0
 
     rate = 1.0 / float(np.median(np.diff(t))) if T > 1 else 30.0
     keep = np.ones(len(joint_names), bool)

@@ -1,0 +1,139 @@
+"""The task detector (paper Sec. IV-B): verbs in utterance order, disambiguated by the hand.
+
+The instruction's verbs, looked up in the knowledge base (Table III, owned by the task
+plugins, :mod:`lfo_bt.verbs`), give one or more candidate GMR sequences.  Each candidate
+is laid over the manipulation — the frames between the grasp pause and the release pause —
+and every task plugin of the candidate scores its own segment (``fit``); the candidate
+with the best total wins ("open": does the hand slide along a line or swing on an arc?).
+
+How a candidate is laid over the manipulation follows the tasks' control class
+(Sec. III-C): a force-goal task that *opens* a sequence (PC-NC, OP-PR, OR-RV) covers the hand's first
+:data:`TRANSITION_M`, one that *closes* it (NC-PC, PR-OP, RV-OR) the last
+(:func:`transition_cuts`); the position or hybrid task in between gets the rest.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from lfo_bt.encoder.grasp import GraspEvents
+from lfo_bt.encoder.segment import EncoderContext, Segment
+from lfo_bt.errors import BadInput
+from lfo_bt.model.demonstration import Demonstration
+from lfo_bt.model.states import GRASP, RELEASE
+from lfo_bt.plugins import Registry
+from lfo_bt.verbs import VerbMatch, find_verbs, gmr_sequences, tokenize
+
+__all__ = ["TaskDetector", "DetectedTasks", "TRANSITION_M", "layout_segments", "transition_cuts", "transition_length"]
+
+#: Hand travel a contact transition (detach / attach) takes at most [m] …
+TRANSITION_M = 0.05
+#: … and at most this fraction of the whole manipulation path.
+TRANSITION_FRACTION = 0.25
+
+
+@dataclass(frozen=True)
+class DetectedTasks:
+    verbs: list[VerbMatch]
+    candidates: list[list[str]]
+    scores: list[float]  #: fit total per candidate
+    sequence: list[str]  #: the chosen GMR sequence, grasp … release
+    segments: list[Segment]  #: one per task of ``sequence``
+
+
+def transition_cuts(p: np.ndarray) -> tuple[int, int]:
+    """Where a detaching transition ends and an attaching one begins, in a manipulation path.
+
+    ``p`` (N, 3) [m] runs from the end of the grasp pause to the start of the release
+    pause.  The head ends at the first frame the hand is :func:`transition_length` from
+    where it started, the tail begins at the last frame it is that far from where it
+    stops.  Straight-line distances, not arc length: tracker jitter inflates arc length on
+    slow motions, never a distance between two points.  Returns indices into ``p``.
+    """
+    trans = transition_length(p)
+    d0 = np.linalg.norm(p - p[0], axis=1)
+    d1 = np.linalg.norm(p - p[-1], axis=1)
+    far0 = np.flatnonzero(d0 >= trans)
+    far1 = np.flatnonzero(d1 >= trans)
+    a = int(far0[0]) if far0.size else 1
+    b = int(far1[-1]) if far1.size else len(p) - 2
+    return a, max(b, a + 1)
+
+
+def transition_length(p: np.ndarray) -> float:
+    """Hand travel of a contact transition [m]: :data:`TRANSITION_M`, or a quarter of a short stroke."""
+    return min(TRANSITION_M, TRANSITION_FRACTION * max(float(np.linalg.norm(p[-1] - p[0])), 0.01))
+
+
+def layout_segments(sequence: list[str], events: GraspEvents, registry: Registry) -> list[Segment]:
+    """Frames of every task of ``sequence`` (grasp and release included)."""
+    hand = events.hand
+    m0, m1 = events.grasp_pause[1], events.release_pause[0]
+    if m1 <= m0 + 2:
+        raise BadInput("encoder", "the hand does not move between the grasp and the release")
+    middle = sequence[1:-1]
+    ca, cb = transition_cuts(hand.p[m0:m1 + 1])
+    head = len(middle) > 1 and registry.task(middle[0]).control == "force"
+    tail = len(middle) > 1 and registry.task(middle[-1]).control == "force"
+    cut_a = m0 + ca if head else m0
+    cut_b = m0 + cb if tail else m1
+    cut_b = max(cut_b, cut_a + 1)
+    bounds: list[tuple[int, int, str]] = []
+    body = [t for i, t in enumerate(middle) if not ((i == 0 and head) or (i == len(middle) - 1 and tail))]
+    if head:
+        bounds.append((m0, cut_a, "head"))
+    if body:
+        edges = np.linspace(cut_a, cut_b, len(body) + 1).round().astype(int)
+        for k in range(len(body)):
+            bounds.append((int(edges[k]), int(edges[k + 1]), "body"))
+    if tail:
+        bounds.append((cut_b, m1, "tail"))
+    segs = [Segment(GRASP, 0, "grasp", 0, events.grasp_frame, hand)]
+    for i, (t, (a, b, role)) in enumerate(zip(middle, bounds), start=1):
+        segs.append(Segment(t, i, role, a, b, hand))
+    segs.append(Segment(RELEASE, len(sequence) - 1, "release", events.release_frame, len(hand.t) - 1, hand))
+    return segs
+
+
+class TaskDetector:
+    """Verbs → candidate sequences → the one the hand trajectory fits best."""
+
+    def __init__(self, registry: Registry):
+        self.registry = registry
+
+    def verbs(self, demo: Demonstration) -> list[VerbMatch]:
+        text = demo.instruction.text
+        found = find_verbs(text, self.registry)
+        if not found:
+            words = [w for w, _ in tokenize(text)]
+            if not words:
+                raise BadInput(demo.sensor.source, [("lfo_bt.instruction", "no instruction: say what you do "
+                                                     "(lfo-bt encode --instruction \"Open the fridge.\")")])
+            raise BadInput(demo.sensor.source, [("lfo_bt.instruction", f"{text!r}: no known verb — "
+                                                 f"{', '.join(repr(w.lower()) for w in words[:1])} is unknown "
+                                                 "(the verb knowledge base, Table III: lfo-bt verbs)")])
+        return found
+
+    def detect(self, demo: Demonstration, events: GraspEvents, make_context) -> DetectedTasks:
+        """``make_context(sequence, segments)`` builds the :class:`EncoderContext` for fits."""
+        verbs = self.verbs(demo)
+        candidates = gmr_sequences(verbs, self.registry)
+        if not candidates:
+            said = ", ".join(f"{v.lemma}: {' or '.join('-'.join(c) for c in v.candidates)}" for v in verbs)
+            raise BadInput(demo.sensor.source, [("lfo_bt.instruction", f"the verbs do not chain into one grasp-"
+                                                 f"manipulation-release operation ({said})")])
+        scores: list[float] = []
+        laid: list[list[Segment]] = []
+        for seq in candidates:
+            segs = layout_segments(seq, events, self.registry)
+            ctx: EncoderContext = make_context(seq, segs)
+            total = 0.0
+            if len(candidates) > 1:
+                for seg in segs[1:-1]:
+                    total += float(self.registry.plugin(seg.task_type).fit(seg, ctx))
+            scores.append(total)
+            laid.append(segs)
+        best = int(np.argmax(scores))
+        return DetectedTasks(verbs, candidates, scores, candidates[best], laid[best])

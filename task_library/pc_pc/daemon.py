@@ -1,0 +1,21 @@
+"""Encoder daemon of PC-PC (paper Sec. IV-C): plane fit of the hand; the force presses along -normal, the axis orthogonal to the allowed motion.
+
+The mechanics are shared with the other daemons in :mod:`lfo_bt.encoder.daemons`.
+"""
+
+from __future__ import annotations
+
+from lfo_bt.encoder import daemons
+from lfo_bt.encoder.segment import EncoderContext, Segment
+
+__all__ = ["encode", "fit"]
+
+
+def encode(segment: Segment, context: EncoderContext):
+    """Fill this task's skill parameters from its demonstration segment."""
+    return daemons.plane(segment, context)
+
+
+def fit(segment: Segment, context: EncoderContext) -> float:
+    """How well the segment fits this task (higher is better)."""
+    return daemons.fit_plane_score(segment, context)
