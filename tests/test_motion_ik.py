@@ -176,3 +176,13 @@ def test_bad_inputs_are_refused():
         HandTarget("right", np.zeros(3), "full", R_world_palm=np.diag([1.0, 1.0, -1.0]))
     with pytest.raises(ValueError):
         PostureTarget("right", "nowhere", "forward-middle")
+
+
+def test_two_hands_to_one_point_do_not_collide(kin):
+    """Both hands asked for the same spot: the arm–arm pairs keep them apart."""
+    p = np.array([0.30, 0.0, 0.90])
+    res = solve_ik(kin, [HandTarget("right", p, "none"), HandTarget("left", p, "none")], q_start=ZERO,
+                   options=IKOptions(raise_on_failure=False))
+    assert res.min_collision_distance > 0.0
+    gap = np.linalg.norm(res.hands["right"].p_world_tool - res.hands["left"].p_world_tool)
+    assert gap > 0.04  # two palms (4.5 cm thick boxes) cannot share a point

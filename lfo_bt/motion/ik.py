@@ -3,9 +3,21 @@
 Why: a decoder leaf knows *where* a hand must go (computed on site from the object's pose)
 and *how the human held the arm* (the demonstrated 26-direction codes of upper arm and
 forearm, paper Sec. III-B).  This module turns both into joint positions: the hand target
-is the main (heavily weighted soft) task, the posture codes are lighter axis-alignment
-tasks in the redundancy that is left (elbow swivel + 3 waist joints), and joint limits and
-self-collision are constraints.
+is the main (heavily weighted soft) task, the posture codes are lighter segment-direction
+tasks (torso-relative, see :class:`_SegmentAxis`) in the redundancy that is left (elbow
+swivel + 3 waist joints), and joint limits and self-collision are constraints.
+
+Solve phases: "posture" (only when the start does not already show the demonstrated codes:
+bend the arm into the demonstrated shape, so the hand task keeps that branch), "reach"
+(hand + posture), "polish" (posture and regularization weakened so the hand lands to
+< 0.2 mm).  Each QP step is bounded (``IKOptions.max_step``) so the linearized
+self-collision constraint stays valid between steps.
+
+Self-collision: placo's ``AvoidSelfCollisionsKinematicsConstraint`` (hard, margin 1 cm) on
+primitive shapes that :mod:`lfo_bt.motion.kinematics` adds to the mesh-free URDF (torso,
+pelvis, head boxes; upper arm, forearm, wrist cylinders; palm+finger boxes), for the pairs
+trunk × arm links and distal right × distal left.  Box–box contacts settle up to ~5 mm
+inside the margin (linearization), never into penetration in our tests.
 
 Design (mink style): :func:`solve_ik` is the pure core – robot model in, result out, no
 hidden state beyond the model's configuration it writes; :class:`WholeBodyIK` is a thin
