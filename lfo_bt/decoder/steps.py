@@ -16,8 +16,6 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-import numpy as np
-
 from lfo_bt.errors import TaskFailure
 
 __all__ = ["Step", "StepContext", "Follow", "Hand", "Servo", "Wait"]
@@ -50,7 +48,7 @@ class Step:
 
 @dataclass
 class Follow(Step):
-    """Stream a timed joint trajectory (``trajectory.duration`` [s], ``sample(t) -> {joint: q}``),
+    """Stream a timed joint trajectory (``trajectory.duration`` [s], ``joint_targets(t) -> {joint: q}``),
     then hold its last point for ``settle`` seconds; ``until(world)`` ends it early."""
 
     trajectory: Any
@@ -62,7 +60,7 @@ class Follow(Step):
     def advance(self, ctx: StepContext) -> bool:
         self.t += ctx.dt
         tt = min(self.t, self.trajectory.duration)
-        ctx.command_joints(self.trajectory.sample(tt))
+        ctx.command_joints(self.trajectory.joint_targets(tt))
         if self.until is not None and self.until(ctx.world()):
             return True
         return self.t >= self.trajectory.duration + self.settle
@@ -137,6 +135,3 @@ class Wait(Step):
         self.t += ctx.dt
         return self.t >= self.duration
 
-
-def angle_deg(x: float) -> float:
-    return float(np.degrees(x))

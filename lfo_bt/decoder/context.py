@@ -1,0 +1,228 @@
+"""What a decoder behaviour works with: the backend, the environment model, motion
+planning from the measured state, and the world queries the guards share.
+
+One :class:`DecoderContext` per run.  It caches the world state once per control cycle
+(guards and leaves read it many times; the backend builds it once), remembers what each
+hand holds, records why the tree failed, and owns the safe stop: a jerk-limited ruckig
+brake from the last commanded joint state, streamed until the arm rests.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from lfo_bt.backend import Backend, WorldState
+from lfo_bt.errors import PlanningError, TaskFailure
+from lfo_bt.model.posture import PostureSequence
+from lfo_bt.motion.ik import PostureTarget
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, limits_arrays
+from lfo_bt.motion.online import stop_trajectory
+from lfo_bt.motion.primitives import Primitives
+from lfo_bt.motion.timing import TimedTrajectory, time_parameterize
+from lfo_bt.tasks import Check
+
+__all__ = ["DecoderContext"]
+
+
+class DecoderContext:
+    """Shared state of one run on one backend.
+
+    ``force_override`` [N] replaces every task's modelled force magnitude (``--force``).
+    ``velocity_scale`` / ``acceleration_scale`` scale the joint limits the planner uses.
+    """
+
+    def __init__(
+        self,
+        backend: Backend,
+        force_override: float | None = None,
+        velocity_scale: float = 0.6,
+        acceleration_scale: float = 0.6,
+    ):
+        self.backend = backend
+        self.environment = backend.environment
+        self.dt = 1.0 / float(backend.control_rate)
+        self.force_override = force_override
+        self.velocity_scale = velocity_scale
+        self.acceleration_scale = acceleration_scale
+        self.primitives = Primitives(backend, velocity_scale, acceleration_scale)
+        self.held: dict[str, str | None] = {"right": None, "left": None}
+        self.active_hand = "right"
+        self.failures: list[tuple[str, str]] = []
+        self.planned: list[tuple[str, float]] = []  #: (what, toppra duration [s]) of every planned path
+        self.notes: dict[str, Any] = {}  #: per-run measurements tasks leave for the report
+        self._world: WorldState | None = None
+        self._lim = limits_arrays(CONTROLLED_JOINTS)
+        w = self.world()
+        self._q_cmd = w.q(CONTROLLED_JOINTS)
+        self._dq_cmd = np.zeros(len(CONTROLLED_JOINTS))
+
+    # --- the clock and the world ----------------------------------------------------------
+    def world(self) -> WorldState:
+        if self._world is None:
+            self._world = self.backend.world()
+        return self._world
+
+    def time(self) -> float:
+        return self.world().time
+
+    def step(self) -> None:
+        """Advance the backend one control period."""
+        self._world = self.backend.step(1)
+
+    # --- commands -------------------------------------------------------------------------
+    def command_joints(self, q: Mapping[str, float]) -> None:
+        self.backend.set_joint_targets(q)
+        new = self._q_cmd.copy()
+        for i, n in enumerate(CONTROLLED_JOINTS):
+            if n in q:
+                new[i] = q[n]
+        self._dq_cmd = (new - self._q_cmd) / self.dt
+        self._q_cmd = new
+
+    def command_hand(self, side: str, closure: float) -> None:
+        self.backend.set_hand(side, closure)  # type: ignore[arg-type]
+
+    def safe_stop(self, max_time: float = 2.0) -> float:
+        """Brake the arms from the last commanded state with ruckig; returns its duration [s].
+
+        Velocity is clipped to the limits first: a finite-difference estimate of a jump
+        (e.g. the first target of a new trajectory) is not a real speed.
+        """
+        dq = np.clip(self._dq_cmd, -self._lim["velocity"], self._lim["velocity"])
+        try:
+            stop = stop_trajectory(self._q_cmd, dq)
+        except PlanningError:
+            self.backend.set_joint_targets(dict(zip(CONTROLLED_JOINTS, self._q_cmd.tolist())))
+            return 0.0
+        n = min(int(math.ceil(stop.duration / self.dt)), int(max_time / self.dt))
+        for k in range(1, n + 1):
+            self.backend.set_joint_targets(stop.joint_targets(k * self.dt))
+            self.step()
+        self._q_cmd, self._dq_cmd = stop.sample(stop.duration)[0], np.zeros_like(self._dq_cmd)
+        self.notes["safe_stop_s"] = round(stop.duration, 3)
+        return stop.duration
+
+    # --- planning -------------------------------------------------------------------------
+    def force(self, skill: Any, default: float = 5.0) -> float:
+        """The force magnitude to regulate [N]: ``--force`` if given, else the model's."""
+        if self.force_override is not None:
+            return self.force_override
+        return float(getattr(skill, "force", default))
+
+    def tool_pose(self, side: str, p_palm_tool: Sequence[float]) -> np.ndarray:
+        return self.primitives.tool_pose(side, p_palm_tool, self.world())
+
+    def plan(
+        self,
+        side: str,
+        poses: Sequence[np.ndarray],
+        p_palm_tool: Sequence[float],
+        postures: Sequence[PostureTarget] | Sequence[Sequence[PostureTarget]] = (),
+        what: str = "move",
+        speed: float = 1.0,
+    ) -> TimedTrajectory:
+        """IK through tool ``poses`` from the measured joints, then toppra timing.
+
+        Starts from the *commanded* joints when the arm is still settling onto them, so a
+        new path joins the previous one without a step.  ``speed`` (0, 1] scales the limits
+        further (slow contact approaches).  Raises :class:`PlanningError` (a TaskFailure).
+        """
+        if not poses:
+            raise PlanningError(f"{what}: empty path")
+        q0 = self._q_cmd
+        self.primitives.ik.set_q(dict(zip(CONTROLLED_JOINTS, q0)))
+        from lfo_bt.motion.ik import HandTarget
+
+        wps = [[HandTarget.from_pose(side, T, p_palm_tool)] for T in poses]
+        try:
+            Q = self.primitives.ik.solve_path(wps, postures, max_joint_step=0.35)
+        except PlanningError as exc:
+            raise PlanningError(f"{what}: no motion: {exc}") from None
+        traj = time_parameterize(
+            np.vstack([q0, Q]), CONTROLLED_JOINTS, self.velocity_scale * speed, self.acceleration_scale * speed
+        )
+        self.planned.append((what, traj.duration))
+        return traj
+
+    def postures(self, posture: PostureSequence | None, side: str, n: int, t0: float | None, t1: float | None) -> list[list[PostureTarget]]:
+        """The demonstrated arm posture for each of ``n`` path samples (time-aligned with
+        the task's segment of the demonstration), as soft IK targets."""
+        if posture is None or not posture.frames:
+            return [[] for _ in range(n)]
+        a = posture.frames[0].t if t0 is None else t0
+        b = posture.frames[-1].t if t1 is None else t1
+        out = []
+        for i in range(n):
+            f = posture.at(a + (b - a) * (i + 1) / max(n, 1))
+            up = getattr(f, f"{side}_upper_arm")
+            fore = getattr(f, f"{side}_forearm")
+            out.append([PostureTarget(side, up, fore)])
+        return out
+
+    # --- world queries shared by guards and tasks -----------------------------------------
+    def body_of(self, name: str) -> str:
+        """The MuJoCo body a hand touches when it holds ``name`` (object or articulation)."""
+        for o in self.environment.objects:
+            if o.name == name:
+                return o.body
+        for a in self.environment.articulations:
+            if a.name == name:
+                return getattr(a, "body", None) or a.name.replace("-", "_")
+        known = [o.name for o in self.environment.objects] + [a.name for a in self.environment.articulations]
+        raise TaskFailure(f"no object or articulation {name!r} in scene {self.environment.scene!r}; known: {', '.join(known)}")
+
+    def is_articulation(self, name: str) -> bool:
+        return any(a.name == name for a in self.environment.articulations)
+
+    def held_object(self, side: str) -> str | None:
+        return self.held.get(side)
+
+    def tilt_deg(self, obj: str, world: WorldState | None = None) -> float:
+        w = world or self.world()
+        return math.degrees(w.objects[obj].tilt)
+
+    def grasp_precondition(self, grasp: Any) -> Check:
+        """Before a grasp: the object is where the environment model says, the hand is free."""
+        s = grasp.skill
+        w = self.world()
+        try:
+            body = self.body_of(s.object)
+        except TaskFailure as exc:
+            return Check(False, str(exc))
+        if self.held.get(s.hand) is not None:
+            return Check(False, f"the {s.hand} hand already holds {self.held[s.hand]}")
+        if w.hands[s.hand].bodies - {body}:
+            return Check(False, f"the {s.hand} hand is not free: it touches {', '.join(sorted(w.hands[s.hand].bodies))}")
+        try:
+            area = self.environment.area(s.location)
+        except KeyError as exc:
+            return Check(False, str(exc.args[0]))
+        if self.is_articulation(s.object):
+            return Check(True, f"{s.object} present; {s.hand} hand free")
+        if s.object not in w.objects:
+            return Check(False, f"{s.object} is not in the scene")
+        p = w.objects[s.object].position
+        if not area.contains(p, margin=0.03):
+            return Check(False, f"{s.object} is not in {s.location}: it is at ({p[0]:.2f}, {p[1]:.2f}, {p[2]:.2f}) m")
+        return Check(True, f"{s.object} in {s.location}; {s.hand} hand free")
+
+    def holding(self, side: str, obj: str) -> Check:
+        """The hand holds ``obj``: the thumb and an opposing finger (or the palm) touch it."""
+        h = self.world().hands[side]
+        body = self.body_of(obj)
+        if body in h.thumb_bodies and (body in h.finger_bodies or h.force_by_body.get(body, 0.0) > 0.5):
+            return Check(True, f"{obj}: {h.force_by_body.get(body, 0.0):.1f} N")
+        if self.is_articulation(obj) and body in h.bodies:
+            return Check(True, f"{obj}: {h.force_by_body.get(body, 0.0):.1f} N")
+        return Check(False, f"{obj} is not in the {side} hand (touching {', '.join(sorted(h.bodies)) or 'nothing'})")
+
+    # --- failures -------------------------------------------------------------------------
+    def record_failure(self, node: str, reason: str) -> None:
+        self.failures.append((node, reason))
+
+    def failure_reason(self) -> str:
+        return f"{self.failures[0][0]}: {self.failures[0][1]}" if self.failures else ""
