@@ -61,6 +61,7 @@ def main() -> int:
     args = ap.parse_args()
     reps = 20 if args.quick else 60
 
+    from lfo_bt.errors import PlanningError
     from lfo_bt.motion.evaluation import evaluate_mimicry, sample_demonstrations
     from lfo_bt.motion.ik import GRASP_POINT_CUP, HandTarget, PostureTarget, solve_ik
     from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, load_kinematics, pose_matrix
@@ -83,21 +84,31 @@ def main() -> int:
     zero = np.zeros(len(CONTROLLED_JOINTS))
     it = iter(demos * 10)
 
+    failures = {"hand only": 0, "hand + posture": 0}
+
     def ik_hand_only():
         d = next(it)
-        solve_ik(kin, [HandTarget.from_pose(d.side, d.T_world_tool, d.p_palm_tool)], q_start=zero)
+        try:
+            solve_ik(kin, [HandTarget.from_pose(d.side, d.T_world_tool, d.p_palm_tool)], q_start=zero)
+        except PlanningError:
+            failures["hand only"] += 1
 
     def ik_with_posture():
         d = next(it)
-        solve_ik(
-            kin,
-            [HandTarget.from_pose(d.side, d.T_world_tool, d.p_palm_tool)],
-            [PostureTarget(d.side, d.upper_arm, d.forearm)],
-            q_start=zero,
-        )
+        try:
+            solve_ik(
+                kin,
+                [HandTarget.from_pose(d.side, d.T_world_tool, d.p_palm_tool)],
+                [PostureTarget(d.side, d.upper_arm, d.forearm)],
+                q_start=zero,
+            )
+        except PlanningError:
+            failures["hand + posture"] += 1
 
     rows["IK solve, hand only, from zero pose [s]"] = stats(timed(ik_hand_only, reps, 3))
     rows["IK solve, hand + posture, from zero pose [s]"] = stats(timed(ik_with_posture, reps, 3))
+    figures["IK failures, hand only (of timed)"] = failures["hand only"]
+    figures["IK failures, hand + posture (of timed)"] = failures["hand + posture"]
 
     ys = np.linspace(-0.28, -0.08, 101)
     path_targets = [HandTarget.from_pose("right", pose_matrix([0.30, y, 0.86]), GRASP_POINT_CUP["right"]) for y in ys]

@@ -239,6 +239,7 @@ class IKOptions:
     joint_limit_margin: float = 0.01  # kept inside the URDF limits [rad]
     move_other_arm: bool = False  # an arm without hand target or posture keeps its pose
     lock_waist: bool = False  # keep the 3 waist joints where they are
+    restarts: int = 3  # extra tries from canonical arm seeds when the hand misses (≤ 3)
     raise_on_failure: bool = True
 
 
@@ -287,12 +288,17 @@ def _hand_residual(kin: RobotKinematics, t: HandTarget) -> HandResidual:
     return HandResidual(pos_err, ori, p_tool)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """3-vector cross product (np.cross costs ~30 µs of axis handling per call here)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Smallest rotation taking unit vector ``a`` onto unit vector ``b``."""
-    v = np.cross(a, b)
+    v = _cross(a, b)
     c = float(a @ b)
     if c < -1.0 + 1e-9:  # opposite: half-turn about any axis normal to a
-        n = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+        n = _cross(a, np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0]))
         n /= np.linalg.norm(n)
         return 2.0 * np.outer(n, n) - np.eye(3)
     K = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
@@ -302,9 +308,9 @@ def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def _basis_with_third(axis: np.ndarray) -> np.ndarray:
     """Rows: two unit vectors normal to ``axis``, then ``axis`` (an orthonormal basis)."""
     helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = np.cross(axis, helper)
+    e1 = _cross(axis, helper)
     e1 /= np.linalg.norm(e1)
-    return np.array([e1, np.cross(axis, e1), axis])
+    return np.array([e1, _cross(axis, e1), axis])
 
 
 class _SegmentAxis:
@@ -406,6 +412,27 @@ def _describe_offenders(kin: RobotKinematics, hands: Sequence[HandTarget], opts:
     return "; ".join(parts)
 
 
+#: Canonical right-arm restart seeds [rad] (shoulder pitch, roll, yaw, elbow); the left arm
+#: uses the mirror image (roll and yaw negated).
+_RIGHT_SEEDS: tuple[tuple[float, float, float, float], ...] = (
+    (-0.6, -0.3, 0.0, 0.4),  # forward and a little out
+    (-1.2, -0.1, 0.3, 1.2),  # raised forward, elbow bent
+    (0.2, -0.7, 0.6, 1.5),  # out to the side, forearm across
+)
+
+
+def _restart_seeds(sides: Sequence[str], n: int) -> list[dict[str, float]]:
+    out = []
+    for pitch, roll, yaw, elbow in _RIGHT_SEEDS[: max(0, n)]:
+        seed: dict[str, float] = {j: 0.0 for j in WAIST_JOINTS}
+        for s in sides:
+            m = 1.0 if s == "right" else -1.0
+            arm = ARM_JOINTS[s]
+            seed.update({arm[0]: pitch, arm[1]: m * roll, arm[2]: m * yaw, arm[3]: elbow, arm[4]: 0.0, arm[5]: 0.0, arm[6]: 0.0})
+        out.append(seed)
+    return out
+
+
 def solve_ik(
     kin: RobotKinematics,
     hands: Sequence[HandTarget],
@@ -464,7 +491,8 @@ def solve_ik(
     arm_ref.set_joints({j: float(robot.get_joint(j)) for s in active for j in ARM_JOINTS[s]})
     arm_ref.configure("arm_regularization", "soft", options.arm_regularization)
 
-    if options.self_collision and kin.with_collisions:
+    use_collisions = options.self_collision and kin.with_collisions
+    if use_collisions:
         sc = solver.add_avoid_self_collisions_constraint()
         sc.configure("self_collisions", "hard", 1.0)
         sc.self_collisions_margin = options.self_collision_margin
@@ -511,29 +539,33 @@ def solve_ik(
                 return i, True
         return n_max, False
 
-    converged, it = False, 0
-    try:
+    def run_phases() -> tuple[int, bool]:
         # Phase "posture": without hand tasks, bend the arm into the demonstrated shape – a
         # seed on the demonstrated branch, so the hand task does not fold the elbow the
-        # other way.  Phase "reach": hand + posture, both soft.  Phase "polish": posture and
-        # regularization weakened 100×, so the posture costs (almost) no hand accuracy.
-        # (A hard hand task was tried for "polish": it oscillates near wrist singularities.)
-        # (skipped when the start already shows the demonstrated codes, e.g. warm starts
-        # along a path: the seed would only cost iterations there)
+        # other way (skipped when the start already shows the demonstrated codes, e.g.
+        # warm starts along a path).  Phase "reach": hand + posture, both soft.  Phase
+        # "polish": posture and regularization weakened, so the posture costs (almost) no
+        # hand accuracy.  (A hard hand task was tried for "polish": it oscillates near
+        # wrist singularities.)
+        its = 0
+        for h in hand_tasks:
+            h.configure("soft", 1.0)
+        for sg in seg_tasks:
+            sg.scale(1.0)
+        waist.configure("waist_upright", "soft", options.waist_regularization)
+        arm_ref.configure("arm_regularization", "soft", options.arm_regularization)
         on_branch = all(kin.posture_codes(p.side) == (p.upper_arm, p.forearm) for p in postures)
         if seg_tasks and options.posture_seed_iterations and hand_tasks and not on_branch:
             for h in hand_tasks:
                 h.configure("soft", 0.0)
             for sg in seg_tasks:
                 sg.scale(1.0 / options.posture_weight)
-            # waist locked here: the posture targets live in the torso frame but are only
-            # re-aimed between steps, so the QP would otherwise "help" them by turning the
-            # torso – and chase its own target
+            # waist locked: it cannot change a torso-relative posture, only drift
             if not options.lock_waist:
                 for j in WAIST_JOINTS:
                     solver.mask_dof(j)
             n, _ = iterate("posture", options.posture_seed_iterations, 1e-4)
-            it += n
+            its += n
             if not options.lock_waist:
                 for j in WAIST_JOINTS:
                     solver.unmask_dof(j)
@@ -541,20 +573,61 @@ def solve_ik(
                 h.configure("soft", 1.0)
             for sg in seg_tasks:
                 sg.scale(1.0)
-        n, converged = iterate("reach", options.max_iterations, options.reach_step_tolerance)
-        it += n
-        log.debug("reach: %d steps", n)
+        n, conv = iterate("reach", options.max_iterations, options.reach_step_tolerance)
+        its += n
         if hand_tasks and options.polish_iterations:
-            # weaken everything that competes with the hands; the posture found in "reach"
-            # stays (it is a nearby optimum) while the hand error shrinks by the same factor
-            f = options.polish_factor
             for sg in seg_tasks:
-                sg.scale(f)
+                sg.scale(options.polish_factor)
             fr = options.polish_regularization_factor
             waist.configure("waist_upright", "soft", options.waist_regularization * fr)
             arm_ref.configure("arm_regularization", "soft", options.arm_regularization * fr)
-            n, converged = iterate("polish", options.polish_iterations, options.step_tolerance, close=0.2)
+            n, conv = iterate("polish", options.polish_iterations, options.step_tolerance, close=0.2)
+            its += n
+        return its, conv
+
+    def worst_error() -> float:
+        return max((_hand_residual(kin, t).position_error for t in hands), default=0.0)
+
+    # Restarts: a start far from the answer can leave the hand in a local minimum (arm
+    # folded against a limit or the torso; ~2 % of random reachable targets from the zero
+    # pose without posture).  Then retry from a few canonical arm seeds; keep the best.
+    seeds: list[dict[str, float] | None] = [None] + _restart_seeds(sorted(active), options.restarts)
+    converged, it = False, 0
+    best: tuple[float, np.ndarray] | None = None
+    last_error: PlanningError | None = None
+    try:
+        for k, seed in enumerate(seeds):
+            if seed is not None:
+                if best is not None:
+                    kin.set_q(best[1])  # other arm / waist as in the best try
+                for n_, v in seed.items():
+                    lo, hi = robot.get_joint_limits(n_)
+                    robot.set_joint(n_, min(max(v, lo), hi))
+                robot.update_kinematics()
+                if use_collisions and kin.self_collision_distance() < options.self_collision_margin:
+                    continue  # a seed in collision cannot be pushed out reliably
+                for h in hand_tasks:
+                    h.update()
+                for sg in seg_tasks:
+                    sg.update()
+                log.debug("IK restart %d/%d", k, len(seeds) - 1)
+            try:
+                n, converged = run_phases()
+            except PlanningError as e:
+                last_error = e
+                continue
             it += n
+            err = worst_error()
+            if use_collisions and kin.self_collision_distance() < 0.0:
+                err += 1.0  # any collision-free answer beats a penetrating one
+            if best is None or err < best[0]:
+                best = (err, kin.q())
+            if not hand_tasks or hands_close(1.0):
+                break
+        if best is None:
+            assert last_error is not None
+            raise last_error
+        kin.set_q(best[1])
     finally:
         for n_, (lo, hi) in saved.items():
             robot.set_joint_limits(n_, lo, hi)

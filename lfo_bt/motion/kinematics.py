@@ -364,6 +364,8 @@ class RobotKinematics:
         if missing:
             raise RuntimeError(f"G1 model lacks joints {sorted(missing)}")
         self._frames = set(self.robot.frame_names())
+        # configuration-vector offsets of the controlled joints (1-DoF revolute each)
+        self._q_idx = np.array([self.robot.get_joint_offset(n) for n in CONTROLLED_JOINTS])
         self.T_world_base = np.eye(4)
         self.robot.set_T_world_fbase(self.T_world_base)
         self.robot.update_kinematics()
@@ -394,6 +396,8 @@ class RobotKinematics:
 
     def q(self, names: Sequence[str] = CONTROLLED_JOINTS) -> np.ndarray:
         """Joint positions [rad] in the order of ``names``."""
+        if names is CONTROLLED_JOINTS:
+            return np.array(self.robot.state.q)[self._q_idx]
         return np.array([self.robot.get_joint(n) for n in names])
 
     def q_dict(self, names: Sequence[str] = CONTROLLED_JOINTS) -> dict[str, float]:
