@@ -48,6 +48,7 @@ A target that cannot be reached, or an infeasible QP, raises
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from collections.abc import Mapping, Sequence
@@ -721,12 +722,16 @@ class WholeBodyIK:
         if q_start is not None:
             self.kin.set_q(q_start)
         per_wp = len(postures) == len(waypoints) and all(isinstance(p, Sequence) for p in postures)
+        first = options or self.options
+        # after the first waypoint every solve is warm-started next to its answer: restarts
+        # and posture seeding could only jump to another arm branch between two samples
+        following = dataclasses.replace(first, restarts=0, posture_seed_iterations=0)
         out = []
         prev = self.kin.q()
         for i, wp in enumerate(waypoints):
             pst = postures[i] if per_wp else postures  # type: ignore[index]
             try:
-                res = self.solve(wp, pst, None, options)  # type: ignore[arg-type]
+                res = self.solve(wp, pst, None, first if i == 0 else following)  # type: ignore[arg-type]
             except PlanningError as e:
                 raise PlanningError(f"waypoint {i}/{len(waypoints)}: {e}") from e
             jump = float(np.max(np.abs(res.q_array - prev)))
