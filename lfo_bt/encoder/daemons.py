@@ -8,8 +8,7 @@ its skill model, so the geometry lives here once and a task's daemon reads as a 
   PC-PC: plane fit; PR-PR: line fit; RV-RV: circle fit (of the whole manipulation, which
   all lies on the constraint, reported for the task's own frames);
 * force parameters — force-goal tasks: the direction of the hand's acceleration
-  integrated over the transition (Δv: the push that starts a detachment, the motion an
-  attachment absorbs); hybrid tasks: the axes orthogonal to the allowed motion; the
+  integrated over the transition (see :func:`_direction`); hybrid tasks: the axes orthogonal to the allowed motion; the
   magnitude is the skill model's default, overridable at execution;
 * grasp/release — object, spoken attributes, hand, grasp type (by affordance), and the
   environment model's area at the hand (Table II).
@@ -71,33 +70,28 @@ def _unit3(v: np.ndarray) -> tuple[float, float, float]:
 # --- force goal ----------------------------------------------------------------------------
 
 
-def _integrated_acceleration(seg: Segment) -> np.ndarray:
-    """∫ a dt over the segment = Δv [m/s]."""
-    return seg.hand.v[seg.stop] - seg.hand.v[seg.start]
+def _direction(seg: Segment, sign: float = 1.0) -> tuple[float, float, float]:
+    """Force direction of a contact transition: the hand's acceleration integrated twice over
+    the segment, from rest (head) or to rest (tail) — i.e. its displacement.
 
-
-def _direction(seg: Segment, sign: float) -> tuple[float, float, float]:
-    dv = sign * _integrated_acceleration(seg)
+    Integrating once (Δv, the paper's "acceleration of the hand") over the few frames of a
+    transition is dominated by tracker jitter on a slow pull; the double integral keeps the
+    same direction for a motion that starts or ends at rest and averages the jitter out.
+    """
     disp = seg.p[-1] - seg.p[0]
-    if np.linalg.norm(dv) > 0.02:
-        d = unit(dv)
-        # a jittery Δv may point off the motion; the displacement arbitrates its sign
-        if np.linalg.norm(disp) > 1e-3 and float(d @ disp) < 0:
-            d = -d
-        return _v3(d)
     if np.linalg.norm(disp) < 1e-4:
         raise BadInput("encoder", f"{seg.task_type}: the hand does not move in frames {seg.start}..{seg.stop}")
-    return _unit3(disp)
+    return _unit3(sign * disp)
 
 
 def attaching_axis(seg: Segment, ctx: EncoderContext) -> AttachingAxisSkill:
     """Table I "attaching axis" row (PC-NC, PR-OP, RV-OR): force direction from the hand's Δv."""
-    return AttachingAxisSkill(axis=_direction(seg, +1.0 if seg.role == "head" else -1.0))
+    return AttachingAxisSkill(axis=_direction(seg))
 
 
 def detaching_axis(seg: Segment, ctx: EncoderContext) -> DetachingAxisSkill:
     """Table I "detaching axis" row (NC-PC, OP-PR, OR-RV): force direction from the hand's Δv."""
-    return DetachingAxisSkill(axis=_direction(seg, +1.0 if seg.role == "head" else -1.0))
+    return DetachingAxisSkill(axis=_direction(seg))
 
 
 # --- position goal / hybrid ------------------------------------------------------------------

@@ -177,29 +177,31 @@ class GraspDetector:
 
     @staticmethod
     def _refine(tr: HandTrajectory, pause: tuple[int, int]) -> tuple[int, int]:
-        """Move a pause's edges to where the speed crosses a tenth of the adjacent movement's peak.
+        """Move a pause's edges to where the hand is 1 % of the adjacent movement away.
 
-        The fixed :data:`PAUSE_SPEED` finds pauses; but a slow drawer pull spends a long
-        time under it and would lend the pause its tail.  Measured against each
-        neighbouring movement's own peak, both edges are cut at the same point of their
-        bell-shaped speed profiles, so the pause's middle is unbiased.  The threshold
-        never drops under the tracker's noise floor (twice the 10th-percentile speed).
+        The fixed :data:`PAUSE_SPEED` finds pauses, but a slow drawer pull spends a long
+        time under it and would lend the pause its tail, and tracker jitter makes a
+        resting hand's speed flicker.  Positions do neither: the edge on each side is
+        where the hand comes within 1 % of that side's movement amplitude of its resting
+        point — the same point of both minimum-jerk profiles, so the pause's middle is
+        unbiased.  The tolerance never drops under 1.5 × the tracker's jitter (per axis).
         """
-        speed = tr.speed
-        T = len(speed)
+        p = tr.p
+        T = len(p)
         dt = float(np.median(np.diff(tr.t))) if T > 1 else 1 / 30
         w = int(round(1.5 / dt))
-        floor = 2.0 * float(np.percentile(speed, 10)) + 0.01
         a, b = pause
         c = (a + b) // 2
-        left_peak = float(speed[max(0, a - w):a + 1].max()) if a > 0 else 0.0
-        right_peak = float(speed[b:min(T, b + w + 1)].max()) if b < T - 1 else 0.0
-        th_l = min(PAUSE_SPEED, max(floor, 0.1 * left_peak))
-        th_r = min(PAUSE_SPEED, max(floor, 0.1 * right_peak))
+        q = max(1, (b - a) // 4)
+        rest = np.median(p[max(a, c - q):min(b, c + q) + 1], axis=0)
+        d = np.linalg.norm(p - rest, axis=1)
+        floor = max(1.5 * tr.jitter, 0.003)
+        tol_l = max(floor, 0.01 * float(d[max(0, a - w):c + 1].max()))
+        tol_r = max(floor, 0.01 * float(d[c:min(T, b + w + 1)].max()))
         lo = c
-        while lo > 0 and speed[lo - 1] < th_l:
+        while lo > 0 and d[lo - 1] < tol_l:
             lo -= 1
         hi = c
-        while hi < T - 1 and speed[hi + 1] < th_r:
+        while hi < T - 1 and d[hi + 1] < tol_r:
             hi += 1
         return lo, hi

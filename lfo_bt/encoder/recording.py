@@ -46,7 +46,7 @@ __all__ = [
 ]
 
 #: Longest gap in a joint's track the reader fills by interpolation [s].
-MAX_GAP_S = 0.25
+MAX_GAP_S = 0.3
 #: A joint that jumps farther than this in one frame and back is an outlier [m].
 OUTLIER_M = 0.12
 #: Longest excursion (swap, flip) treated as an outlier rather than motion [frames].

@@ -33,6 +33,7 @@ class HandTrajectory:
     p: np.ndarray  #: (T, 3) smoothed position [m]
     v: np.ndarray  #: (T, 3) velocity [m/s]
     a: np.ndarray  #: (T, 3) acceleration [m/s²]
+    jitter: float = 0.0  #: robust per-axis spread of the raw track about the smoothed one [m]
 
     @property
     def speed(self) -> np.ndarray:
@@ -51,7 +52,8 @@ class HandTrajectory:
         p = savgol_filter(raw, w, 2, axis=0)
         v = savgol_filter(raw, w, 2, deriv=1, delta=dt, axis=0)
         a = savgol_filter(raw, w, 2, deriv=2, delta=dt, axis=0)
-        return cls(hand, t, p, v, a)
+        jitter = 1.4826 * float(np.median(np.abs(raw - p)))  # per axis, robust (MAD)
+        return cls(hand, t, p, v, a, jitter)
 
 
 @dataclass(frozen=True)
@@ -115,6 +117,10 @@ class EncoderContext:
 
     @property
     def manipulation_path(self) -> np.ndarray:
-        """(N, 3) smoothed hand positions over the whole manipulation [m]."""
-        a, b = self.manipulation
-        return self.hand.p[a:b + 1]
+        """(N, 3) smoothed hand positions from the grasp to the release [m].
+
+        From pause middle to pause middle, not just the frames the hand is seen moving:
+        the held pauses lie on the constraint too (the arc's ends), and the slow first and
+        last centimetres a motion threshold cuts off are what a short arc's radius needs.
+        """
+        return self.hand.p[self.grasp_frame:self.release_frame + 1]

@@ -377,8 +377,12 @@ def _camera(base: np.ndarray, yaw: float, rng: np.random.Generator) -> np.ndarra
 # --- synthesis -----------------------------------------------------------------------------------------
 
 
-def synthesize(operation: str, env: EnvironmentModel, seed: int = 0, noise: str = "nominal") -> Synthesis:
-    """Synthesize one demonstration of ``operation`` in ``env``; deterministic in ``seed``."""
+def synthesize(operation: str, env: EnvironmentModel, seed: int = 0, noise: str = "nominal",
+               duration_s: float | None = None) -> Synthesis:
+    """Synthesize one demonstration of ``operation`` in ``env``; deterministic in ``seed``.
+
+    ``duration_s`` lengthens the final rest so the clip lasts that long (speed benchmarks).
+    """
     if operation not in OPERATIONS:
         raise BadInput("lfo-bt synth", f"unknown operation {operation!r}; known: {', '.join(OPERATIONS)}")
     if noise not in NOISE_LEVELS:
@@ -401,7 +405,7 @@ def synthesize(operation: str, env: EnvironmentModel, seed: int = 0, noise: str 
     T3 = T2 + t_manip  # manipulation ends
     T4 = T3 + t_rpause  # release: hand leaves
     T5 = T4 + t_retreat
-    total = T5 + t_rest1
+    total = max(T5 + t_rest1, duration_s or 0.0)
     n = int(math.floor(total / dt)) + 1
     t = np.arange(n) * dt
 

@@ -69,32 +69,48 @@ def apply_tracker_noise(P: np.ndarray, names: list[str], level: NoiseLevel,
         return int(rng.integers(1, level.max_event_frames + 1))
 
     margin = 3  # keep the first and last frames clean so every gap has two neighbours
+    busy = np.zeros(J, int)  # per joint: no new event before this frame (events never merge)
+    cool = 2 * level.max_event_frames + 4
+
+    def free(js: list[int], t: int) -> bool:
+        return all(busy[j] <= t for j in js)
+
+    def take(js: list[int], t: int, n: int) -> None:
+        for j in js:
+            busy[j] = t + n + cool
+
+    everyone = list(range(J))
     for t in range(margin, T - margin):
-        if rng.random() < level.body_loss_rate:
+        if rng.random() < level.body_loss_rate and free(everyone, t):
             n = min(length(), T - margin - t)
             body[t:t + n] = False
+            take(everyone, t, n)
             events.append(f"no body in frames {t}..{t + n - 1}")
         for j in range(J):
-            if rng.random() < level.dropout_rate:
+            if rng.random() < level.dropout_rate and free([j], t):
                 n = min(length(), T - margin - t)
                 Q[t:t + n, j] = Q[t - 1, j]
                 conf[t:t + n, j] = 0
+                take([j], t, n)
                 events.append(f"{names[j]} dropped in frames {t}..{t + n - 1}")
-        if rng.random() < level.swap_rate:
+        swap = [idx[f"{part}_{s}"] for part in _ARM_SWAP for s in ("LEFT", "RIGHT")]
+        if rng.random() < level.swap_rate and free(swap, t):
             n = min(length(), T - margin - t)
             for part in _ARM_SWAP:
                 a, b = idx[f"{part}_LEFT"], idx[f"{part}_RIGHT"]
                 Q[t:t + n, [a, b]] = Q[t:t + n, [b, a]]
+            take(swap, t, n)
             events.append(f"left/right wrist+hand swapped in frames {t}..{t + n - 1}")
-        if rng.random() < level.flip_rate:
+        side = "LEFT" if rng.random() < 0.5 else "RIGHT"
+        s, e_, w = idx[f"SHOULDER_{side}"], idx[f"ELBOW_{side}"], idx[f"WRIST_{side}"]
+        if rng.random() < level.flip_rate and free([e_], t):
             n = min(length(), T - margin - t)
-            side = "LEFT" if rng.random() < 0.5 else "RIGHT"
-            s, e_, w = idx[f"SHOULDER_{side}"], idx[f"ELBOW_{side}"], idx[f"WRIST_{side}"]
             for k in range(t, t + n):
                 axis = Q[k, w] - Q[k, s]
                 axis /= np.linalg.norm(axis)
                 v = Q[k, e_] - Q[k, s]
                 along = (v @ axis) * axis
                 Q[k, e_] = Q[k, s] + 2 * along - v  # reflect through the shoulder–wrist line
+            take([e_], t, n)
             events.append(f"{side.lower()} elbow flipped in frames {t}..{t + n - 1}")
     return Q, conf, body, events

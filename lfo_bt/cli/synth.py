@@ -1,0 +1,67 @@
+"""``lfo-bt synth OPERATION --seed N -o demo.json [--truth truth.json] [--noise LEVEL]``.
+
+Writes a synthetic demonstration (Azure Kinect body-tracking JSON, millimetres, camera
+frame) of a person performing OPERATION in the scene, and optionally its ground truth
+(task sequence, grasp/release frames, skill parameters, noise-free posture codes) apart.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import tempfile
+from pathlib import Path
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    from lfo_bt.encoder.synth import OPERATIONS
+    from lfo_bt.encoder.synth_noise import NOISE_LEVELS
+
+    p = subparsers.add_parser("synth", help="synthesize a demonstration with ground truth", description=__doc__,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("operation", choices=list(OPERATIONS), metavar="OPERATION",
+                   help=f"one of: {', '.join(OPERATIONS)}")
+    p.add_argument("--seed", type=int, default=0, help="random seed (person, timing, placement, noise)")
+    p.add_argument("-o", "--output", required=True, help="recording to write (Azure Kinect JSON)")
+    p.add_argument("--truth", help="ground truth to write (JSON)")
+    p.add_argument("--noise", default="nominal", choices=list(NOISE_LEVELS), help="body-tracker noise (default nominal)")
+    p.add_argument("--scene", default="kitchen", help="scene name or environment.json path (default kitchen)")
+    p.add_argument("--duration", type=float, default=None, metavar="S", help="pad the clip to this length [s]")
+    p.set_defaults(func=run)
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent if str(path.parent) else ".")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def run(args: argparse.Namespace) -> int:
+    from lfo_bt.encoder.synth import synthesize
+    from lfo_bt.errors import BadInput
+    from lfo_bt.model.environment import load_environment
+
+    env = load_environment(args.scene)
+    syn = synthesize(args.operation, env, seed=args.seed, noise=args.noise, duration_s=args.duration)
+    out = Path(args.output)
+    if not out.parent.exists():
+        raise BadInput(str(out), "the output folder does not exist")
+    rec = json.dumps(syn.recording, separators=(",", ":"))
+    truth = json.dumps(syn.truth, indent=1) if args.truth else None
+    _write_atomic(out, rec)
+    if truth is not None:
+        _write_atomic(Path(args.truth), truth + "\n")
+    t = syn.truth
+    print(f"{args.operation} seed {args.seed} ({args.noise} noise): {t['frames']} frames at {t['rate_hz']:.0f} Hz, "
+          f"{t['hand']} hand, grasp frame {t['grasp_frame']}, release frame {t['release_frame']}")
+    print(f"  \"{t['instruction']}\" → {' → '.join(t['sequence'])}")
+    print(f"  wrote {out}" + (f" and {args.truth}" if args.truth else ""))
+    return 0
