@@ -1,70 +1,67 @@
-"""The base class of every decoder behaviour: a task as a generator of motion steps.
+"""The base class of every decoder behaviour: a task as a script, stepped by the tree.
 
-py_trees' lifecycle, kept strictly: ``initialise()`` starts a goal (creates the step
-generator; nothing is planned before the world of that moment is known), ``update()`` polls
-and never blocks (advances the current step one control cycle), ``terminate()`` cancels
-(closes the generator).  Progress goes in ``feedback_message``; a failure's reason too, and
-it is recorded on the context so the run's report can say why the tree failed.
+py_trees' lifecycle, kept strictly: ``initialise()`` starts a goal — the task's
+:meth:`TaskBehaviour.run` script, which plans from the world *of that moment* (the object's
+pose now, not the demonstration's); ``update()`` polls and never blocks — it lets the
+script run for exactly one control period (:mod:`lfo_bt.decoder.bridge`);
+``terminate()`` cancels — an interrupted script unwinds at its next step.
+
+A script fails by raising :class:`lfo_bt.errors.TaskFailure` with the reason a user reads;
+the reason becomes the node's feedback and the run's reason.  Progress goes in
+:meth:`TaskBehaviour.progress` ("door 42°/65°").
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from typing import Any
 
 import py_trees
 from py_trees.common import Status
 
-from lfo_bt.decoder.steps import Step
+from lfo_bt.decoder.bridge import LockStep
 from lfo_bt.errors import TaskFailure
 
-__all__ = ["TaskBehaviour", "task_label"]
-
-
-def task_label(task: Any) -> str:
-    return str(task.type)
+__all__ = ["TaskBehaviour"]
 
 
 class TaskBehaviour(py_trees.behaviour.Behaviour):
-    """Subclasses implement :meth:`steps`."""
+    """Subclasses implement :meth:`run`, using ``self.context`` (and its ``primitives``)."""
 
     def __init__(self, task: Any, context: Any, name: str | None = None):
-        super().__init__(name or task_label(task))
+        super().__init__(name or str(task.type))
         self.task = task
         self.context = context
-        self._gen: Iterator[Step] | None = None
-        self._step: Step | None = None
+        self._ls: LockStep | None = None
 
-    def steps(self) -> Iterator[Step]:
-        """Yield the steps of this task; plan each from ``self.context.world()`` when reached."""
+    def run(self) -> None:
+        """The task's motion, written as a blocking script against ``self.context``."""
         raise NotImplementedError
 
+    def progress(self, message: str) -> None:
+        """Set the feedback shown next to the node (called from the script)."""
+        self.feedback_message = message
+
     def initialise(self) -> None:
-        self._gen = self.steps()
-        self._step = None
         self.feedback_message = ""
+        self._ls = LockStep(self.run, self.name)
+        self.context.running = self._ls
 
     def update(self) -> Status:
-        ctx = self.context
-        try:
-            while self._step is None:
-                assert self._gen is not None
-                self._step = next(self._gen)
-                self._step.start(ctx)
-            done = self._step.advance(ctx)
-            if self._step.feedback:
-                self.feedback_message = self._step.feedback
-            if done:
-                self._step = None
+        assert self._ls is not None
+        done = self._ls.advance()
+        if not done:
             return Status.RUNNING
-        except StopIteration:
+        self.context.running = None
+        err = self._ls.error
+        if err is None:
             return Status.SUCCESS
-        except TaskFailure as exc:
-            self.feedback_message = str(exc)
-            ctx.record_failure(self.name, str(exc))
+        if isinstance(err, TaskFailure):
+            self.feedback_message = str(err)
+            self.context.record_failure(self.name, str(err))
             return Status.FAILURE
+        raise err
 
     def terminate(self, new_status: Status) -> None:
-        if self._gen is not None and new_status == Status.INVALID:
-            self._gen.close()
-        self._gen, self._step = (None, None) if new_status == Status.INVALID else (self._gen, self._step)
+        if self._ls is not None and new_status == Status.INVALID:
+            self._ls.cancel()
+            self.context.running = None

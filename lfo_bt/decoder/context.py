@@ -9,6 +9,7 @@ brake from the last commanded joint state, streamed until the arm rests.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -21,8 +22,9 @@ from lfo_bt.model.posture import PostureSequence
 from lfo_bt.motion.ik import PostureTarget
 from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, limits_arrays
 from lfo_bt.motion.online import stop_trajectory
-from lfo_bt.motion.primitives import Primitives
-from lfo_bt.motion.timing import TimedTrajectory, time_parameterize
+from lfo_bt.decoder.bridge import LockStep, SteppedBackend
+from lfo_bt.motion.ik import HandTarget
+from lfo_bt.motion.primitives import Guard, PrimitiveResult, Primitives
 from lfo_bt.tasks import Check
 
 __all__ = ["DecoderContext"]
@@ -48,11 +50,16 @@ class DecoderContext:
         self.force_override = force_override
         self.velocity_scale = velocity_scale
         self.acceleration_scale = acceleration_scale
-        self.primitives = Primitives(backend, velocity_scale, acceleration_scale)
+        self.running: LockStep | None = None  #: the behaviour script being stepped now
+        #: the backend as scripts see it: ``step()`` waits for the tree's next tick
+        self.robot = SteppedBackend(backend, lambda: self.running, self.world, self.command_joints)
+        self.primitives = Primitives(self.robot, velocity_scale, acceleration_scale)
         self.held: dict[str, str | None] = {"right": None, "left": None}
         self.active_hand = "right"
+        self.last_released: str | None = None
+        self.grasp_positions: dict[str, np.ndarray] = {}  #: object → where it was grasped [m]
         self.failures: list[tuple[str, str]] = []
-        self.planned: list[tuple[str, float]] = []  #: (what, toppra duration [s]) of every planned path
+        self.planned: list[tuple[str, float, float]] = []  #: (what, toppra duration, executed duration) [s]
         self.notes: dict[str, Any] = {}  #: per-run measurements tasks leave for the report
         self._world: WorldState | None = None
         self._lim = limits_arrays(CONTROLLED_JOINTS)
@@ -70,8 +77,12 @@ class DecoderContext:
         return self.world().time
 
     def step(self) -> None:
-        """Advance the backend one control period."""
-        self._world = self.backend.step(1)
+        """Advance the backend one control period (the tree's side of the cycle)."""
+        self._world = None
+        if hasattr(self.backend, "advance"):
+            self.backend.advance(1)
+        else:
+            self.backend.step(1)
 
     # --- commands -------------------------------------------------------------------------
     def command_joints(self, q: Mapping[str, float]) -> None:
@@ -82,6 +93,10 @@ class DecoderContext:
                 new[i] = q[n]
         self._dq_cmd = (new - self._q_cmd) / self.dt
         self._q_cmd = new
+
+    def commanded_q(self) -> np.ndarray:
+        """Last commanded positions of the controlled joints [rad], CONTROLLED_JOINTS order."""
+        return self._q_cmd.copy()
 
     def command_hand(self, side: str, closure: float) -> None:
         self.backend.set_hand(side, closure)  # type: ignore[arg-type]
@@ -100,7 +115,7 @@ class DecoderContext:
             return 0.0
         n = min(int(math.ceil(stop.duration / self.dt)), int(max_time / self.dt))
         for k in range(1, n + 1):
-            self.backend.set_joint_targets(stop.joint_targets(k * self.dt))
+            self.command_joints(stop.joint_targets(k * self.dt))
             self.step()
         self._q_cmd, self._dq_cmd = stop.sample(stop.duration)[0], np.zeros_like(self._dq_cmd)
         self.notes["safe_stop_s"] = round(stop.duration, 3)
@@ -123,30 +138,63 @@ class DecoderContext:
         p_palm_tool: Sequence[float],
         postures: Sequence[PostureTarget] | Sequence[Sequence[PostureTarget]] = (),
         what: str = "move",
-        speed: float = 1.0,
-    ) -> TimedTrajectory:
-        """IK through tool ``poses`` from the measured joints, then toppra timing.
+        orientation: str = "full",
+        tolerance: float = 0.002,
+    ) -> np.ndarray:
+        """Joint path (N × CONTROLLED_JOINTS) [rad] putting the tool on each of ``poses``.
 
-        Starts from the *commanded* joints when the arm is still settling onto them, so a
-        new path joins the previous one without a step.  ``speed`` (0, 1] scales the limits
-        further (slow contact approaches).  Raises :class:`PlanningError` (a TaskFailure).
+        Starts from the *commanded* joints (the arm may still be settling onto them), so a
+        new path joins the previous one without a step.  ``orientation="upright"``
+        constrains only the palm's spread axis to its current world direction — a held cup
+        stays upright while the yaw about the vertical is left to the IK (a cylinder does
+        not care, and a fixed yaw over a long carry runs the wrist into its limits).
+        ``tolerance`` [m]: the IK's position tolerance per sample, millimetres at contact,
+        looser in free space.  Raises :class:`PlanningError` (a TaskFailure).
         """
         if not poses:
             raise PlanningError(f"{what}: empty path")
         q0 = self._q_cmd
         self.primitives.ik.set_q(dict(zip(CONTROLLED_JOINTS, q0)))
-        from lfo_bt.motion.ik import HandTarget
-
-        wps = [[HandTarget.from_pose(side, T, p_palm_tool)] for T in poses]
+        if orientation == "upright":
+            up = self.tool_pose(side, p_palm_tool)[:3, 2]
+            wps = [[HandTarget(side, T[:3, 3], "axis", axis_palm=np.array([0.0, 0.0, 1.0]), axis_world=up, p_palm_tool=tuple(p_palm_tool))] for T in poses]
+        else:
+            wps = [[HandTarget.from_pose(side, T, p_palm_tool)] for T in poses]
+        opts = dataclasses.replace(self.primitives.ik.options, position_tolerance=tolerance)
         try:
-            Q = self.primitives.ik.solve_path(wps, postures, max_joint_step=0.35)
+            Q = self.primitives.ik.solve_path(wps, postures, max_joint_step=0.35, options=opts)
         except PlanningError as exc:
             raise PlanningError(f"{what}: no motion: {exc}") from None
-        traj = time_parameterize(
-            np.vstack([q0, Q]), CONTROLLED_JOINTS, self.velocity_scale * speed, self.acceleration_scale * speed
-        )
-        self.planned.append((what, traj.duration))
-        return traj
+        return np.vstack([q0, Q])
+
+    def execute(self, Q: np.ndarray, what: str, guard: Guard | None = None, speed: float = 1.0, settle: float = 0.1) -> PrimitiveResult:
+        """Time a joint path with toppra and stream it (a script call: it takes ticks).
+        ``speed`` (0, 1] scales the limits further (slow contact approaches).  A stopped
+        guard or an infeasible timing is a :class:`TaskFailure`."""
+        p = self.primitives
+        vs, acc = p.velocity_scale, p.acceleration_scale
+        p.velocity_scale, p.acceleration_scale = vs * speed, acc * speed
+        try:
+            r = p.execute(Q, guard, what, settle=settle)
+        finally:
+            p.velocity_scale, p.acceleration_scale = vs, acc
+        if "planned" in r.detail:
+            self.planned.append((what, float(r.detail["planned"]), float(r.duration)))
+        if not r.ok:
+            raise TaskFailure(r.reason)
+        return r
+
+    def move(self, side: str, poses: Sequence[np.ndarray], p_palm_tool: Sequence[float], what: str, guard: Guard | None = None,
+             speed: float = 1.0, settle: float = 0.1, step: float = 0.01, **plan_kw: Any) -> PrimitiveResult:
+        """Straight segments from the current tool pose through ``poses``: plan and execute."""
+        from lfo_bt.motion.primitives import waypoint_poses
+
+        path = waypoint_poses([self.tool_pose(side, p_palm_tool), *poses], step=step)[1:]
+        postures = plan_kw.pop("postures", ())
+        if postures and not isinstance(postures[0], (list, tuple)):
+            postures = [postures] * len(path)
+        Q = self.plan(side, path, p_palm_tool, postures, what=what, **plan_kw)
+        return self.execute(Q, what, guard, speed, settle)
 
     def postures(self, posture: PostureSequence | None, side: str, n: int, t0: float | None, t1: float | None) -> list[list[PostureTarget]]:
         """The demonstrated arm posture for each of ``n`` path samples (time-aligned with

@@ -98,7 +98,7 @@ def execute(
         result,
         monitor,
         world_report(backend),
-        planned=[{"what": w, "toppra_s": d} for w, d in context.planned],
+        planned=[{"what": w, "toppra_s": d, "executed_s": e} for w, d, e in context.planned],
         notes=context.notes,
         failures=[{"node": n, "reason": r} for n, r in context.failures],
     )

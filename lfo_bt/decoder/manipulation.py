@@ -1,0 +1,178 @@
+"""Physical actions shared by the built-in task behaviours, written as blocking scripts.
+
+Each function is called from a :class:`lfo_bt.decoder.behaviour.TaskBehaviour` script
+and plans from the world at the moment it is called.  Grasp geometry follows what was
+measured on the G1's Dex3 hands (``shared/G1-NOTES.md``): side grasps with the palm
+frame's x axis along the fingers, y the palm normal (fingers curl toward +y on the right
+hand, −y on the left), z the spread axis up; a cup's centre sits at ``GRASP_POINT_CUP`` in
+the palm frame and a bar handle at ``GRASP_POINT_BAR``.  The hand reaches its pre-grasp
+pose already oriented, and only then moves straight in (moving and rotating at once near
+an object swept the fingers through it).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from lfo_bt.errors import TaskFailure
+from lfo_bt.motion.ik import GRASP_POINT_BAR, GRASP_POINT_CUP, PALM_NORMAL
+from lfo_bt.motion.kinematics import SEGMENT_POINT_FRAMES
+from lfo_bt.motion.primitives import line_poses, rotation_about
+
+__all__ = ["GraspPlan", "grasp_plan", "grasp_point", "reach_and_grasp", "open_and_retreat", "move_until_contact"]
+
+PRE_GRASP_DISTANCE = 0.10  # [m] back along the approach axis
+CLEARANCE = 0.06  # [m] the pre-grasp is reached via a point this much above it
+MAX_YAW = 0.8  # [rad] hand yaw toward the target, from the shoulder
+
+
+@dataclass(frozen=True)
+class GraspPlan:
+    """Where the tool point goes and how it gets there [world]."""
+
+    side: str
+    body: str
+    T_goal: np.ndarray  # 4×4 tool pose at the grasp
+    p_palm_tool: tuple[float, float, float]
+    approach: np.ndarray  # unit direction of the final straight motion
+
+
+def grasp_point(ctx, side: str, obj: str) -> tuple[float, float, float]:
+    """The palm-frame tool point that holds ``obj``: a handle's bar or a cup-like body."""
+    return tuple(GRASP_POINT_BAR[side] if ctx.is_articulation(obj) else GRASP_POINT_CUP[side])
+
+
+def _shoulder_xy(ctx, side: str) -> np.ndarray:
+    kin = ctx.primitives.ik.kin
+    kin.set_q(ctx.commanded_q())
+    return kin.T_world_frame(SEGMENT_POINT_FRAMES[side][0])[:3, 3][:2]
+
+
+def handle_point(ctx, articulation: str) -> np.ndarray:
+    """Middle of a handle bar now: its area is where it is when closed, and an open door or
+    drawer has carried it along the joint."""
+    art = ctx.environment.articulation(articulation)
+    area = ctx.environment.area(art.handle_area)
+    value = ctx.world().articulations[art.name].value
+    c = np.asarray(area.center, float)
+    a = np.asarray(art.axis, float)
+    if art.kind == "prismatic":
+        return c + a * value
+    o = np.asarray(art.anchor, float)
+    return o + rotation_about(a, value) @ (c - o)
+
+
+def grasp_plan(ctx, side: str, obj: str) -> GraspPlan:
+    """Grasp pose for ``obj`` as it is now, the hand yawed toward it from the shoulder (a
+    natural reach that keeps the wrist off its limits)."""
+    w = ctx.world()
+    body = ctx.body_of(obj)
+    if ctx.is_articulation(obj):
+        p = handle_point(ctx, obj)
+    elif obj in w.objects:
+        p = np.asarray(w.objects[obj].position, float)
+    else:
+        raise TaskFailure(f"{obj} is not in the scene")
+    d = p[:2] - _shoulder_xy(ctx, side)
+    yaw = float(np.clip(math.atan2(d[1], d[0]), -MAX_YAW, MAX_YAW))
+    T = np.eye(4)
+    T[:3, :3] = rotation_about((0, 0, 1), yaw)
+    T[:3, 3] = p
+    return GraspPlan(side, body, T, grasp_point(ctx, side, obj), T[:3, 0].copy())
+
+
+def reach_and_grasp(ctx, task, progress=lambda m: None) -> GraspPlan:
+    """Open, reach the pre-grasp pose (via a point above it when coming from below),
+    approach straight in, close until the object is pinched and the fingers stall."""
+    s = task.skill
+    side = s.hand
+    plan = grasp_plan(ctx, side, s.object)
+    posture = ctx.postures(task.posture, side, 1, task.t_start, task.t_end)[0]
+    prims = ctx.primitives
+    ctx.backend.set_hand(side, 0.0)
+    T_pre = plan.T_goal.copy()
+    T_pre[:3, 3] -= PRE_GRASP_DISTANCE * plan.approach
+    T_via = T_pre.copy()
+    T_via[2, 3] += CLEARANCE
+    here = ctx.tool_pose(side, plan.p_palm_tool)[:3, 3]
+    via = [T_via] if here[2] < T_via[2, 3] - 0.01 else []
+    progress("to pre-grasp")
+    ctx.move(side, [*via, T_pre], plan.p_palm_tool, "to pre-grasp", postures=posture)
+    progress(f"approach {s.object}")
+    ctx.move(side, [plan.T_goal], plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007, postures=posture)
+    progress(f"closing on {s.object}")
+    r = prims.grasp(side, plan.body)
+    if not r:
+        raise TaskFailure(r.reason)
+    ctx.held[side] = s.object
+    ctx.active_hand = side
+    ctx.grasp_positions[s.object] = np.asarray(ctx.world().objects[s.object].position if s.object in ctx.world().objects else plan.T_goal[:3, 3], float)
+    progress(r.reason)
+    return plan
+
+
+def open_and_retreat(ctx, side: str, obj: str, retreat: float = 0.10, progress=lambda m: None) -> None:
+    """Open the hand until it touches ``obj`` no more, then back out along the palm's x
+    axis (the way it came in) and up a little, keeping the palm level."""
+    body = ctx.body_of(obj)
+    progress(f"letting go of {obj}")
+    r = ctx.primitives.release(side, body, timeout=1.5)
+    if not r and ctx.world().hands[side].thumb_and_finger(body):
+        raise TaskFailure(r.reason)
+    # an open hand may still rest against the object: backing out separates them, and the
+    # release postcondition checks that it did
+    ctx.held[side] = None
+    ctx.last_released = obj
+    T = ctx.tool_pose(side, (0.0, 0.0, 0.0))
+    away = T.copy()  # first off the object along the palm normal, so open fingertips cannot drag it
+    away[:3, 3] += -0.04 * (T[:3, :3] @ np.asarray(PALM_NORMAL[side], float)) + np.array([0.0, 0.0, 0.02])
+    back = away.copy()
+    back[:3, 3] += -retreat * T[:3, 0]
+    progress("retreat")
+    ctx.move(side, [away, back], (0.0, 0.0, 0.0), "retreat", speed=0.7, orientation="upright", tolerance=0.005)
+
+
+def carried_offset(ctx, side: str, obj: str, p_palm_tool: Sequence[float]) -> float:
+    """Height of the tool point above the held object's origin [m], measured now."""
+    w = ctx.world()
+    T = w.palms[side]
+    tool = T[:3, 3] + T[:3, :3] @ np.asarray(p_palm_tool, float)
+    return float(tool[2] - w.objects[obj].position[2])
+
+
+def move_until_contact(ctx, side: str, obj: str, axis: Sequence[float], max_distance: float, what: str,
+                       speed: float = 0.25, slip: float = 0.004) -> float:
+    """Move the held ``obj`` along ``axis`` until it meets a surface: the object stops while
+    the hand goes on, so the fingers slide on it by ``slip`` [m] — a contact read from the
+    measured palm and object poses, not a timer.  Returns the distance travelled [m]."""
+    point = grasp_point(ctx, side, obj)
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    T0 = ctx.tool_pose(side, point)
+    T1 = T0.copy()
+    T1[:3, 3] += a * max_distance
+    ref = carried_offset(ctx, side, obj, point)
+    start = np.asarray(ctx.world().objects[obj].position, float)
+    touched: dict[str, float] = {}
+
+    def contact(w) -> str | None:
+        d = carried_offset(ctx, side, obj, point) - ref
+        if abs(d) > slip:
+            touched["slip"] = d
+            return "contact"
+        return None
+
+    Q = ctx.plan(side, line_poses(T0, T1, 0.005)[1:], point, what=what, orientation="upright")
+    try:
+        ctx.execute(Q, what, guard=contact, speed=speed, settle=0.0)
+    except TaskFailure:
+        if "slip" not in touched:  # the guard's stop is the contact we wanted
+            raise
+    if "slip" not in touched:
+        raise TaskFailure(f"{what}: no surface within {max_distance * 100:.0f} cm along {tuple(round(float(x), 2) for x in a)}")
+    moved = float(np.dot(np.asarray(ctx.world().objects[obj].position) - start, a))
+    ctx.notes.setdefault("contacts", []).append({"what": what, "object": obj, "slip_m": touched["slip"], "moved_m": moved, "t": ctx.time()})
+    return moved

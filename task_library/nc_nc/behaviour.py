@@ -1,0 +1,60 @@
+"""NC-NC (carry): the demonstrated waypoints, re-anchored to where the object really is."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from lfo_bt.decoder.behaviour import TaskBehaviour
+from lfo_bt.decoder.manipulation import grasp_point
+from lfo_bt.tasks import Check
+
+#: The tool point must end within this distance of the last (re-anchored) waypoint [m].
+END_TOLERANCE = 0.03
+
+
+def reanchored(waypoints: np.ndarray, start: np.ndarray) -> np.ndarray:
+    """Shift the path horizontally so it starts at ``start``, the shift fading out along the
+    path so it still ends where it was shown (the release location did not move with the
+    object).  Heights stay as demonstrated: they clear the furniture."""
+    W = np.asarray(waypoints, float)
+    seg = np.linalg.norm(np.diff(W, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)]) / max(float(seg.sum()), 1e-9)
+    shift = np.zeros(3)
+    shift[:2] = np.asarray(start)[:2] - W[0, :2]
+    return np.vstack([start, W + (1.0 - s)[:, None] * shift[None, :]])
+
+
+class CarryBehaviour(TaskBehaviour):
+    def run(self) -> None:
+        ctx, side = self.context, self.context.active_hand
+        obj = ctx.held_object(side)
+        point = grasp_point(ctx, side, obj)
+        T0 = ctx.tool_pose(side, point)
+        W = reanchored(np.asarray(self.task.skill.waypoints), T0[:3, 3])
+        poses = []
+        for p in W[1:]:
+            T = T0.copy()
+            T[:3, 3] = p
+            poses.append(T)
+        ctx.notes["carry_goal"] = W[-1].tolist()
+        self.progress(f"carry {obj} ({len(poses)} waypoints)")
+        posture = ctx.postures(self.task.posture, side, 1, self.task.t_end, self.task.t_end)[0]
+        ctx.move(side, poses, point, f"carry {obj}", speed=0.8, orientation="upright", tolerance=0.006, postures=posture)
+
+
+def behaviour(task: Any, context: Any) -> CarryBehaviour:
+    return CarryBehaviour(task, context)
+
+
+def postcondition(task: Any, world: Any, context: Any) -> Check:
+    """Still NC and at the end of the path: the tool point reached the last waypoint."""
+    side = context.active_hand
+    goal = context.notes.get("carry_goal")
+    obj = context.held_object(side)
+    if goal is None or obj is None:
+        return Check(False, "carry did not run")
+    p = context.tool_pose(side, grasp_point(context, side, obj))[:3, 3]
+    err = float(np.linalg.norm(p - goal))
+    return Check(err < END_TOLERANCE, f"{err * 100:.1f} cm from the last waypoint")

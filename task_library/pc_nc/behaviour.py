@@ -1,0 +1,43 @@
+"""PC-NC (pick up): detach the held object from its surface along the attaching axis."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from lfo_bt.decoder.behaviour import TaskBehaviour
+from lfo_bt.decoder.manipulation import grasp_point
+from lfo_bt.tasks import Check
+
+#: How far the object is lifted off its surface before the next task takes over [m].
+DETACH_DISTANCE = 0.05
+
+
+class DetachBehaviour(TaskBehaviour):
+    """Straight along ``skill.axis`` by :data:`DETACH_DISTANCE`, gently.  Position control:
+    the modelled force is not regulated while detaching; the holding guard watches the grip."""
+
+    def run(self) -> None:
+        ctx, side = self.context, self.context.active_hand
+        obj = ctx.held_object(side)
+        point = grasp_point(ctx, side, obj)
+        T = ctx.tool_pose(side, point)
+        T[:3, 3] += np.asarray(self.task.skill.axis) * DETACH_DISTANCE
+        self.progress(f"lift {obj} off")
+        posture = ctx.postures(self.task.posture, side, 1, self.task.t_start, self.task.t_end)[0]
+        ctx.move(side, [T], point, f"lift {obj} off", speed=0.5, orientation="upright", postures=posture)
+
+
+def behaviour(task: Any, context: Any) -> DetachBehaviour:
+    return DetachBehaviour(task, context)
+
+
+def postcondition(task: Any, world: Any, context: Any) -> Check:
+    """NC: the held object rose along the axis by most of the detach distance."""
+    obj = context.held_object(context.active_hand)
+    start = context.grasp_positions.get(obj)
+    if obj is None or start is None or obj not in world.objects:
+        return Check(False, "no held object to lift")
+    moved = float(np.dot(np.asarray(world.objects[obj].position) - start, task.skill.axis))
+    return Check(moved > 0.6 * DETACH_DISTANCE, f"{obj} lifted {moved * 100:.1f} cm")
