@@ -70,28 +70,41 @@ def _unit3(v: np.ndarray) -> tuple[float, float, float]:
 # --- force goal ----------------------------------------------------------------------------
 
 
-def _direction(seg: Segment, sign: float = 1.0) -> tuple[float, float, float]:
+def _rest(ctx: EncoderContext, frame: int) -> np.ndarray:
+    """Where the hand rests in the pause around ``frame``: the median of 7 frames [m]."""
+    p = ctx.hand.p
+    return np.median(p[max(0, frame - 3):frame + 4], axis=0)
+
+
+def _direction(seg: Segment, ctx: EncoderContext) -> tuple[float, float, float]:
     """Force direction of a contact transition: the hand's acceleration integrated twice over
-    the segment, from rest (head) or to rest (tail) — i.e. its displacement.
+    the segment, from rest (head) or to rest (tail) — i.e. its displacement from (to) the
+    resting point of the grasp (release) pause.
 
     Integrating once (Δv, the paper's "acceleration of the hand") over the few frames of a
     transition is dominated by tracker jitter on a slow pull; the double integral keeps the
-    same direction for a motion that starts or ends at rest and averages the jitter out.
+    same direction for a motion that starts or ends at rest, and anchoring it on the pause's
+    median position averages the jitter out.
     """
-    disp = seg.p[-1] - seg.p[0]
+    if seg.role == "head":
+        disp = seg.p[-1] - _rest(ctx, ctx.grasp_frame)
+    elif seg.role == "tail":
+        disp = _rest(ctx, ctx.release_frame) - seg.p[0]
+    else:
+        disp = seg.p[-1] - seg.p[0]
     if np.linalg.norm(disp) < 1e-4:
         raise BadInput("encoder", f"{seg.task_type}: the hand does not move in frames {seg.start}..{seg.stop}")
-    return _unit3(sign * disp)
+    return _unit3(disp)
 
 
 def attaching_axis(seg: Segment, ctx: EncoderContext) -> AttachingAxisSkill:
     """Table I "attaching axis" row (PC-NC, PR-OP, RV-OR): force direction from the hand's Δv."""
-    return AttachingAxisSkill(axis=_direction(seg))
+    return AttachingAxisSkill(axis=_direction(seg, ctx))
 
 
 def detaching_axis(seg: Segment, ctx: EncoderContext) -> DetachingAxisSkill:
     """Table I "detaching axis" row (NC-PC, OP-PR, OR-RV): force direction from the hand's Δv."""
-    return DetachingAxisSkill(axis=_direction(seg))
+    return DetachingAxisSkill(axis=_direction(seg, ctx))
 
 
 # --- position goal / hybrid ------------------------------------------------------------------

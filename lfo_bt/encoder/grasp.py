@@ -184,7 +184,7 @@ class GraspDetector:
         resting hand's speed flicker.  Positions do neither: the edge on each side is
         where the hand comes within 1 % of that side's movement amplitude of its resting
         point — the same point of both minimum-jerk profiles, so the pause's middle is
-        unbiased.  The tolerance never drops under 1.5 × the tracker's jitter (per axis).
+        unbiased.  The tolerance never drops under 3 × the tracker's jitter (per axis).
         """
         p = tr.p
         T = len(p)
@@ -195,7 +195,7 @@ class GraspDetector:
         q = max(1, (b - a) // 4)
         rest = np.median(p[max(a, c - q):min(b, c + q) + 1], axis=0)
         d = np.linalg.norm(p - rest, axis=1)
-        floor = max(1.5 * tr.jitter, 0.003)
+        floor = max(3.0 * tr.jitter, 0.004)
         tol_l = max(floor, 0.01 * float(d[max(0, a - w):c + 1].max()))
         tol_r = max(floor, 0.01 * float(d[c:min(T, b + w + 1)].max()))
         lo = c

@@ -28,6 +28,11 @@ from lfo_bt.verbs import VerbMatch, find_verbs, gmr_sequences, tokenize
 
 __all__ = ["TaskDetector", "DetectedTasks", "TRANSITION_M", "layout_segments", "transition_cuts", "transition_length"]
 
+#: Words that are never the verb of an instruction, skipped when naming the unknown one.
+_FUNCTION_WORDS = frozenset(
+    "please now then first next just and or the a an it this that these those to on in into onto of at from "
+    "with by for up down like so i you we me us let lets let's can could would will shall should must".split()
+)
 #: Hand travel a contact transition (detach / attach) takes at most [m] …
 TRANSITION_M = 0.05
 #: … and at most this fraction of the whole manipulation path.
@@ -111,9 +116,10 @@ class TaskDetector:
             if not words:
                 raise BadInput(demo.sensor.source, [("lfo_bt.instruction", "no instruction: say what you do "
                                                      "(lfo-bt encode --instruction \"Open the fridge.\")")])
+            content = [w.lower() for w in words if w.lower() not in _FUNCTION_WORDS] or [words[0].lower()]
             raise BadInput(demo.sensor.source, [("lfo_bt.instruction", f"{text!r}: no known verb — "
-                                                 f"{', '.join(repr(w.lower()) for w in words[:1])} is unknown "
-                                                 "(the verb knowledge base, Table III: lfo-bt verbs)")])
+                                                 f"{content[0]!r} is unknown (the verb knowledge base, Table III: "
+                                                 "lfo-bt verbs)")])
         return found
 
     def detect(self, demo: Demonstration, events: GraspEvents, make_context) -> DetectedTasks:
