@@ -58,6 +58,7 @@ class DecoderContext:
         self.active_hand = "right"
         self.last_released: str | None = None
         self.grasp_positions: dict[str, np.ndarray] = {}  #: object → where it was grasped [m]
+        self.task_state: dict[int, dict[str, Any]] = {}  #: id(task) → what its behaviour aimed at, for its postcondition
         self.failures: list[tuple[str, str]] = []
         self.planned: list[tuple[str, float, float]] = []  #: (what, toppra duration, executed duration) [s]
         self.notes: dict[str, Any] = {}  #: per-run measurements tasks leave for the report

@@ -21,7 +21,7 @@ import numpy as np
 from lfo_bt.errors import TaskFailure
 from lfo_bt.motion.ik import GRASP_POINT_BAR, GRASP_POINT_CUP, PALM_NORMAL
 from lfo_bt.motion.kinematics import SEGMENT_POINT_FRAMES
-from lfo_bt.motion.primitives import line_poses, rotation_about
+from lfo_bt.motion.primitives import arc_poses, line_poses, rotation_about
 
 __all__ = ["GraspPlan", "grasp_plan", "grasp_point", "reach_and_grasp", "open_and_retreat", "move_until_contact"]
 
@@ -176,3 +176,95 @@ def move_until_contact(ctx, side: str, obj: str, axis: Sequence[float], max_dist
     moved = float(np.dot(np.asarray(ctx.world().objects[obj].position) - start, a))
     ctx.notes.setdefault("contacts", []).append({"what": what, "object": obj, "slip_m": touched["slip"], "moved_m": moved, "t": ctx.time()})
     return moved
+
+
+# --- articulations: doors (revolute) and drawers (prismatic) ---------------------------------
+
+
+def held_articulation(ctx) -> tuple[str, str, object]:
+    """(side, articulation name, its environment entry) of the handle the active hand holds."""
+    side = ctx.active_hand
+    name = ctx.held_object(side)
+    if name is None or not ctx.is_articulation(name):
+        raise TaskFailure(f"the {side} hand holds no handle (holding {name or 'nothing'})")
+    return side, name, ctx.environment.articulation(name)
+
+
+def articulation_feedback(ctx, name: str, target: float | None = None) -> str:
+    a = ctx.world().articulations[name]
+    if a.kind == "revolute":
+        now = f"{math.degrees(a.value):.0f}°"
+        return f"{name} {now}" + (f"/{math.degrees(target):.0f}°" if target is not None else "")
+    now = f"{a.value * 100:.0f}"
+    return f"{name} {now}" + (f"/{target * 100:.0f} cm" if target is not None else " cm")
+
+
+def hinge_on_site(ctx, art, center, hinge_axis) -> tuple[np.ndarray, np.ndarray, float]:
+    """The hinge to turn about: the taught one, snapped to the scene's joint when it is
+    within 5 cm and 10° of it (the environment model is measured for this reset; the
+    demonstration's estimate carries its fitting error).  Returns (point, axis, sign) where
+    ``sign`` maps an angle about the taught axis onto the joint's coordinate."""
+    c, a = np.asarray(center, float), np.asarray(hinge_axis, float)
+    o, ja = np.asarray(art.anchor, float), np.asarray(art.axis, float)
+    sign = 1.0 if float(a @ ja) >= 0 else -1.0
+    off = (c - o) - ja * float((c - o) @ ja)
+    if np.linalg.norm(off) < 0.05 and abs(float(a @ ja)) > math.cos(math.radians(10)):
+        return o, ja, sign
+    return c, a, sign
+
+
+def turn_handle(ctx, side: str, name: str, center, axis, target: float, what: str, progress, speed: float = 0.6) -> None:
+    """Carry the held handle about the hinge (``center``, ``axis`` in the joint's sense) until
+    the joint reads ``target`` [rad]; the door's measured angle ends the motion."""
+    value = ctx.world().articulations[name].value
+    point = grasp_point(ctx, side, name)
+    sweep = target - value
+    if abs(sweep) < math.radians(0.5):
+        return
+    T0 = ctx.tool_pose(side, point)
+    poses = arc_poses(T0, center, axis, sweep + math.copysign(math.radians(2), sweep), step=0.01)[1:]
+    reached = (lambda v: v >= target) if sweep > 0 else (lambda v: v <= target)
+
+    def guard(w) -> str | None:
+        progress(articulation_feedback(ctx, name, target))
+        return "reached" if reached(w.articulations[name].value) else None
+
+    Q = ctx.plan(side, poses, point, what=what, tolerance=0.004)
+    try:
+        ctx.execute(Q, what, guard=guard, speed=speed, settle=0.1)
+    except TaskFailure:
+        if not reached(ctx.world().articulations[name].value):
+            raise
+    progress(articulation_feedback(ctx, name, target))
+
+
+def slide_handle(ctx, side: str, name: str, direction, target: float, what: str, progress, speed: float = 0.6) -> None:
+    """Carry the held handle along ``direction`` (unit, world) until the joint reads
+    ``target`` [m]."""
+    art = ctx.environment.articulation(name)
+    value = ctx.world().articulations[name].value
+    travel = target - value
+    if abs(travel) < 0.003:
+        return
+    d = np.asarray(direction, float) / np.linalg.norm(direction)
+    ja = np.asarray(art.axis, float)
+    along = float(d @ ja)
+    if abs(along) < 0.5:
+        raise TaskFailure(f"{what}: the demonstrated direction is {math.degrees(math.acos(min(1, abs(along)))):.0f}° off the {name}'s rail")
+    point = grasp_point(ctx, side, name)
+    T0 = ctx.tool_pose(side, point)
+    T1 = T0.copy()
+    T1[:3, 3] += ja * (travel + math.copysign(0.01, travel))
+    reached = (lambda v: v >= target) if travel > 0 else (lambda v: v <= target)
+
+    def guard(w) -> str | None:
+        progress(articulation_feedback(ctx, name, target))
+        return "reached" if reached(w.articulations[name].value) else None
+
+    Q = ctx.plan(side, line_poses(T0, T1, 0.008)[1:], point, what=what, tolerance=0.004)
+    try:
+        ctx.execute(Q, what, guard=guard, speed=speed, settle=0.1)
+    except TaskFailure:
+        if not reached(ctx.world().articulations[name].value):
+            raise
+    progress(articulation_feedback(ctx, name, target))

@@ -1,0 +1,41 @@
+"""OP-PR (start opening a drawer): pull it off its closed stop along the rail."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from lfo_bt.decoder.behaviour import TaskBehaviour
+from lfo_bt.decoder.manipulation import held_articulation, slide_handle
+from lfo_bt.errors import TaskFailure
+from lfo_bt.tasks import Check
+
+DETACH_DISTANCE = 0.015  #: [m] off the stop before PR-PR takes over
+
+
+class DetachPrismaticBehaviour(TaskBehaviour):
+    def run(self) -> None:
+        ctx = self.context
+        side, name, art = held_articulation(ctx)
+        if art.kind != "prismatic":
+            raise TaskFailure(f"OP-PR needs a sliding part; {name} is {art.kind}")
+        value = ctx.world().articulations[name].value
+        sign = 1.0 if float(np.asarray(self.task.skill.axis) @ np.asarray(art.axis)) >= 0 else -1.0
+        target = float(np.clip(value + sign * DETACH_DISTANCE, *art.range))
+        ctx.task_state[id(self.task)] = {"start": value, "target": target}
+        slide_handle(ctx, side, name, self.task.skill.axis, target, f"pull {name} off its stop", self.progress, speed=0.4)
+
+
+def behaviour(task: Any, context: Any) -> DetachPrismaticBehaviour:
+    return DetachPrismaticBehaviour(task, context)
+
+
+def postcondition(task: Any, world: Any, context: Any) -> Check:
+    """PR: the drawer left its stop."""
+    st = context.task_state.get(id(task))
+    name = context.held_object(context.active_hand)
+    if st is None or name not in world.articulations:
+        return Check(False, "the drawer was not pulled")
+    moved = abs(world.articulations[name].value - st["start"])
+    return Check(moved >= DETACH_DISTANCE / 2, f"{name} {moved * 100:.1f} cm off its stop")

@@ -1,0 +1,45 @@
+"""OR-RV (start opening a door): pull the handle off the closed stop, a few degrees about the hinge."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from lfo_bt.decoder.behaviour import TaskBehaviour
+from lfo_bt.decoder.manipulation import handle_point, held_articulation, turn_handle
+from lfo_bt.errors import TaskFailure
+from lfo_bt.tasks import Check
+
+#: How far the door is turned off its stop before RV-RV takes over [rad].
+DETACH_ANGLE = math.radians(4.0)
+
+
+class DetachRevoluteBehaviour(TaskBehaviour):
+    def run(self) -> None:
+        ctx = self.context
+        side, name, art = held_articulation(ctx)
+        if art.kind != "revolute":
+            raise TaskFailure(f"{self.task.type} needs a hinged part; {name} is {art.kind}")
+        o, a = np.asarray(art.anchor), np.asarray(art.axis)
+        value = ctx.world().articulations[name].value
+        tangent = np.cross(a, handle_point(ctx, name) - o)  # handle velocity for +angle
+        sign = 1.0 if float(tangent @ np.asarray(self.task.skill.axis)) >= 0 else -1.0
+        target = float(np.clip(value + sign * DETACH_ANGLE, *art.range))
+        ctx.task_state[id(self.task)] = {"start": value, "target": target}
+        turn_handle(ctx, side, name, o, a, target, f"pull {name} off its stop", self.progress, speed=0.4)
+
+
+def behaviour(task: Any, context: Any) -> DetachRevoluteBehaviour:
+    return DetachRevoluteBehaviour(task, context)
+
+
+def postcondition(task: Any, world: Any, context: Any) -> Check:
+    """RV: the door turned off its stop (at least half the detach angle)."""
+    st = context.task_state.get(id(task))
+    name = context.held_object(context.active_hand)
+    if st is None or name not in world.articulations:
+        return Check(False, "the door was not pulled")
+    moved = abs(world.articulations[name].value - st["start"])
+    return Check(moved >= DETACH_ANGLE / 2, f"{name} {math.degrees(moved):.1f}° off its stop")
