@@ -140,6 +140,9 @@ class WorldState:
     articulations: Mapping[str, ArticulationState]  # by environment-model articulation name
     hands: Mapping[str, HandContact]  # "left", "right"
     palms: Mapping[str, np.ndarray] = field(default_factory=dict)  # side -> 4×4 T_world_palm (measured)
+    #: per free object, what else than a hand it touches: {object: {body: normal force [N]}}
+    #: (a sponge pressed on the table, a cup standing on the shelf)
+    object_contacts: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
 
     def q(self, names: list[str] | tuple[str, ...]) -> np.ndarray:
         """Joint positions [rad] in the order of ``names``."""

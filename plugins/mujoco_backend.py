@@ -184,7 +184,28 @@ class MujocoBackend:
             articulations=arts,
             hands=self._hand_contacts(),
             palms=palms,
+            object_contacts=self._object_contacts(),
         )
+
+    def _object_contacts(self) -> dict[str, dict[str, float]]:
+        """Normal force [N] between each free object and every non-hand body it touches."""
+        m, d = self.model, self.data
+        out: dict[str, dict[str, float]] = {name: {} for name in self._objects}
+        n = d.ncon
+        if not n:
+            return out
+        by_body = {bid: name for name, bid in self._objects.items()}
+        b1 = m.geom_bodyid[d.contact.geom1[:n]]
+        b2 = m.geom_bodyid[d.contact.geom2[:n]]
+        for i in range(n):
+            for own, other, g_other in ((b1[i], b2[i], d.contact.geom2[i]), (b2[i], b1[i], d.contact.geom1[i])):
+                name = by_body.get(int(own))
+                if name is None or self._geom_side[g_other] >= 0:
+                    continue
+                mujoco.mj_contactForce(m, d, int(i), self._force_buf)
+                body = self._body_names[int(other)]
+                out[name][body] = out[name].get(body, 0.0) + abs(float(self._force_buf[0]))
+        return out
 
     def _hand_contacts(self) -> dict[str, HandContact]:
         m, d = self.model, self.data
