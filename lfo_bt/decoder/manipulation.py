@@ -20,8 +20,9 @@ import numpy as np
 
 from lfo_bt.errors import TaskFailure
 from lfo_bt.motion.ik import GRASP_POINT_BAR, GRASP_POINT_CUP, PALM_NORMAL
-from lfo_bt.motion.kinematics import SEGMENT_POINT_FRAMES
-from lfo_bt.motion.primitives import arc_poses, line_poses, rotation_about
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, SEGMENT_POINT_FRAMES
+from lfo_bt.motion.primitives import arc_poses, line_poses, rotation_about, waypoint_poses
+from lfo_bt.motion.timing import time_parameterize
 
 __all__ = ["GraspPlan", "grasp_plan", "grasp_point", "reach_and_grasp", "open_and_retreat", "move_until_contact"]
 
@@ -66,15 +67,27 @@ def handle_point(ctx, articulation: str) -> np.ndarray:
     return o + rotation_about(a, value) @ (c - o)
 
 
-def grasp_plan(ctx, side: str, obj: str) -> GraspPlan:
+#: The tool point stays this high above the surface an object rests on, so the lowest
+#: finger of a side grasp clears it [m].
+FINGER_CLEARANCE = 0.027
+#: An object whose centre is less than this above its surface is flat: grasped from above [m].
+FLAT = 0.03
+
+
+def grasp_plan(ctx, side: str, obj: str, surface_z: float | None = None) -> GraspPlan:
     """Grasp pose for ``obj`` as it is now, the hand yawed toward it from the shoulder (a
-    natural reach that keeps the wrist off its limits)."""
+    natural reach that keeps the wrist off its limits).  A flat object is taken near its
+    top: the tool point stays :data:`FINGER_CLEARANCE` above ``surface_z`` [m]."""
     w = ctx.world()
     body = ctx.body_of(obj)
+    flat = False
     if ctx.is_articulation(obj):
         p = handle_point(ctx, obj)
     elif obj in w.objects:
         p = np.asarray(w.objects[obj].position, float)
+        if surface_z is not None:
+            flat = p[2] - surface_z < FLAT
+            p[2] = max(p[2], surface_z + FINGER_CLEARANCE)
     else:
         raise TaskFailure(f"{obj} is not in the scene")
     d = p[:2] - _shoulder_xy(ctx, side)
@@ -82,7 +95,10 @@ def grasp_plan(ctx, side: str, obj: str) -> GraspPlan:
     T = np.eye(4)
     T[:3, :3] = rotation_about((0, 0, 1), yaw)
     T[:3, 3] = p
-    return GraspPlan(side, body, T, grasp_point(ctx, side, obj), T[:3, 0].copy())
+    # a tall object is approached fingers first; a flat one from above, fingers and thumb
+    # straddling it (coming in sideways, the thumb sweeps over its top and pushes it)
+    approach = np.array([0.0, 0.0, -1.0]) if flat else T[:3, 0].copy()
+    return GraspPlan(side, body, T, grasp_point(ctx, side, obj), approach)
 
 
 def reach_and_grasp(ctx, task, progress=lambda m: None) -> GraspPlan:
@@ -90,7 +106,8 @@ def reach_and_grasp(ctx, task, progress=lambda m: None) -> GraspPlan:
     approach straight in, close until the object is pinched and the fingers stall."""
     s = task.skill
     side = s.hand
-    plan = grasp_plan(ctx, side, s.object)
+    area = ctx.environment.area(s.location)
+    plan = grasp_plan(ctx, side, s.object, surface_z=area.center[2] - area.size[2] / 2)
     posture = ctx.postures(task.posture, side, 1, task.t_start, task.t_end)[0]
     prims = ctx.primitives
     ctx.backend.set_hand(side, 0.0)
@@ -136,32 +153,23 @@ def open_and_retreat(ctx, side: str, obj: str, retreat: float = 0.10, progress=l
     ctx.move(side, [away, back], (0.0, 0.0, 0.0), "retreat", speed=0.7, orientation="upright", tolerance=0.005)
 
 
-def carried_offset(ctx, side: str, obj: str, p_palm_tool: Sequence[float]) -> float:
-    """Height of the tool point above the held object's origin [m], measured now."""
-    w = ctx.world()
-    T = w.palms[side]
-    tool = T[:3, 3] + T[:3, :3] @ np.asarray(p_palm_tool, float)
-    return float(tool[2] - w.objects[obj].position[2])
-
-
 def move_until_contact(ctx, side: str, obj: str, axis: Sequence[float], max_distance: float, what: str,
-                       speed: float = 0.25, slip: float = 0.004) -> float:
-    """Move the held ``obj`` along ``axis`` until it meets a surface: the object stops while
-    the hand goes on, so the fingers slide on it by ``slip`` [m] — a contact read from the
-    measured palm and object poses, not a timer.  Returns the distance travelled [m]."""
+                       speed: float = 0.25, min_force: float = 1.0) -> float:
+    """Move the held ``obj`` along ``axis`` until it presses on a surface with at least
+    ``min_force`` [N] (its contact with anything but the hands, read from the world).
+    Returns the distance the object travelled [m]."""
     point = grasp_point(ctx, side, obj)
     a = np.asarray(axis, float) / np.linalg.norm(axis)
     T0 = ctx.tool_pose(side, point)
     T1 = T0.copy()
     T1[:3, 3] += a * max_distance
-    ref = carried_offset(ctx, side, obj, point)
     start = np.asarray(ctx.world().objects[obj].position, float)
     touched: dict[str, float] = {}
 
     def contact(w) -> str | None:
-        d = carried_offset(ctx, side, obj, point) - ref
-        if abs(d) > slip:
-            touched["slip"] = d
+        f = surface_force(w, obj)
+        if f >= min_force:
+            touched["force"] = f
             return "contact"
         return None
 
@@ -169,12 +177,13 @@ def move_until_contact(ctx, side: str, obj: str, axis: Sequence[float], max_dist
     try:
         ctx.execute(Q, what, guard=contact, speed=speed, settle=0.0)
     except TaskFailure:
-        if "slip" not in touched:  # the guard's stop is the contact we wanted
+        if "force" not in touched:  # the guard's stop is the contact we wanted
             raise
-    if "slip" not in touched:
+    if "force" not in touched:
         raise TaskFailure(f"{what}: no surface within {max_distance * 100:.0f} cm along {tuple(round(float(x), 2) for x in a)}")
     moved = float(np.dot(np.asarray(ctx.world().objects[obj].position) - start, a))
-    ctx.notes.setdefault("contacts", []).append({"what": what, "object": obj, "slip_m": touched["slip"], "moved_m": moved, "t": ctx.time()})
+    bodies = sorted(ctx.world().object_contacts.get(obj, {}))
+    ctx.notes.setdefault("contacts", []).append({"what": what, "object": obj, "force_N": touched["force"], "on": bodies, "moved_m": moved, "t": ctx.time()})
     return moved
 
 
@@ -268,3 +277,90 @@ def slide_handle(ctx, side: str, name: str, direction, target: float, what: str,
         if not reached(ctx.world().articulations[name].value):
             raise
     progress(articulation_feedback(ctx, name, target))
+
+
+# --- hybrid: sliding over a surface with a regulated normal force ---------------------------
+
+#: Admittance gain of the normal-force loop [m/(N s)]: the press depth moves this fast per newton of error.
+ADMITTANCE = 0.004
+MAX_PRESS = 0.03  #: [m] deepest the tool is commanded below the start height
+FORCE_FILTER = 0.3  #: low-pass weight of a new force reading per control period
+
+
+def surface_force(world, obj: str) -> float:
+    """Normal force between ``obj`` and everything but the hands [N]."""
+    return float(sum(world.object_contacts.get(obj, {}).values()))
+
+
+def wipe(ctx, side: str, obj: str, skill, force_N: float, progress) -> dict:
+    """PC-PC: slide ``obj`` over the surface along the demonstrated plane trajectory,
+    re-anchored at where the object is now, with a normal-force loop (admittance on the press
+    depth along ``skill.axis``) holding ``force_N`` [N].  Returns what was measured: the
+    share of the stroke with the force within ±50 % of the target and the share of the
+    demonstrated path the object passed within 2 cm of."""
+    point = grasp_point(ctx, side, obj)
+    u, v = (np.asarray(a, float) for a in skill.plane_axes)
+    press = np.asarray(skill.axis, float)
+    traj2 = np.asarray(skill.trajectory, float)
+    T0 = ctx.tool_pose(side, point)
+    start = T0[:3, 3]
+    # the stroke in world coordinates, starting where the object is now
+    stroke = np.array([start + (p[0] - traj2[0, 0]) * u + (p[1] - traj2[0, 1]) * v for p in traj2])
+    obj0 = np.asarray(ctx.world().objects[obj].position, float)
+    demo_obj_path = stroke - start + obj0
+    poses = []
+    for p in stroke:
+        T = T0.copy()
+        T[:3, 3] = p
+        poses.append(T)
+    path = waypoint_poses([T0, *poses], step=0.01)[1:]
+    Q = ctx.plan(side, path, point, what="stroke", tolerance=0.003)
+    # joint-space direction of pressing 1 cm deeper, at the middle of the stroke (the patch
+    # is small; one direction serves the whole stroke)
+    mid = path[len(path) // 2]
+    deeper = mid.copy()
+    deeper[:3, 3] += 0.01 * press
+    q_mid = ctx.plan(side, [mid], point, what="press direction")[-1]
+    q_deep = ctx.plan(side, [mid, deeper], point, what="press direction")[-1]
+    D = (q_deep - q_mid) / 0.01
+    p = ctx.primitives
+    traj = time_parameterize(Q, CONTROLLED_JOINTS, p.velocity_scale * 0.5, p.acceleration_scale * 0.5)
+    ctx.planned.append(("stroke", traj.duration, traj.duration + 0.8))
+    names = CONTROLLED_JOINTS
+    dt = ctx.dt
+    depth, f_filt = 0.0, surface_force(ctx.world(), obj)
+    forces: list[float] = []
+    obj_path: list[np.ndarray] = []
+    # press in place for 0.8 s first, then stroke; the loop runs every control period
+    t = -0.8
+    while t <= traj.duration:
+        w = ctx.world()
+        f_filt += FORCE_FILTER * (surface_force(w, obj) - f_filt)
+        depth = float(np.clip(depth + ADMITTANCE * (force_N - f_filt) * dt, -0.01, MAX_PRESS))
+        q, _ = traj.sample(max(t, 0.0))
+        ctx.command_joints(dict(zip(names, (q + D * depth).tolist())))
+        if t >= 0.0:
+            forces.append(f_filt)
+            obj_path.append(np.asarray(w.objects[obj].position, float))
+            progress(f"wiping: {f_filt:.1f}/{force_N:.1f} N, {t / max(traj.duration, 1e-9):.0%}")
+        ctx.robot.step()
+        t += dt
+    f = np.asarray(forces)
+    in_band = float(np.mean(np.abs(f - force_N) <= 0.5 * force_N)) if len(f) else 0.0
+    P = np.asarray(obj_path)[:, :2]
+    cover = [float(np.min(np.linalg.norm(P - q[:2], axis=1))) <= 0.02 for q in _densify(demo_obj_path)]
+    return {
+        "target_N": force_N,
+        "force_in_band": in_band,
+        "force_median_N": float(np.median(f)) if len(f) else 0.0,
+        "coverage": float(np.mean(cover)) if cover else 0.0,
+        "stroke_s": traj.duration,
+    }
+
+
+def _densify(points: np.ndarray, step: float = 0.005) -> np.ndarray:
+    out = [points[0]]
+    for a, b in zip(points[:-1], points[1:]):
+        n = max(1, int(np.ceil(np.linalg.norm(b - a) / step)))
+        out += [a + (b - a) * k / n for k in range(1, n + 1)]
+    return np.asarray(out)
