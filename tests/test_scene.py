@@ -1,0 +1,110 @@
+"""The kitchen scene: robot assembly, layout ↔ environment model, saved MJCF, PNG."""
+
+from __future__ import annotations
+
+import json
+
+import mujoco
+import numpy as np
+import pytest
+
+from lfo_bt.cli import main
+from lfo_bt.errors import BadInput
+from lfo_bt.model.environment import load_environment
+from scenes.catalog import build_scene
+from scenes.g1 import ARM_JOINTS, HAND_JOINTS, WAIST_JOINTS, build_g1_spec
+from scenes.kitchen.layout import ENVIRONMENT_JSON, environment_json, environment_model, nominal_layout, sample_layout
+
+
+@pytest.fixture(scope="module")
+def kitchen():
+    return build_scene("kitchen")
+
+
+def test_robot_keeps_palms_and_head_and_drops_legs():
+    m = build_g1_spec().compile()
+    names = {m.body(i).name for i in range(m.nbody)}
+    assert {"pelvis", "torso_link", "head_link", "left_hand_palm_link", "right_hand_palm_link"} <= names
+    assert not any("hip" in n or "knee" in n or "ankle" in n for n in names)
+    joints = {m.joint(i).name for i in range(m.njnt)}
+    assert joints == set(WAIST_JOINTS) | {j for s in ("left", "right") for j in ARM_JOINTS[s] + HAND_JOINTS[s]}
+    assert m.nu == len(joints)  # one position actuator per joint
+    robot = [i for i in range(1, m.nbody)]
+    assert np.all(m.body_gravcomp[robot] == 1.0)
+    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+    # G1-NOTES gains: shoulder kp 200, finger kp 3 with 1.4 N m limit
+    a = m.actuator("right_shoulder_pitch")
+    assert a.gainprm[0] == pytest.approx(200.0) and a.forcerange[1] == pytest.approx(25.0)
+    f = m.actuator("right_hand_index_1")
+    assert f.gainprm[0] == pytest.approx(3.0) and f.forcerange[1] == pytest.approx(1.4)
+
+
+def test_pelvis_sits_where_the_environment_model_says(kitchen):
+    d = mujoco.MjData(kitchen.model)
+    mujoco.mj_forward(kitchen.model, d)
+    np.testing.assert_allclose(d.body("pelvis").xpos, kitchen.environment.robot.base_position, atol=1e-9)
+
+
+def test_environment_json_is_the_nominal_layout():
+    assert ENVIRONMENT_JSON.read_text() == environment_json(), "run python -m scenes.kitchen.layout"
+    env = load_environment("kitchen")
+    assert env == environment_model(nominal_layout())
+    for name in ("table-top", "shelf-top", "fridge-door-handle", "drawer-handle", "wipe-area"):
+        env.area(name)
+    assert env.object("cup").attributes["color"] == "red"
+
+
+def test_areas_match_the_compiled_geometry(kitchen):
+    m, env = kitchen.model, kitchen.environment
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+
+    def top(geom: str) -> float:
+        return float(d.geom(geom).xpos[2] + m.geom(geom).size[2])
+
+    table, shelf = env.area("table-top"), env.area("shelf-top")
+    assert top("table_top") == pytest.approx(table.center[2] - table.size[2] / 2)
+    assert top("shelf_top") == pytest.approx(shelf.center[2] - shelf.size[2] / 2)
+    assert table.contains(d.body("cup").xpos)
+    assert env.area("fridge-door-handle").contains(d.geom("fridge_door_handle").xpos)
+    assert env.area("drawer-handle").contains(d.geom("drawer_handle").xpos)
+    # joint limits are the closed and open stops of the environment model
+    for art in env.articulations:
+        np.testing.assert_allclose(m.joint(art.joint).range, art.range, atol=1e-5)
+    assert m.neq == 0  # nothing welded
+
+
+def test_randomization_is_seeded_and_stays_in_the_areas():
+    a, b, c = sample_layout(3, True), sample_layout(3, True), sample_layout(4, True)
+    assert a == b and a != c
+    for seed in range(20):
+        lay = sample_layout(seed, True)
+        env = environment_model(lay)
+        assert env.area("table-top").contains(lay.cup_position())
+        assert env.area("wipe-area").contains(lay.sponge_position(), margin=0.03)
+        assert max(abs(v) for v in lay.cabinet_offset + lay.table_offset + lay.shelf_offset) <= 0.01
+
+
+def test_unknown_scene_is_bad_input(capsys):
+    with pytest.raises(BadInput):
+        build_scene("garage")
+    assert main(["scene", "garage"]) == 2
+    assert "garage" in capsys.readouterr().err
+
+
+def test_saved_mjcf_loads_in_plain_mujoco_and_png_is_not_blank(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # mesh paths must not depend on the working directory
+    xml, png = tmp_path / "k.xml", tmp_path / "k.png"
+    assert main(["scene", "kitchen", "--save", str(xml), "--png", str(png), "--size", "320x240", "--seed", "2", "--randomize"]) == 0
+    m = mujoco.MjModel.from_xml_path(str(xml))
+    assert m.nu == 31 and m.body("cup").id > 0 and m.joint("fridge_door_hinge").id > 0
+    assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+    d = mujoco.MjData(m)
+    mujoco.mj_step(m, d, 10)
+    from PIL import Image
+
+    img = np.asarray(Image.open(png).convert("RGB")).astype(float)
+    assert img.shape == (240, 320, 3)
+    assert img.std() > 20  # not a blank frame
+    assert len(np.unique(img.reshape(-1, 3)[:, 0])) > 50
