@@ -458,6 +458,9 @@ def synthesize(operation: str, env: EnvironmentModel, seed: int = 0, noise: str 
         bend = _smooth(low.astype(float), half) > 0.0
         lean = np.where(bend & (grow > 0), np.minimum(lean + 1.5 * grow, 0.7), lean)
         shift += np.where(bend & (grow > 0) & (lean < 0.7), 0.0, grow * 1.2)
+    # people step and bend smoothly: no stance change faster than the ±0.3 s average allows
+    shift = _smooth(_smooth(shift, half), half)
+    lean = _smooth(_smooth(lean, half), half)
     swivel0 = {side: float(rng.uniform(0.35, 0.6)), other: float(rng.uniform(0.15, 0.3))}
     sway = rng.uniform(0, 2 * np.pi, 2)
     for i in range(n):

@@ -125,13 +125,15 @@ def trunk(body: Anthropometry, stance: Stance) -> dict[str, np.ndarray]:
 
 
 def arm_ik(shoulder: np.ndarray, hand: np.ndarray, body: Anthropometry, outward: np.ndarray,
-           swivel: float) -> tuple[np.ndarray, np.ndarray]:
+           swivel: float, forward: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Elbow and wrist [m, world] placing the palm centre at ``hand``.
 
     The forearm and hand are one straight link (wrist on the elbow→hand line); a target out
     of reach is pulled in to 99.5 % of full reach along the shoulder→hand line, as a person
     who cannot reach further would stop there.  ``swivel`` [rad] turns the elbow from
-    straight down toward ``outward`` (the side the elbow points to).
+    straight down toward ``outward`` (the side the elbow points to).  "Down" is blended with
+    "backward" (−``forward``) so the reference stays defined — and the elbow stays put —
+    when the arm hangs straight down, where pure down is parallel to the arm.
     """
     L1, L2 = body.upper_arm, body.forearm + body.hand
     d = hand - shoulder
@@ -140,8 +142,9 @@ def arm_ik(shoulder: np.ndarray, hand: np.ndarray, body: Anthropometry, outward:
     D = min(max(D, abs(L1 - L2) + 1e-3), 0.995 * (L1 + L2))
     a = (L1 * L1 - L2 * L2 + D * D) / (2 * D)  # along n from the shoulder to the circle centre
     r = math.sqrt(max(L1 * L1 - a * a, 0.0))
-    down = -_UP - float(-_UP @ n) * n
-    if np.linalg.norm(down) < 1e-6:  # arm straight up or down: any horizontal reference
+    ref = -_UP if forward is None else -_UP - 0.5 * forward
+    down = ref - float(ref @ n) * n
+    if np.linalg.norm(down) < 1e-6:  # arm along the reference: any horizontal one
         down = outward - float(outward @ n) * n
     down /= np.linalg.norm(down)
     side = np.cross(n, down)
@@ -172,7 +175,7 @@ def skeleton(body: Anthropometry, stance: Stance, hands: dict[str, np.ndarray],
         S = side.upper()
         shoulder = j[f"SHOULDER_{S}"]
         outward = R @ np.array([0.0, s, 0.0])
-        elbow, wrist = arm_ik(shoulder, hands[side], body, outward, swivels[side])
+        elbow, wrist = arm_ik(shoulder, hands[side], body, outward, swivels[side], R @ np.array([1.0, 0.0, 0.0]))
         hand = wrist + (wrist - elbow) / np.linalg.norm(wrist - elbow) * body.hand
         fwd = (hand - wrist) / np.linalg.norm(hand - wrist)
         thumb_dir = np.cross(fwd, _UP) * (-s)
