@@ -497,6 +497,8 @@ def synthesize(operation: str, env: EnvironmentModel, seed: int = 0, noise: str 
     obj[release_f0 + 1:] = obj[release_f0]
 
     postures = _clean_postures(t, joints)
+    # the RGB-D side tracks the object with its own noise (less than the skeleton's)
+    obj = obj + rng.normal(0.0, 0.75 * NOISE_LEVELS[noise].jitter_m, size=obj.shape) if noise != "none" else obj
 
     # the tracker
     level = NOISE_LEVELS[noise]
