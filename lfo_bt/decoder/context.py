@@ -43,6 +43,7 @@ class DecoderContext:
         force_override: float | None = None,
         velocity_scale: float = 0.6,
         acceleration_scale: float = 0.6,
+        posture_weight: float = 0.3,
     ):
         self.backend = backend
         self.environment = backend.environment
@@ -50,6 +51,7 @@ class DecoderContext:
         self.force_override = force_override
         self.velocity_scale = velocity_scale
         self.acceleration_scale = acceleration_scale
+        self.posture_weight = posture_weight  #: scale of the demonstrated posture's IK weight
         self.running: LockStep | None = None  #: the behaviour script being stepped now
         #: the backend as scripts see it: ``step()`` waits for the tree's next tick
         self.robot = SteppedBackend(backend, lambda: self.running, self.world, self.command_joints)
@@ -187,30 +189,37 @@ class DecoderContext:
 
     def move(self, side: str, poses: Sequence[np.ndarray], p_palm_tool: Sequence[float], what: str, guard: Guard | None = None,
              speed: float = 1.0, settle: float = 0.1, step: float = 0.01, **plan_kw: Any) -> PrimitiveResult:
-        """Straight segments from the current tool pose through ``poses``: plan and execute."""
+        """Straight segments from the current tool pose through ``poses``: plan and execute.
+        With ``task=``, the task's demonstrated posture is a soft target along the path
+        (:meth:`posture_targets`); if no path honours it, the path is planned without it
+        and ``notes["posture_dropped"]`` says so."""
         from lfo_bt.motion.primitives import waypoint_poses
 
         path = waypoint_poses([self.tool_pose(side, p_palm_tool), *poses], step=step)[1:]
-        postures = plan_kw.pop("postures", ())
-        if postures and not isinstance(postures[0], (list, tuple)):
-            postures = [postures] * len(path)
-        Q = self.plan(side, path, p_palm_tool, postures, what=what, **plan_kw)
+        task = plan_kw.pop("task", None)
+        postures = self.posture_targets(task.posture, side, len(path), task.t_start, task.t_end) if task is not None else []
+        try:
+            Q = self.plan(side, path, p_palm_tool, postures, what=what, **plan_kw)
+        except PlanningError as exc:
+            if not postures:
+                raise
+            # the posture is a preference, the hand target is the task: plan without it
+            self.notes.setdefault("posture_dropped", []).append({"what": what, "why": str(exc)[:200]})
+            Q = self.plan(side, path, p_palm_tool, (), what=what, **plan_kw)
         return self.execute(Q, what, guard, speed, settle)
 
-    def postures(self, posture: PostureSequence | None, side: str, n: int, t0: float | None, t1: float | None) -> list[list[PostureTarget]]:
-        """The demonstrated arm posture for each of ``n`` path samples (time-aligned with
-        the task's segment of the demonstration), as soft IK targets."""
-        if posture is None or not posture.frames:
-            return [[] for _ in range(n)]
+    def posture_targets(self, posture: PostureSequence | None, side: str, n: int, t0: float | None, t1: float | None) -> list[list[PostureTarget]]:
+        """The demonstrated arm posture as soft IK targets (weight :attr:`posture_weight`)
+        for ``n`` path samples: the codes the arm held at the end of the demonstrated
+        segment — how the person held the arm where the move ends.  Not frame by frame: a
+        code switch is a 45° jump of the target direction, and following it sample by sample
+        made the IK leap between branches mid-path (elbow jumps of 0.8 rad)."""
+        if posture is None or not posture.frames or n == 0:
+            return []
         a = posture.frames[0].t if t0 is None else t0
         b = posture.frames[-1].t if t1 is None else t1
-        out = []
-        for i in range(n):
-            f = posture.at(a + (b - a) * (i + 1) / max(n, 1))
-            up = getattr(f, f"{side}_upper_arm")
-            fore = getattr(f, f"{side}_forearm")
-            out.append([PostureTarget(side, up, fore)])
-        return out
+        f = posture.at(b)
+        return [[PostureTarget(side, getattr(f, f"{side}_upper_arm"), getattr(f, f"{side}_forearm"), weight=self.posture_weight)]] * n
 
     # --- world queries shared by guards and tasks -----------------------------------------
     def body_of(self, name: str) -> str:

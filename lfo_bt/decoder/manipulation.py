@@ -108,7 +108,6 @@ def reach_and_grasp(ctx, task, progress=lambda m: None) -> GraspPlan:
     side = s.hand
     area = ctx.environment.area(s.location)
     plan = grasp_plan(ctx, side, s.object, surface_z=area.center[2] - area.size[2] / 2)
-    posture = ctx.postures(task.posture, side, 1, task.t_start, task.t_end)[0]
     prims = ctx.primitives
     ctx.backend.set_hand(side, 0.0)
     T_pre = plan.T_goal.copy()
@@ -118,9 +117,9 @@ def reach_and_grasp(ctx, task, progress=lambda m: None) -> GraspPlan:
     here = ctx.tool_pose(side, plan.p_palm_tool)[:3, 3]
     via = [T_via] if here[2] < T_via[2, 3] - 0.01 else []
     progress("to pre-grasp")
-    ctx.move(side, [*via, T_pre], plan.p_palm_tool, "to pre-grasp", postures=posture)
+    ctx.move(side, [*via, T_pre], plan.p_palm_tool, "to pre-grasp", task=task)
     progress(f"approach {s.object}")
-    ctx.move(side, [plan.T_goal], plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007, postures=posture)
+    ctx.move(side, [plan.T_goal], plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007, task=task)
     progress(f"closing on {s.object}")
     r = prims.grasp(side, plan.body)
     if not r:

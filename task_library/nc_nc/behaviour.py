@@ -40,8 +40,7 @@ class CarryBehaviour(TaskBehaviour):
             poses.append(T)
         ctx.notes["carry_goal"] = W[-1].tolist()
         self.progress(f"carry {obj} ({len(poses)} waypoints)")
-        posture = ctx.postures(self.task.posture, side, 1, self.task.t_end, self.task.t_end)[0]
-        ctx.move(side, poses, point, f"carry {obj}", speed=0.8, orientation="upright", tolerance=0.006, postures=posture)
+        ctx.move(side, poses, point, f"carry {obj}", speed=0.8, orientation="upright", tolerance=0.006, task=self.task)
 
 
 def behaviour(task: Any, context: Any) -> CarryBehaviour:

@@ -25,8 +25,7 @@ class DetachBehaviour(TaskBehaviour):
         T = ctx.tool_pose(side, point)
         T[:3, 3] += np.asarray(self.task.skill.axis) * DETACH_DISTANCE
         self.progress(f"lift {obj} off")
-        posture = ctx.postures(self.task.posture, side, 1, self.task.t_start, self.task.t_end)[0]
-        ctx.move(side, [T], point, f"lift {obj} off", speed=0.5, orientation="upright", postures=posture)
+        ctx.move(side, [T], point, f"lift {obj} off", speed=0.5, orientation="upright", task=self.task)
 
 
 def behaviour(task: Any, context: Any) -> DetachBehaviour:
