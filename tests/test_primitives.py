@@ -78,3 +78,28 @@ def test_pick_lift_carry_place_cup_on_shelf(sim, seed):
     assert "cup" not in rep.world.hands["left"].bodies
     assert rep.figures["lifted"] > 0.13  # the 15 cm lift raised the cup itself
     assert rep.figures["carried"] > 0.25
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_pull_fridge_door_open_along_an_arc(sim, seed):
+    from scenes.kitchen.scripted import open_fridge_door
+
+    b, p = sim
+    b.reset(seed=seed, randomize=True)
+    rep = open_fridge_door(b, p, angle_deg=70.0)
+    assert rep.ok, rep.summary()
+    assert math.degrees(rep.figures["held_value"]) >= 60.0  # while the hand still held it
+    assert rep.figures["angle_deg"] >= 60.0, rep.summary()  # and after letting go
+    assert "fridge_door" not in rep.world.hands["right"].bodies
+
+
+@pytest.mark.parametrize("seed", [0, 5])
+def test_pull_drawer_open(sim, seed):
+    from scenes.kitchen.scripted import open_drawer
+
+    b, p = sim
+    b.reset(seed=seed, randomize=True)
+    rep = open_drawer(b, p, fraction=0.9)
+    assert rep.ok, rep.summary()
+    assert rep.figures["fraction"] >= 0.8, rep.summary()
+    assert "drawer" not in rep.world.hands["right"].bodies

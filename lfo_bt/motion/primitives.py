@@ -31,7 +31,7 @@ from lfo_bt.backend import Backend, WorldState
 from lfo_bt.errors import PlanningError
 from lfo_bt.motion.cartesian import interpolate_poses
 from lfo_bt.motion.ik import HandTarget, IKOptions, PostureTarget, WholeBodyIK
-from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, pose_matrix
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, limits_arrays, pose_matrix
 from lfo_bt.motion.online import stop_trajectory
 from lfo_bt.motion.timing import time_parameterize
 
@@ -225,7 +225,7 @@ class Primitives:
         b = self.backend
         t0 = b.world().time
         try:
-            traj = time_parameterize(Q, CONTROLLED_JOINTS, self.velocity_scale, self.acceleration_scale)
+            traj = self._time(Q)
         except PlanningError as exc:
             return PrimitiveResult(False, f"{what}: timing failed: {exc}", b.world(), 0.0)
         ts, q, dq = traj.at_rate(self.rate)
@@ -249,6 +249,20 @@ class Primitives:
                 return PrimitiveResult(False, f"{what}: {why}", w, w.time - t0)
         err = float(np.max(np.abs(w.q(names) - q[-1])))
         return PrimitiveResult(True, f"{what}: done in {traj.duration:.2f} s", w, w.time - t0, {"tracking_error": err, "planned": traj.duration})
+
+    def _time(self, Q: np.ndarray):
+        """toppra timing; if the spline through a path that grazes a joint limit overshoots
+        it, retry once with the samples pulled 0.04 rad inside the limits (≤ 0.03 rad
+        change, next to the IK's own 0.01 rad margin)."""
+        try:
+            return time_parameterize(Q, CONTROLLED_JOINTS, self.velocity_scale, self.acceleration_scale)
+        except PlanningError as exc:
+            if "position limits" not in str(exc):
+                raise
+            lim = limits_arrays(CONTROLLED_JOINTS)
+            Qc = np.clip(Q, lim["lower"] + 0.04, lim["upper"] - 0.04)
+            Qc[0] = Q[0]
+            return time_parameterize(Qc, CONTROLLED_JOINTS, self.velocity_scale, self.acceleration_scale)
 
     def _brake(self, q: np.ndarray, dq: np.ndarray) -> None:
         """Jerk-limited stop from the commanded state (ruckig), streamed at the control rate."""

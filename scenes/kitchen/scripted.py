@@ -116,7 +116,7 @@ def open_fridge_door(
     hand_yaw: float = -0.3,
     turn: float = 0.6,
     grasp_height: float = 0.09,
-    tool: tuple[float, float, float] = (0.10, 0.035, 0.0),
+    tool: tuple[float, float, float] = GRASP_POINT_BAR["right"],
 ) -> ScriptReport:
     """Grasp the fridge handle (right hand) and pull it along an arc about the hinge by
     ``angle_deg``; the hand turns ``turn`` × the door angle about the bar (wrist limits)."""
@@ -129,7 +129,7 @@ def open_drawer(
     fraction: float = 0.9,
     hand_yaw: float = -0.3,
     grasp_height: float = 0.06,
-    tool: tuple[float, float, float] = (0.10, 0.035, 0.0),
+    tool: tuple[float, float, float] = GRASP_POINT_BAR["right"],
 ) -> ScriptReport:
     """Grasp the drawer handle (right hand) and pull ``fraction`` of the drawer's travel."""
     return _open_articulation(backend, prims, "drawer", "drawer", fraction, hand_yaw, 1.0, grasp_height, tool)
@@ -177,7 +177,9 @@ def _open_articulation(
         slip = float(np.linalg.norm((d - offset0[0])[:2]))
         return None if slip < 0.04 else f"hand slipped {slip * 100:.1f} cm off the handle"
 
-    ok = _run(rep, P.approach(side, T_grasp, fingers, 0.08, tool, free_space=True))
+    # the joint-space move to the pre-pose is not a line: start 16 cm back so it cannot
+    # sweep the fingers through the bar, then come in straight
+    ok = _run(rep, P.approach(side, T_grasp, fingers, 0.16, tool, free_space=True))
     ok = ok and _run(rep, P.grasp(side, body))
     if ok:
         if art.kind == "revolute":
