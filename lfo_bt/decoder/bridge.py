@@ -90,11 +90,19 @@ class SteppedBackend:
     ``on_command`` so the decoder knows the commanded state a safe stop starts from.
     """
 
-    def __init__(self, backend: Any, lockstep: Callable[[], LockStep | None], world: Callable[[], Any], on_command: Callable[[Mapping[str, float]], None]):
+    def __init__(
+        self,
+        backend: Any,
+        lockstep: Callable[[], LockStep | None],
+        world: Callable[[], Any],
+        on_command: Callable[[Mapping[str, float]], None],
+        on_hand: Callable[[str, Any], None],
+    ):
         self._backend = backend
         self._lockstep = lockstep
         self._world = world
         self._on_command = on_command
+        self._on_hand = on_hand
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._backend, name)
@@ -104,6 +112,9 @@ class SteppedBackend:
 
     def set_joint_targets(self, targets: Mapping[str, float]) -> None:
         self._on_command(targets)
+
+    def set_hand(self, side: str, closure: Any) -> None:
+        self._on_hand(side, closure)
 
     def advance(self, n: int = 1) -> None:
         ls = self._lockstep()

@@ -41,8 +41,8 @@ class DecoderContext:
         self,
         backend: Backend,
         force_override: float | None = None,
-        velocity_scale: float = 0.6,
-        acceleration_scale: float = 0.6,
+        velocity_scale: float = 0.5,
+        acceleration_scale: float = 0.5,
         posture_weight: float = 0.3,
     ):
         self.backend = backend
@@ -54,7 +54,7 @@ class DecoderContext:
         self.posture_weight = posture_weight  #: scale of the demonstrated posture's IK weight
         self.running: LockStep | None = None  #: the behaviour script being stepped now
         #: the backend as scripts see it: ``step()`` waits for the tree's next tick
-        self.robot = SteppedBackend(backend, lambda: self.running, self.world, self.command_joints)
+        self.robot = SteppedBackend(backend, lambda: self.running, self.world, self.command_joints, self.command_hand)
         self.primitives = Primitives(self.robot, velocity_scale, acceleration_scale)
         self.held: dict[str, str | None] = {"right": None, "left": None}
         self.active_hand = "right"
@@ -90,6 +90,7 @@ class DecoderContext:
     # --- commands -------------------------------------------------------------------------
     def command_joints(self, q: Mapping[str, float]) -> None:
         self.backend.set_joint_targets(q)
+        self._world = None  # the world's joint_targets changed
         new = self._q_cmd.copy()
         for i, n in enumerate(CONTROLLED_JOINTS):
             if n in q:
@@ -101,8 +102,9 @@ class DecoderContext:
         """Last commanded positions of the controlled joints [rad], CONTROLLED_JOINTS order."""
         return self._q_cmd.copy()
 
-    def command_hand(self, side: str, closure: float) -> None:
+    def command_hand(self, side: str, closure: float | str) -> None:
         self.backend.set_hand(side, closure)  # type: ignore[arg-type]
+        self._world = None
 
     def safe_stop(self, max_time: float = 2.0) -> float:
         """Brake the arms from the last commanded state with ruckig; returns its duration [s].
@@ -132,6 +134,13 @@ class DecoderContext:
         return float(getattr(skill, "force", default))
 
     def tool_pose(self, side: str, p_palm_tool: Sequence[float]) -> np.ndarray:
+        """Tool pose at the *commanded* joints (forward kinematics) [world] — where plans
+        start, so a Cartesian path and its first joint configuration agree even while the
+        arm lags its targets (under load, against a handle)."""
+        return self.primitives.commanded_tool_pose(side, p_palm_tool, self.world())
+
+    def measured_tool_pose(self, side: str, p_palm_tool: Sequence[float]) -> np.ndarray:
+        """Tool pose of the measured palm [world]."""
         return self.primitives.tool_pose(side, p_palm_tool, self.world())
 
     def plan(

@@ -42,9 +42,16 @@ class GraspPlan:
     approach: np.ndarray  # unit direction of the final straight motion
 
 
+#: Where a bar handle sits in the palm frame [m] (G1-NOTES; ``scenes.kitchen.scripted``).
+HANDLE_POINT = GRASP_POINT_BAR
+HANDLE_YAW = 0.3  #: [rad] hand yaw at a handle, fingers toward the midline (wrist limits)
+HANDLE_APPROACH = 0.16  #: [m] straight approach to a handle along the fingers
+HANDLE_HEIGHT = (0.09, 0.52)  #: grasp a bar this far above its lower end [m], at most this share of its length
+
+
 def grasp_point(ctx, side: str, obj: str) -> tuple[float, float, float]:
     """The palm-frame tool point that holds ``obj``: a handle's bar or a cup-like body."""
-    return tuple(GRASP_POINT_BAR[side] if ctx.is_articulation(obj) else GRASP_POINT_CUP[side])
+    return tuple(HANDLE_POINT[side] if ctx.is_articulation(obj) else GRASP_POINT_CUP[side])
 
 
 def _shoulder_xy(ctx, side: str) -> np.ndarray:
@@ -54,12 +61,13 @@ def _shoulder_xy(ctx, side: str) -> np.ndarray:
 
 
 def handle_point(ctx, articulation: str) -> np.ndarray:
-    """Middle of a handle bar now: its area is where it is when closed, and an open door or
-    drawer has carried it along the joint."""
+    """Where on its bar a handle is grasped, now: its area is where the bar is when closed,
+    and an open door or drawer has carried it along the joint."""
     art = ctx.environment.articulation(articulation)
     area = ctx.environment.area(art.handle_area)
     value = ctx.world().articulations[art.name].value
     c = np.asarray(area.center, float)
+    c[2] = area.center[2] - area.size[2] / 2 + min(HANDLE_HEIGHT[0], HANDLE_HEIGHT[1] * area.size[2])
     a = np.asarray(art.axis, float)
     if art.kind == "prismatic":
         return c + a * value
@@ -90,8 +98,11 @@ def grasp_plan(ctx, side: str, obj: str, surface_z: float | None = None) -> Gras
             p[2] = max(p[2], surface_z + FINGER_CLEARANCE)
     else:
         raise TaskFailure(f"{obj} is not in the scene")
-    d = p[:2] - _shoulder_xy(ctx, side)
-    yaw = float(np.clip(math.atan2(d[1], d[0]), -MAX_YAW, MAX_YAW))
+    if ctx.is_articulation(obj):
+        yaw = -HANDLE_YAW if side == "right" else HANDLE_YAW  # fingers toward the body's midline
+    else:
+        d = p[:2] - _shoulder_xy(ctx, side)
+        yaw = float(np.clip(math.atan2(d[1], d[0]), -MAX_YAW, MAX_YAW))
     T = np.eye(4)
     T[:3, :3] = rotation_about((0, 0, 1), yaw)
     T[:3, 3] = p
@@ -109,7 +120,6 @@ def reach_and_grasp(ctx, task, progress=lambda m: None) -> GraspPlan:
     area = ctx.environment.area(s.location)
     plan = grasp_plan(ctx, side, s.object, surface_z=area.center[2] - area.size[2] / 2)
     prims = ctx.primitives
-    ctx.backend.set_hand(side, 0.0)
     T_pre = plan.T_goal.copy()
     T_pre[:3, 3] -= PRE_GRASP_DISTANCE * plan.approach
     T_via = T_pre.copy()
@@ -117,9 +127,17 @@ def reach_and_grasp(ctx, task, progress=lambda m: None) -> GraspPlan:
     here = ctx.tool_pose(side, plan.p_palm_tool)[:3, 3]
     via = [T_via] if here[2] < T_via[2, 3] - 0.01 else []
     progress("to pre-grasp")
-    ctx.move(side, [*via, T_pre], plan.p_palm_tool, "to pre-grasp", task=task)
-    progress(f"approach {s.object}")
-    ctx.move(side, [plan.T_goal], plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007, task=task)
+    if ctx.is_articulation(s.object):
+        # a handle is reached through free space, turning the hand on the way, and only the
+        # straight approach is a Cartesian line (moving and turning at once near the bar
+        # swept the fingers through it)
+        r = prims.approach(side, plan.T_goal, plan.approach, HANDLE_APPROACH, plan.p_palm_tool, free_space=True)
+        if not r:
+            raise TaskFailure(r.reason)
+    else:
+        ctx.move(side, [*via, T_pre], plan.p_palm_tool, "to pre-grasp", task=task)
+        progress(f"approach {s.object}")
+        ctx.move(side, [plan.T_goal], plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007, task=task)
     progress(f"closing on {s.object}")
     r = prims.grasp(side, plan.body)
     if not r:
@@ -144,12 +162,23 @@ def open_and_retreat(ctx, side: str, obj: str, retreat: float = 0.10, progress=l
     ctx.held[side] = None
     ctx.last_released = obj
     T = ctx.tool_pose(side, (0.0, 0.0, 0.0))
+    progress("retreat")
+    if ctx.is_articulation(obj):
+        # off a handle straight back along the fingers (the way the hand came in)
+        r = ctx.primitives.retreat(side, -T[:3, 0], 0.06)
+        if not r and body in ctx.world().hands[side].bodies:
+            raise TaskFailure(r.reason)
+        if not r:
+            ctx.notes.setdefault("retreat_short", []).append(r.reason)
+        return
     away = T.copy()  # first off the object along the palm normal, so open fingertips cannot drag it
     away[:3, 3] += -0.04 * (T[:3, :3] @ np.asarray(PALM_NORMAL[side], float)) + np.array([0.0, 0.0, 0.02])
     back = away.copy()
     back[:3, 3] += -retreat * T[:3, 0]
-    progress("retreat")
-    ctx.move(side, [away, back], (0.0, 0.0, 0.0), "retreat", speed=0.7, orientation="upright", tolerance=0.005)
+    try:
+        ctx.move(side, [away, back], (0.0, 0.0, 0.0), "retreat", speed=0.7, tolerance=0.005)
+    except TaskFailure:  # not all the way back (e.g. next to a joint limit): off the object is enough
+        ctx.move(side, [away], (0.0, 0.0, 0.0), "retreat", speed=0.7, tolerance=0.01)
 
 
 def move_until_contact(ctx, side: str, obj: str, axis: Sequence[float], max_distance: float, what: str,
@@ -221,6 +250,9 @@ def hinge_on_site(ctx, art, center, hinge_axis) -> tuple[np.ndarray, np.ndarray,
     return c, a, sign
 
 
+HAND_TURN = 0.6  #: the hand's rotation about the hinge, per radian of door rotation
+
+
 def turn_handle(ctx, side: str, name: str, center, axis, target: float, what: str, progress, speed: float = 0.6) -> None:
     """Carry the held handle about the hinge (``center``, ``axis`` in the joint's sense) until
     the joint reads ``target`` [rad]; the door's measured angle ends the motion."""
@@ -230,7 +262,8 @@ def turn_handle(ctx, side: str, name: str, center, axis, target: float, what: st
     if abs(sweep) < math.radians(0.5):
         return
     T0 = ctx.tool_pose(side, point)
-    poses = arc_poses(T0, center, axis, sweep + math.copysign(math.radians(2), sweep), step=0.01)[1:]
+    # the hand turns less than the door (it rotates about the bar), keeping the wrist in range
+    poses = arc_poses(T0, center, axis, sweep + math.copysign(math.radians(2), sweep), step=0.01, turn=HAND_TURN)[1:]
     reached = (lambda v: v >= target) if sweep > 0 else (lambda v: v <= target)
 
     def guard(w) -> str | None:

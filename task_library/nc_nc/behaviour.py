@@ -54,6 +54,6 @@ def postcondition(task: Any, world: Any, context: Any) -> Check:
     obj = context.held_object(side)
     if goal is None or obj is None:
         return Check(False, "carry did not run")
-    p = context.tool_pose(side, grasp_point(context, side, obj))[:3, 3]
+    p = context.measured_tool_pose(side, grasp_point(context, side, obj))[:3, 3]
     err = float(np.linalg.norm(p - goal))
     return Check(err < END_TOLERANCE, f"{err * 100:.1f} cm from the last waypoint")
