@@ -164,12 +164,18 @@ def open_and_retreat(ctx, side: str, obj: str, retreat: float = 0.10, progress=l
     T = ctx.tool_pose(side, (0.0, 0.0, 0.0))
     progress("retreat")
     if ctx.is_articulation(obj):
-        # off a handle straight back along the fingers (the way the hand came in)
-        r = ctx.primitives.retreat(side, -T[:3, 0], 0.06)
-        if not r and body in ctx.world().hands[side].bodies:
-            raise TaskFailure(r.reason)
-        if not r:
-            ctx.notes.setdefault("retreat_short", []).append(r.reason)
+        # off a handle straight back along the fingers (the way the hand came in); beside a
+        # wide-open door the arm is near its limits, so the path may be a centimetre loose
+        for direction, distance in ((-T[:3, 0], 0.06), (-(T[:3, :3] @ np.asarray(PALM_NORMAL[side], float)), 0.04)):
+            back = T.copy()
+            back[:3, 3] += distance * direction
+            try:
+                ctx.move(side, [back], (0.0, 0.0, 0.0), "retreat", speed=0.7, tolerance=0.012)
+                return
+            except TaskFailure as exc:
+                ctx.notes.setdefault("retreat_failed", []).append(str(exc)[:200])
+        if body in ctx.world().hands[side].bodies:
+            raise TaskFailure(f"cannot take the {side} hand off {obj}: {ctx.notes['retreat_failed'][-1]}")
         return
     away = T.copy()  # first off the object along the palm normal, so open fingertips cannot drag it
     away[:3, 3] += -0.04 * (T[:3, :3] @ np.asarray(PALM_NORMAL[side], float)) + np.array([0.0, 0.0, 0.02])
