@@ -60,6 +60,7 @@ class DecoderContext:
         self.active_hand = "right"
         self.last_released: str | None = None
         self.grasp_positions: dict[str, np.ndarray] = {}  #: object → where it was grasped [m]
+        self.tool_points: dict[tuple[str, str], tuple[float, float, float]] = {}  #: (hand, object) → palm-frame point holding it
         self.task_state: dict[int, dict[str, Any]] = {}  #: id(task) → what its behaviour aimed at, for its postcondition
         self.failures: list[tuple[str, str]] = []
         self.planned: list[tuple[str, float, float]] = []  #: (what, toppra duration, executed duration) [s]

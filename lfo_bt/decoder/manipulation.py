@@ -50,7 +50,11 @@ HANDLE_HEIGHT = (0.09, 0.52)  #: grasp a bar this far above its lower end [m], a
 
 
 def grasp_point(ctx, side: str, obj: str) -> tuple[float, float, float]:
-    """The palm-frame tool point that holds ``obj``: a handle's bar or a cup-like body."""
+    """The palm-frame tool point that holds ``obj``: where it was grasped, else a handle's
+    bar or a cup-like body's centre."""
+    held = ctx.tool_points.get((side, obj))
+    if held is not None:
+        return held
     return tuple(HANDLE_POINT[side] if ctx.is_articulation(obj) else GRASP_POINT_CUP[side])
 
 
@@ -77,9 +81,10 @@ def handle_point(ctx, articulation: str) -> np.ndarray:
 
 #: The tool point stays this high above the surface an object rests on, so the lowest
 #: finger of a side grasp clears it [m].
-FINGER_CLEARANCE = 0.027
+FINGER_CLEARANCE = 0.032
 #: An object whose centre is less than this above its surface is flat: grasped from above [m].
 FLAT = 0.03
+FLAT_NORMAL_OFFSET = 0.036  #: [m] a flat object's centre from the palm plane, midway to the thumb
 
 
 def grasp_plan(ctx, side: str, obj: str, surface_z: float | None = None) -> GraspPlan:
@@ -109,7 +114,10 @@ def grasp_plan(ctx, side: str, obj: str, surface_z: float | None = None) -> Gras
     # a tall object is approached fingers first; a flat one from above, fingers and thumb
     # straddling it (coming in sideways, the thumb sweeps over its top and pushes it)
     approach = np.array([0.0, 0.0, -1.0]) if flat else T[:3, 0].copy()
-    return GraspPlan(side, body, T, grasp_point(ctx, side, obj), approach)
+    point = grasp_point(ctx, side, obj)
+    if flat:  # between thumb and fingers: nearer the palm than a cup's centre
+        point = (point[0], math.copysign(FLAT_NORMAL_OFFSET, point[1]), point[2])
+    return GraspPlan(side, body, T, point, approach)
 
 
 def reach_and_grasp(ctx, task, progress=lambda m: None) -> GraspPlan:
@@ -143,6 +151,7 @@ def reach_and_grasp(ctx, task, progress=lambda m: None) -> GraspPlan:
     if not r:
         raise TaskFailure(r.reason)
     ctx.held[side] = s.object
+    ctx.tool_points[(side, s.object)] = plan.p_palm_tool
     ctx.active_hand = side
     ctx.grasp_positions[s.object] = np.asarray(ctx.world().objects[s.object].position if s.object in ctx.world().objects else plan.T_goal[:3, 3], float)
     progress(r.reason)

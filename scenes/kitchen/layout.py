@@ -42,7 +42,7 @@ __all__ = [
 ]
 
 ROBOT_BASE = (0.0, 0.0, 0.793)  # pelvis origin [m, world]
-WIPE_XY = (0.42, 0.155)  # centre of the wipe area on the nominal table [m]
+WIPE_XY = (0.42, 0.10)  # centre of the wipe area on the nominal table [m]: left of the cup, the left hand clear of the shelf
 ENVIRONMENT_JSON = Path(__file__).resolve().parent / "environment.json"
 
 Vec3 = tuple[float, float, float]
@@ -110,7 +110,7 @@ class KitchenLayout:
     cup_mass: float = 0.15  # [kg]
     cup_xy: tuple[float, float] = (0.27, 0.02)  # start, before randomization [m]
     cup_yaw: float = 0.0  # [rad]
-    sponge_size: Vec3 = (0.09, 0.06, 0.035)  # full edges [m]
+    sponge_size: Vec3 = (0.09, 0.04, 0.05)  # full edges [m]: 4 cm across fits between the Dex3 thumb and fingers; 5 cm tall stands out below them
     sponge_mass: float = 0.03  # [kg]
     sponge_xy: tuple[float, float] = WIPE_XY  # the sponge starts on the wipe area
     sponge_yaw: float = 0.0
