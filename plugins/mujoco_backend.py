@@ -15,6 +15,7 @@ from __future__ import annotations
 import logging
 import math
 import os
+import time
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -75,6 +76,10 @@ class MujocoBackend:
         self._video: Mp4Writer | None = None
         self._video_cfg: tuple[str, int, int, float] | None = None
         self._next_frame_t = 0.0
+        #: wall-clock seconds spent in physics steps, and the robot time they covered [s]
+        #: (for real-time-factor figures; reset them to measure a stretch)
+        self.physics_wall_time = 0.0
+        self.physics_sim_time = 0.0
         self.reset(seed, randomize)
 
     # --- indexing -------------------------------------------------------------------------
@@ -268,11 +273,16 @@ class MujocoBackend:
     def advance(self, n: int = 1) -> None:
         """Like :meth:`step` without building a :class:`WorldState` (fast streaming)."""
         m, d = self.model, self.data
+        t0 = time.perf_counter()
         for _ in range(int(n)):
             for _ in range(self.substeps):
                 mujoco.mj_step(m, d)
             if self._video is not None and d.time + 1e-9 >= self._next_frame_t:
+                self.physics_wall_time += time.perf_counter() - t0
                 self._record_frame()
+                t0 = time.perf_counter()
+        self.physics_wall_time += time.perf_counter() - t0
+        self.physics_sim_time += n / self.control_rate
 
     def wait(self, seconds: float) -> WorldState:
         return self.step(max(1, int(round(seconds * self.control_rate))))

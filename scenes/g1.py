@@ -9,8 +9,10 @@ with the gains measured in ``G1-NOTES.md``.
 
 Collision: robot geoms collide with the world (furniture, objects) but never with each
 other (``contype``/``conaffinity`` bits), so clearance between the arm and the torso has to
-come from the IK side.  Hands keep the URDF's own convex-hull meshes and small boxes, which
-held a cup in the feasibility run; visual meshes are kept for rendering only.
+come from the IK side.  The URDF's collision meshes are replaced by capsules and boxes
+sized from the meshes' bounding boxes (fingers, thumb, palm, wrist, forearm, upper arm,
+trunk): primitives keep the kitchen scene fast in contact; visual meshes are kept for
+rendering only.
 
 Joint names are the URDF's, unchanged: the motion code loads the same URDF (without
 meshes) into placo and the two meet on those names alone.
@@ -85,6 +87,78 @@ _RIGHT_CLOSED = {
     "index_0": 1.45,
     "index_1": 1.6,
 }
+
+
+# Primitive collision shapes replacing the URDF's collision meshes, in each link's own frame
+# (right side; the left side mirrors y).  Sized from the bounding boxes of the package's
+# meshes (in link coordinates): mesh–box and mesh–cylinder contacts spent a third of the step
+# in narrow phase during a grasp; capsules and boxes are exact, cheap and give smooth
+# normals on the fingers.  (link suffix, kind, half sizes or (radius, half length), centre, axis)
+_X, _Y, _Z = "x", "y", "z"
+_PRIMITIVES: tuple[tuple[str, str, tuple[float, ...], tuple[float, float, float], str], ...] = (
+    ("shoulder_yaw_link", "capsule", (0.037, 0.036), (0.008, -0.004, -0.041), _Z),
+    ("elbow_link", "capsule", (0.033, 0.032), (0.035, -0.002, -0.008), _X),
+    ("wrist_roll_link", "box", (0.028, 0.030, 0.030), (0.028, 0.0, 0.0), _X),
+    ("wrist_pitch_link", "capsule", (0.0285, 0.023), (0.023, 0.0, 0.0), _X),
+    ("wrist_yaw_link", "box", (0.030, 0.027, 0.030), (0.012, -0.003, 0.0), _X),
+    ("hand_palm_link", "box", (0.0435, 0.021, 0.044), (0.0435, -0.0005, 0.0), _X),
+    ("hand_thumb_0_link", "box", (0.0108, 0.0142, 0.0095), (-0.0007, 0.0142, 0.0), _X),
+    ("hand_thumb_2_link", "capsule", (0.011, 0.0185), (0.0, 0.0225, 0.0), _Y),
+    ("hand_middle_0_link", "capsule", (0.013, 0.018), (0.024, 0.001, 0.0), _X),
+    ("hand_middle_1_link", "capsule", (0.011, 0.0185), (0.0225, 0.0, 0.0), _X),
+    ("hand_index_0_link", "capsule", (0.013, 0.018), (0.024, 0.001, 0.0), _X),
+    ("hand_index_1_link", "capsule", (0.011, 0.0185), (0.0225, 0.0, 0.0), _X),
+)
+_TRUNK_BOXES = (  # (link, half sizes, centre) — the torso, pelvis and head only ever brush furniture
+    ("torso_link", (0.075, 0.108, 0.16), (0.0085, 0.0, 0.151)),
+    ("pelvis_contour_link", (0.060, 0.068, 0.0625), (0.0017, 0.0, -0.0899)),
+    ("head_link", (0.070, 0.078, 0.103), (0.0038, 0.0, 0.4277)),
+)
+_AXIS_QUAT = {  # rotates a capsule's local z onto the link axis
+    _X: (0.7071067811865476, 0.0, 0.7071067811865476, 0.0),
+    _Y: (0.7071067811865476, -0.7071067811865476, 0.0, 0.0),
+    _Z: (1.0, 0.0, 0.0, 0.0),
+}
+
+
+def _collision_geom(body: mujoco.MjsBody, kind: str, size, pos, axis: str) -> None:
+    g = body.add_geom()
+    g.name = f"{body.name}_collision"
+    if kind == "box":
+        g.type = mujoco.mjtGeom.mjGEOM_BOX
+        g.size = list(size)
+    else:
+        g.type = mujoco.mjtGeom.mjGEOM_CAPSULE
+        g.size = [size[0], size[1], 0.0]
+        g.quat = list(_AXIS_QUAT[axis])
+    g.pos = list(pos)
+    g.contype, g.conaffinity = ROBOT_CONTYPE, ROBOT_CONAFFINITY
+    g.group = 3
+    g.condim = 4  # torsional friction helps hold a cup upright
+    g.friction = [1.0, 0.02, 0.001]
+    g.rgba = [0.6, 0.6, 0.7, 0.3]
+    g.mass = 0.0  # inertia comes from the URDF's <inertial>
+    g.density = 0.0
+
+
+def _replace_collision_meshes(spec: mujoco.MjSpec) -> None:
+    """Drop every collision mesh; add the primitive shapes above."""
+    for geom in list(spec.geoms):
+        if geom.contype or geom.conaffinity:
+            if geom.type == mujoco.mjtGeom.mjGEOM_MESH:
+                spec.delete(geom)
+            else:  # the URDF's own small boxes/spheres (thumb_1, shoulder cylinders, foot balls)
+                geom.contype, geom.conaffinity = ROBOT_CONTYPE, ROBOT_CONAFFINITY
+                geom.group, geom.condim = 3, 4
+                geom.friction = [1.0, 0.02, 0.001]
+    for side, sign in (("right", 1.0), ("left", -1.0)):
+        for link, kind, size, (x, y, z), axis in _PRIMITIVES:
+            body = spec.body(f"{side}_{link}")
+            if body is None:
+                raise RuntimeError(f"G1 assembly: no body {side}_{link}")
+            _collision_geom(body, kind, size, (x, sign * y, z), axis)
+    for link, half, pos in _TRUNK_BOXES:
+        _collision_geom(spec.body(link), "box", half, pos, _X)
 
 
 @dataclass(frozen=True)
@@ -178,10 +252,6 @@ def build_g1_spec(
     spec.modelname = "g1_kitchen"
     for leg in ("left_hip_pitch_link", "right_hip_pitch_link"):
         _delete_subtree(spec, leg)
-    used = {g.meshname for g in spec.geoms if g.type == mujoco.mjtGeom.mjGEOM_MESH}
-    for mesh in list(spec.meshes):
-        if mesh.name not in used:
-            spec.delete(mesh)  # leg meshes: loading them costs compile time for nothing
     for name in ("pelvis", "left_hand_palm_link", "right_hand_palm_link", "head_link", "torso_link"):
         if spec.body(name) is None:
             raise RuntimeError(f"G1 assembly lost body {name!r}: is fusestatic still on?")
@@ -201,15 +271,13 @@ def build_g1_spec(
             body.gravcomp = 1.0
 
     for geom in spec.geoms:
-        visual = geom.contype == 0 and geom.conaffinity == 0
-        if visual:
+        if geom.contype == 0 and geom.conaffinity == 0:
             geom.group = 2  # visual-only meshes
-        else:
-            geom.contype, geom.conaffinity = ROBOT_CONTYPE, ROBOT_CONAFFINITY
-            geom.group = 3  # robot collision, hidden in renders
-            geom.condim = 4  # torsional friction helps hold a cup upright
-            geom.friction = [1.0, 0.02, 0.001]
-            geom.rgba = [0.6, 0.6, 0.7, 0.3]
+    _replace_collision_meshes(spec)
+    used = {g.meshname for g in spec.geoms if g.type == mujoco.mjtGeom.mjGEOM_MESH}
+    for mesh in list(spec.meshes):
+        if mesh.name not in used:
+            spec.delete(mesh)  # leg meshes: loading them costs compile time for nothing
 
     for joint in spec.joints:
         g = _gains(joint.name)

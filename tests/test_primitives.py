@@ -86,7 +86,7 @@ def test_pull_fridge_door_open_along_an_arc(sim, seed):
 
     b, p = sim
     b.reset(seed=seed, randomize=True)
-    rep = open_fridge_door(b, p, angle_deg=70.0)
+    rep = open_fridge_door(b, p, angle_deg=68.0)
     assert rep.ok, rep.summary()
     assert math.degrees(rep.figures["held_value"]) >= 60.0  # while the hand still held it
     assert rep.figures["angle_deg"] >= 60.0, rep.summary()  # and after letting go

@@ -251,18 +251,33 @@ class Primitives:
         return PrimitiveResult(True, f"{what}: done in {traj.duration:.2f} s", w, w.time - t0, {"tracking_error": err, "planned": traj.duration})
 
     def _time(self, Q: np.ndarray):
-        """toppra timing; if the spline through a path that grazes a joint limit overshoots
-        it, retry once with the samples pulled 0.04 rad inside the limits (≤ 0.03 rad
-        change, next to the IK's own 0.01 rad margin)."""
-        try:
-            return time_parameterize(Q, CONTROLLED_JOINTS, self.velocity_scale, self.acceleration_scale)
-        except PlanningError as exc:
-            if "position limits" not in str(exc):
-                raise
-            lim = limits_arrays(CONTROLLED_JOINTS)
-            Qc = np.clip(Q, lim["lower"] + 0.04, lim["upper"] - 0.04)
-            Qc[0] = Q[0]
-            return time_parameterize(Qc, CONTROLLED_JOINTS, self.velocity_scale, self.acceleration_scale)
+        """toppra timing, with retries for the two ways a real IK path trips it.
+
+        * A path whose consecutive IK samples jitter (0.2 rad steps between 1 cm samples
+          happen in the null space) gets a spline with huge curvature at the knots, and
+          toppra crawls (measured: 427 s for a 6 s door arc).  Retry with a smoothing spline
+          (0.01 rad RMS, a few mm at the hand).
+        * Near a joint limit (the IK keeps only 0.01 rad) the spline overshoots it and
+          toppra refuses.  Retry with the samples pulled 0.04 rad inside the limits.
+        """
+        lim = limits_arrays(CONTROLLED_JOINTS)
+        v = lim["velocity"] * self.velocity_scale
+        t_min = float(np.sum(np.max(np.abs(np.diff(Q, axis=0)) / v, axis=1)))  # lower bound [s]
+        Qc = np.clip(Q, lim["lower"] + 0.04, lim["upper"] - 0.04)
+        Qc[0] = Q[0]
+        last: Exception | None = None
+        for W, smoothing in ((Q, 0.0), (Q, 0.01), (Qc, 0.0), (Qc, 0.01)):
+            try:
+                traj = time_parameterize(W, CONTROLLED_JOINTS, self.velocity_scale, self.acceleration_scale, smoothing=smoothing)
+            except PlanningError as exc:
+                last = exc
+                continue
+            if traj.duration <= 10.0 * (t_min + 0.5):
+                return traj
+            last = PlanningError(f"timing degenerate: {traj.duration:.1f} s for a path of at least {t_min:.1f} s")
+            log.debug("%s; retrying", last)
+        assert last is not None
+        raise last
 
     def _brake(self, q: np.ndarray, dq: np.ndarray) -> None:
         """Jerk-limited stop from the commanded state (ruckig), streamed at the control rate."""

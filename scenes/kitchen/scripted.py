@@ -112,7 +112,7 @@ def pick_and_place_cup(backend: Backend, prims: Primitives | None = None, lift: 
 def open_fridge_door(
     backend: Backend,
     prims: Primitives | None = None,
-    angle_deg: float = 70.0,
+    angle_deg: float = 68.0,
     hand_yaw: float = -0.3,
     turn: float = 0.6,
     grasp_height: float = 0.09,
@@ -189,10 +189,16 @@ def _open_articulation(
             ok = _run(rep, P.move_offset(side, axis * travel, tool, follows, what=f"open {name}"))
     w = backend.world()
     rep.figures["held_value"] = w.articulations[name].value
-    if rep.steps and rep.steps[-1].ok is not None:
-        r = P.release(side, body)
+    if rep.steps:
+        rep.steps.append(P.release(side, body))
+        # leave the bar sideways first (palm away from it: the thumb passes behind the bar,
+        # the fingers move off it), then back along the fingers
+        R = backend.world().palms[side][:3, :3]
+        normal = R[:, 1] if side == "right" else -R[:, 1]
+        r = P.retreat(side, -normal, 0.04)
+        if r.ok:
+            r = P.retreat(side, -R[:, 0], 0.05)
         rep.steps.append(r)
-        P.retreat(side, -w.palms[side][:3, 0], 0.06)
     w = backend.wait(0.3)
     rep.world = w
     st = w.articulations[name]
