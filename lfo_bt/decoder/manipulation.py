@@ -110,6 +110,11 @@ def grasp_plan(ctx, side: str, obj: str, surface_z: float | None = None) -> Gras
         yaw = float(np.clip(math.atan2(d[1], d[0]), -MAX_YAW, MAX_YAW))
     T = np.eye(4)
     T[:3, :3] = rotation_about((0, 0, 1), yaw)
+    if ctx.is_articulation(obj):
+        art = ctx.environment.articulation(obj)
+        if art.kind == "revolute":  # an open door has turned its handle: turn the hand with it
+            value = w.articulations[obj].value
+            T[:3, :3] = rotation_about(art.axis, HAND_TURN * value) @ T[:3, :3]
     T[:3, 3] = p
     # a tall object is approached fingers first; a flat one from above, fingers and thumb
     # straddling it (coming in sideways, the thumb sweeps over its top and pushes it)
@@ -172,14 +177,20 @@ def open_and_retreat(ctx, side: str, obj: str, retreat: float = 0.10, progress=l
     ctx.last_released = obj
     T = ctx.tool_pose(side, (0.0, 0.0, 0.0))
     progress("retreat")
+    normal = T[:3, :3] @ np.asarray(PALM_NORMAL[side], float)  # toward what the hand held
     if ctx.is_articulation(obj):
-        # off a handle straight back along the fingers (the way the hand came in); beside a
-        # wide-open door the arm is near its limits, so the path may be a centimetre loose
-        for direction, distance in ((-T[:3, 0], 0.06), (-(T[:3, :3] @ np.asarray(PALM_NORMAL[side], float)), 0.04)):
-            back = T.copy()
-            back[:3, 3] += distance * direction
+        # off a handle: first sideways off the bar (backing out along the fingers drags a
+        # drawer open again with the thumb), then back; beside a wide-open door the arm is
+        # near its limits, so shorter ways out are tried after that
+        away = T.copy()
+        away[:3, 3] -= 0.04 * normal
+        back = away.copy()
+        back[:3, 3] -= 0.05 * T[:3, 0]
+        straight = T.copy()
+        straight[:3, 3] -= 0.06 * T[:3, 0]
+        for path in ([away, back], [away], [straight]):
             try:
-                ctx.move(side, [back], (0.0, 0.0, 0.0), "retreat", speed=0.7, tolerance=0.012)
+                ctx.move(side, path, (0.0, 0.0, 0.0), "retreat", speed=0.7, tolerance=0.012)
                 return
             except TaskFailure as exc:
                 ctx.notes.setdefault("retreat_failed", []).append(str(exc)[:200])
@@ -187,7 +198,7 @@ def open_and_retreat(ctx, side: str, obj: str, retreat: float = 0.10, progress=l
             raise TaskFailure(f"cannot take the {side} hand off {obj}: {ctx.notes['retreat_failed'][-1]}")
         return
     away = T.copy()  # first off the object along the palm normal, so open fingertips cannot drag it
-    away[:3, 3] += -0.04 * (T[:3, :3] @ np.asarray(PALM_NORMAL[side], float)) + np.array([0.0, 0.0, 0.02])
+    away[:3, 3] += -0.04 * normal + np.array([0.0, 0.0, 0.02])
     back = away.copy()
     back[:3, 3] += -retreat * T[:3, 0]
     try:
