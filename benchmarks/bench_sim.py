@@ -2,7 +2,8 @@
 
 Figures (one thread, headless, the backend's default 4 ms step at 125 Hz control):
 
-* ``compile_s`` – building the MjSpec (URDF + furniture) and compiling it, median;
+* ``compile_first_s`` – the first build in a process (STL meshes read from disk);
+* ``compile_s`` – later builds (MuJoCo caches decoded meshes), median;
 * ``rtf_idle`` – robot holding its pose, nothing in contact;
 * ``rtf_task_physics`` – physics only, during the scripted cup pick-and-place (contacts
   between fingers, cup, table and shelf);
@@ -37,7 +38,7 @@ def main(argv: list[str] | None = None) -> int:
     from scenes.catalog import build_scene
     from scenes.kitchen.scripted import pick_and_place_cup
 
-    build_scene("kitchen")  # warm-up: imports, file cache
+    compile_first_s = build_scene("kitchen").compile_time  # cold: mesh files read and decoded
     compile_s = statistics.median(build_scene("kitchen", seed=k, randomize=True).compile_time for k in range(args.repeat))
 
     b = MujocoBackend(seed=args.seed, randomize=True)
@@ -68,6 +69,7 @@ def main(argv: list[str] | None = None) -> int:
     b.close()
 
     fig = {
+        "compile_first_s": round(compile_first_s, 3),
         "compile_s": round(compile_s, 3),
         "rtf_idle": round(statistics.median(idle), 1),
         "rtf_task_physics": round(statistics.median(task_phys), 1),

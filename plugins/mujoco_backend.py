@@ -294,9 +294,10 @@ class MujocoBackend:
             self._renderers[key] = offscreen_renderer(self.model, width, height)
         return self._renderers[key]
 
-    def _rgb(self, camera: str | None, width: int, height: int) -> np.ndarray:
+    def _rgb(self, camera: str | None, width: int, height: int, shadows: bool = True) -> np.ndarray:
         r = self._renderer(width, height)
         r.update_scene(self.data, camera=camera or "overview")
+        r.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows
         return r.render()
 
     def render(self, path: str | Path | None = None, camera: str | None = None, width: int = 640, height: int = 480) -> bytes:
@@ -315,7 +316,8 @@ class MujocoBackend:
     def _record_frame(self) -> None:
         assert self._video is not None and self._video_cfg is not None
         cam, w, h, fps = self._video_cfg
-        self._video.add(self._rgb(cam, w, h))
+        # no shadows in videos: on a CPU (Mesa llvmpipe) they triple the cost of a frame
+        self._video.add(self._rgb(cam, w, h, shadows=False))
         self._next_frame_t += 1.0 / fps
 
     def stop_recording(self) -> Path | None:

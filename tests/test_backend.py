@@ -41,6 +41,14 @@ def test_world_state_after_reset(backend):
     assert len(backend.joint_names()) == 31
 
 
+def test_objects_report_what_they_rest_on(backend):
+    w = backend.reset(seed=2, randomize=True)
+    cup = w.object_contacts["cup"]
+    assert set(cup) == {"table"}
+    assert sum(cup.values()) == pytest.approx(0.15 * 9.81, rel=0.05)  # the cup's weight
+    assert set(w.object_contacts["sponge"]) == {"table"}
+
+
 def test_reset_is_reproducible_and_seeds_differ(backend):
     a = backend.reset(seed=7, randomize=True).objects["cup"].position
     b = backend.reset(seed=7, randomize=True).objects["cup"].position
