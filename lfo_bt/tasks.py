@@ -26,7 +26,13 @@ from pydantic import BaseModel
 from lfo_bt import hookimpl
 from lfo_bt.model.states import ContactState
 
-__all__ = ["TaskSpec", "Check", "TaskPlugin"]
+__all__ = ["TaskSpec", "Check", "TaskPlugin", "TRANSITION_TRAVEL_M"]
+
+#: A contact transition (PC-NC, NC-PC, OP-PR, PR-OP, OR-RV, RV-OR) spans this much hand travel
+#: [m]: the encoder cuts it from the neighbouring trajectory that long, and the decoder
+#: executes it that long.  Table I gives these tasks no position parameter, so the two
+#: sides share the convention here.
+TRANSITION_TRAVEL_M = 0.05
 
 
 @dataclass(frozen=True)

@@ -67,6 +67,8 @@ class DecoderContext:
         self.notes: dict[str, Any] = {}  #: per-run measurements tasks leave for the report
         self._world: WorldState | None = None
         self._lim = limits_arrays(CONTROLLED_JOINTS)
+        self.max_limit_violation = 0.0  #: largest excursion of a measured joint past its limit [rad]
+        self.worst_joint = ""
         w = self.world()
         self._q_cmd = w.q(CONTROLLED_JOINTS)
         self._dq_cmd = np.zeros(len(CONTROLLED_JOINTS))
@@ -81,12 +83,18 @@ class DecoderContext:
         return self.world().time
 
     def step(self) -> None:
-        """Advance the backend one control period (the tree's side of the cycle)."""
+        """Advance the backend one control period (the tree's side of the cycle), and watch
+        the measured joints against their limits."""
         self._world = None
         if hasattr(self.backend, "advance"):
             self.backend.advance(1)
         else:
             self.backend.step(1)
+        q = self.world().q(CONTROLLED_JOINTS)
+        over = np.maximum(self._lim["lower"] - q, q - self._lim["upper"])
+        k = int(np.argmax(over))
+        if over[k] > self.max_limit_violation:
+            self.max_limit_violation, self.worst_joint = float(over[k]), CONTROLLED_JOINTS[k]
 
     # --- commands -------------------------------------------------------------------------
     def command_joints(self, q: Mapping[str, float]) -> None:

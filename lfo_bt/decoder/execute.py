@@ -11,6 +11,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from lfo_bt.decoder.builder import build_tree
 from lfo_bt.decoder.context import DecoderContext
 from lfo_bt.decoder.display import TreeDisplay
@@ -74,11 +76,15 @@ def execute(
     on_cycle: Callable[[DecoderContext], None] | None = None,
     source: str = "task model",
     stream: Any = None,
+    registry: Any = None,
 ) -> Execution:
-    """Run ``doc`` on a freshly reset ``backend``; never raises for a robot failure."""
+    """Run ``doc`` on a freshly reset ``backend``; never raises for a robot failure.
+
+    ``on_cycle(context)`` is called after every control period (a viewer's sync, a test's
+    disturbance); ``registry`` overrides the installed plugins (tests)."""
     preflight(doc, backend.environment, source)
     context = DecoderContext(backend, force_override=force)
-    root = build_tree(doc, context)
+    root = build_tree(doc, context, registry)
     root.setup_with_descendants()
     monitor = TreeMonitor(root)
     live = {"auto": None, "live": True, "lines": False, "quiet": False}[display]
@@ -101,5 +107,10 @@ def execute(
         planned=[{"what": w, "toppra_s": d, "executed_s": e} for w, d, e in context.planned],
         notes=context.notes,
         failures=[{"node": n, "reason": r} for n, r in context.failures],
+        safety={
+            "max_limit_violation_rad": context.max_limit_violation,
+            "worst_joint": context.worst_joint,
+            "final_joint_speed_max": float(np.max(np.abs(list(backend.world().joint_velocities.values())))),
+        },
     )
     return Execution(result, report, context, monitor)

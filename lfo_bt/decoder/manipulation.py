@@ -277,6 +277,23 @@ def hinge_on_site(ctx, art, center, hinge_axis) -> tuple[np.ndarray, np.ndarray,
 
 
 HAND_TURN = 0.6  #: the hand's rotation about the hinge, per radian of door rotation
+FOLLOW_SLIP = 0.04  #: [m] the hand may drift this far from the handle before the part "does not follow"
+
+
+def _follows(ctx, side: str, name: str, point):
+    """A guard: the handle moves with the hand.  The measured tool point is compared with
+    where the handle is now (from the joint's measured value); if they part by more than
+    :data:`FOLLOW_SLIP` beyond their offset at the start, the door or drawer is locked or
+    blocked, or the grip slipped — stop before the arm strains against it."""
+    offset0 = ctx.measured_tool_pose(side, point)[:3, 3] - handle_point(ctx, name)
+
+    def check(w) -> str | None:
+        d = ctx.measured_tool_pose(side, point)[:3, 3] - handle_point(ctx, name) - offset0
+        slip = float(np.linalg.norm(d))
+        return None if slip < FOLLOW_SLIP else f"the {name} does not follow the hand ({slip * 100:.1f} cm off its handle): locked or blocked?"
+
+    return check
+
 
 
 def turn_handle(ctx, side: str, name: str, center, axis, target: float, what: str, progress, speed: float = 0.6) -> None:
@@ -292,9 +309,11 @@ def turn_handle(ctx, side: str, name: str, center, axis, target: float, what: st
     poses = arc_poses(T0, center, axis, sweep + math.copysign(math.radians(2), sweep), step=0.01, turn=HAND_TURN)[1:]
     reached = (lambda v: v >= target) if sweep > 0 else (lambda v: v <= target)
 
+    follows = _follows(ctx, side, name, point)
+
     def guard(w) -> str | None:
         progress(articulation_feedback(ctx, name, target))
-        return "reached" if reached(w.articulations[name].value) else None
+        return "reached" if reached(w.articulations[name].value) else follows(w)
 
     Q = ctx.plan(side, poses, point, what=what, tolerance=0.004)
     try:
@@ -324,9 +343,11 @@ def slide_handle(ctx, side: str, name: str, direction, target: float, what: str,
     T1[:3, 3] += ja * (travel + math.copysign(0.01, travel))
     reached = (lambda v: v >= target) if travel > 0 else (lambda v: v <= target)
 
+    follows = _follows(ctx, side, name, point)
+
     def guard(w) -> str | None:
         progress(articulation_feedback(ctx, name, target))
-        return "reached" if reached(w.articulations[name].value) else None
+        return "reached" if reached(w.articulations[name].value) else follows(w)
 
     Q = ctx.plan(side, line_poses(T0, T1, 0.008)[1:], point, what=what, tolerance=0.004)
     try:

@@ -25,6 +25,7 @@ from lfo_bt.model.demonstration import Demonstration
 from lfo_bt.model.states import GRASP, RELEASE
 from lfo_bt.plugins import Registry
 from lfo_bt.verbs import VerbMatch, find_verbs, gmr_sequences, tokenize
+from lfo_bt.tasks import TRANSITION_TRAVEL_M
 
 __all__ = ["TaskDetector", "DetectedTasks", "TRANSITION_M", "layout_segments", "transition_cuts", "transition_length"]
 
@@ -34,7 +35,7 @@ _FUNCTION_WORDS = frozenset(
     "with by for up down like so i you we me us let lets let's can could would will shall should must".split()
 )
 #: Hand travel a contact transition (detach / attach) takes at most [m] …
-TRANSITION_M = 0.05
+TRANSITION_M = TRANSITION_TRAVEL_M  # shared with the decoder (lfo_bt.tasks)
 #: … and at most this fraction of the whole manipulation path.
 TRANSITION_FRACTION = 0.25
 

@@ -9,9 +9,9 @@ import numpy as np
 from lfo_bt.decoder.behaviour import TaskBehaviour
 from lfo_bt.decoder.manipulation import held_articulation, slide_handle
 from lfo_bt.errors import TaskFailure
-from lfo_bt.tasks import Check
+from lfo_bt.tasks import TRANSITION_TRAVEL_M, Check
 
-DETACH_DISTANCE = 0.015  #: [m] off the stop before PR-PR takes over
+DETACH_DISTANCE = TRANSITION_TRAVEL_M  #: [m] off the stop before PR-PR takes over (the encoder's cut)
 
 
 class DetachPrismaticBehaviour(TaskBehaviour):

@@ -10,10 +10,11 @@ import numpy as np
 from lfo_bt.decoder.behaviour import TaskBehaviour
 from lfo_bt.decoder.manipulation import handle_point, held_articulation, turn_handle
 from lfo_bt.errors import TaskFailure
-from lfo_bt.tasks import Check
+from lfo_bt.tasks import TRANSITION_TRAVEL_M, Check
 
-#: How far the door is turned off its stop before RV-RV takes over [rad].
-DETACH_ANGLE = math.radians(4.0)
+#: The handle travels TRANSITION_TRAVEL_M along its arc before RV-RV takes over (the
+#: encoder's cut); at least this angle off the stop [rad].
+MIN_DETACH_ANGLE = math.radians(2.0)
 
 
 class DetachRevoluteBehaviour(TaskBehaviour):
@@ -24,10 +25,13 @@ class DetachRevoluteBehaviour(TaskBehaviour):
             raise TaskFailure(f"{self.task.type} needs a hinged part; {name} is {art.kind}")
         o, a = np.asarray(art.anchor), np.asarray(art.axis)
         value = ctx.world().articulations[name].value
-        tangent = np.cross(a, handle_point(ctx, name) - o)  # handle velocity for +angle
+        arm = handle_point(ctx, name) - o
+        tangent = np.cross(a, arm)  # handle velocity for +angle
         sign = 1.0 if float(tangent @ np.asarray(self.task.skill.axis)) >= 0 else -1.0
-        target = float(np.clip(value + sign * DETACH_ANGLE, *art.range))
-        ctx.task_state[id(self.task)] = {"start": value, "target": target}
+        radius = float(np.linalg.norm(arm - a * (arm @ a)))
+        detach = max(MIN_DETACH_ANGLE, TRANSITION_TRAVEL_M / max(radius, 0.05))
+        target = float(np.clip(value + sign * detach, *art.range))
+        ctx.task_state[id(self.task)] = {"start": value, "target": target, "detach": detach}
         turn_handle(ctx, side, name, o, a, target, f"pull {name} off its stop", self.progress, speed=0.4)
 
 
@@ -42,4 +46,4 @@ def postcondition(task: Any, world: Any, context: Any) -> Check:
     if st is None or name not in world.articulations:
         return Check(False, "the door was not pulled")
     moved = abs(world.articulations[name].value - st["start"])
-    return Check(moved >= DETACH_ANGLE / 2, f"{name} {math.degrees(moved):.1f}° off its stop")
+    return Check(moved >= st["detach"] / 2, f"{name} {math.degrees(moved):.1f}° off its stop")

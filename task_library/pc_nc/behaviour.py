@@ -8,10 +8,11 @@ import numpy as np
 
 from lfo_bt.decoder.behaviour import TaskBehaviour
 from lfo_bt.decoder.manipulation import grasp_point
-from lfo_bt.tasks import Check
+from lfo_bt.tasks import TRANSITION_TRAVEL_M, Check
 
-#: How far the object is lifted off its surface before the next task takes over [m].
-DETACH_DISTANCE = 0.05
+#: How far the object is lifted off its surface before the next task takes over [m]
+#: (the convention the encoder cuts this transition with).
+DETACH_DISTANCE = TRANSITION_TRAVEL_M
 
 
 class DetachBehaviour(TaskBehaviour):

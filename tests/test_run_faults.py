@@ -1,0 +1,73 @@
+"""Faults end in FAILURE with a reason, a safe stop and no joint-limit violation."""
+
+from __future__ import annotations
+
+import copy
+import json
+import subprocess
+import sys
+
+import pytest
+
+from conftest import EXAMPLES
+from lfo_bt.decoder import execute
+from lfo_bt.model.taskmodel import load_task_model, validate_document
+from lfo_bt.plugins import get_registry
+from plugins.mujoco_faults import Knock, lock_articulation, remove_object
+
+pytestmark = pytest.mark.sim
+
+
+def backend(seed: int = 2):
+    return get_registry().backend("mujoco")("kitchen", seed=seed, randomize=True)
+
+
+def assert_safe(ex) -> None:
+    assert ex.result.outcome == "failure" and ex.result.reason
+    safety = ex.report["safety"]
+    assert safety["max_limit_violation_rad"] < 0.02, safety
+    assert safety["final_joint_speed_max"] < 0.05, safety  # brought to rest
+
+
+def test_cup_removed_before_the_grasp():
+    b = backend()
+    remove_object(b, "cup")
+    ex = execute(load_task_model(EXAMPLES / "pick-carry-place-cup.json"), b, display="quiet")
+    assert_safe(ex)
+    assert "precondition" in ex.result.reason and "cup is not in table-top" in ex.result.reason
+    assert ex.report["planned"] == []  # nothing moved
+
+
+def test_cup_knocked_out_of_the_hand_mid_carry():
+    b = backend()
+    knock = Knock("cup", force=(0.0, -25.0, 15.0), when=lambda ctx: "carry_goal" in ctx.notes and ctx.time() > 0)
+    ex = execute(load_task_model(EXAMPLES / "pick-carry-place-cup.json"), b, display="quiet", on_cycle=knock)
+    assert knock.started is not None
+    assert_safe(ex)
+    assert "holding cup" in ex.result.reason and "lost" in ex.result.reason
+    assert "safe_stop_s" in ex.report["notes"]
+
+
+def test_locked_fridge_door():
+    b = backend()
+    lock_articulation(b, "fridge-door")
+    ex = execute(load_task_model(EXAMPLES / "open-fridge.json"), b, display="quiet")
+    assert_safe(ex)
+    assert "fridge-door" in ex.result.reason
+    assert ex.report["world"]["articulations"]["fridge-door"]["value"] < 0.01
+
+
+def test_unreachable_target_exits_1(tmp_path):
+    doc = json.loads((EXAMPLES / "pick-carry-place-cup.json").read_text())
+    carry = doc["operations"][0]["tasks"][2]["skill"]["waypoints"]
+    carry.append([1.4, 0.3, 0.95])  # 1.4 m in front of the robot
+    validate_document(copy.deepcopy(doc))
+    f = tmp_path / "far.json"
+    f.write_text(json.dumps(doc))
+    report = tmp_path / "r.json"
+    p = subprocess.run([sys.executable, "-m", "lfo_bt", "run", str(f), "--report", str(report), "--display", "lines"], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 1, p.stdout[-1500:]
+    r = json.loads(report.read_text())
+    assert r["outcome"] == "failure" and "NC-NC" in r["reason"] and "no motion" in r["reason"]
+    assert r["safety"]["max_limit_violation_rad"] < 0.02
+    assert "FAILURE: NC-NC" in p.stdout
