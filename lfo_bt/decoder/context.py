@@ -43,7 +43,7 @@ class DecoderContext:
         force_override: float | None = None,
         velocity_scale: float = 0.5,
         acceleration_scale: float = 0.5,
-        posture_weight: float = 0.3,
+        posture_weight: float = 0.1,
     ):
         self.backend = backend
         self.environment = backend.environment

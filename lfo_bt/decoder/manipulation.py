@@ -150,7 +150,9 @@ def reach_and_grasp(ctx, task, progress=lambda m: None) -> GraspPlan:
     else:
         ctx.move(side, [*via, T_pre], plan.p_palm_tool, "to pre-grasp", task=task)
         progress(f"approach {s.object}")
-        ctx.move(side, [plan.T_goal], plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007, task=task)
+        # near contact the arm keeps the shape it reached with (the IK stays close to its warm
+        # start); a posture target here would re-shape the arm while the fingers close in
+        ctx.move(side, [plan.T_goal], plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007)
     progress(f"closing on {s.object}")
     r = prims.grasp(side, plan.body)
     if not r:

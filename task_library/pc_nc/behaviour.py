@@ -16,8 +16,9 @@ DETACH_DISTANCE = TRANSITION_TRAVEL_M
 
 
 class DetachBehaviour(TaskBehaviour):
-    """Straight along ``skill.axis`` by :data:`DETACH_DISTANCE`, gently.  Position control:
-    the modelled force is not regulated while detaching; the holding guard watches the grip."""
+    """Straight along ``skill.axis`` by :data:`DETACH_DISTANCE`, gently, the arm keeping the
+    shape it grasped with (no posture target in contact).  Position control: the modelled
+    force is not regulated while detaching; the holding guard watches the grip."""
 
     def run(self) -> None:
         ctx, side = self.context, self.context.active_hand
@@ -26,7 +27,7 @@ class DetachBehaviour(TaskBehaviour):
         T = ctx.tool_pose(side, point)
         T[:3, 3] += np.asarray(self.task.skill.axis) * DETACH_DISTANCE
         self.progress(f"lift {obj} off")
-        ctx.move(side, [T], point, f"lift {obj} off", speed=0.5, orientation="upright", task=self.task)
+        ctx.move(side, [T], point, f"lift {obj} off", speed=0.5, orientation="upright")
 
 
 def behaviour(task: Any, context: Any) -> DetachBehaviour:
