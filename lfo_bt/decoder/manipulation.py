@@ -313,15 +313,20 @@ def turn_handle(ctx, side: str, name: str, center, axis, target: float, what: st
 
     follows = _follows(ctx, side, name, point)
 
+    hit: list[bool] = []
+
     def guard(w) -> str | None:
         progress(articulation_feedback(ctx, name, target))
-        return "reached" if reached(w.articulations[name].value) else follows(w)
+        if reached(w.articulations[name].value):
+            hit.append(True)
+            return "reached"
+        return follows(w)
 
     Q = ctx.plan(side, poses, point, what=what, tolerance=0.004)
     try:
         ctx.execute(Q, what, guard=guard, speed=speed, settle=0.1)
     except TaskFailure:
-        if not reached(ctx.world().articulations[name].value):
+        if not hit:  # stopped because the target was reached: that is success
             raise
     progress(articulation_feedback(ctx, name, target))
 
@@ -347,15 +352,20 @@ def slide_handle(ctx, side: str, name: str, direction, target: float, what: str,
 
     follows = _follows(ctx, side, name, point)
 
+    hit: list[bool] = []
+
     def guard(w) -> str | None:
         progress(articulation_feedback(ctx, name, target))
-        return "reached" if reached(w.articulations[name].value) else follows(w)
+        if reached(w.articulations[name].value):
+            hit.append(True)
+            return "reached"
+        return follows(w)
 
     Q = ctx.plan(side, line_poses(T0, T1, 0.008)[1:], point, what=what, tolerance=0.004)
     try:
         ctx.execute(Q, what, guard=guard, speed=speed, settle=0.1)
     except TaskFailure:
-        if not reached(ctx.world().articulations[name].value):
+        if not hit:  # stopped because the target was reached: that is success
             raise
     progress(articulation_feedback(ctx, name, target))
 
