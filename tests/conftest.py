@@ -23,9 +23,9 @@ MINIMAL = {
     "operations": [
         {
             "tasks": [
-                {"type": "grasp", "skill": {"object": "cup", "attributes": {"color": "red"}, "hand": "right", "location": "table-top"}},
+                {"type": "grasp", "skill": {"object": "cup", "attributes": {"color": "red"}, "hand": "left", "location": "table-top"}},
                 {"type": "PC-NC", "skill": {"axis": [0, 0, 1], "force": 2.0}},
-                {"type": "NC-NC", "skill": {"waypoints": [[0.4, -0.2, 0.95], [0.4, -0.45, 0.95]]}},
+                {"type": "NC-NC", "skill": {"waypoints": [[0.27, 0.02, 0.93], [0.33, 0.32, 0.93]]}},
                 {"type": "NC-PC", "skill": {"axis": [0, 0, -1], "force": 2.0}},
                 {"type": "release", "skill": {"location": "shelf-top"}},
             ]
