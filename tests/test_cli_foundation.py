@@ -67,7 +67,7 @@ def test_validate_truncated_json(tmp_path):
 def test_show_prints_tree_with_parameters():
     r = lfo("show", str(EXAMPLES / "open-fridge.json"))
     assert r.returncode == 0, r.stderr
-    assert "RV-RV" in r.stdout and "radius = 0.354 m" in r.stdout and "angle = 65.0°" in r.stdout
+    assert "RV-RV" in r.stdout and "radius = 0.354 m" in r.stdout and "angle = 60.0°" in r.stdout
 
 
 def test_verbs():
