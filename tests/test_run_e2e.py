@@ -68,7 +68,7 @@ def test_drawer_opened_and_closed_again(tmp_path):
     assert p.returncode == 0, p.stdout[-2000:]
     d = r["world"]["articulations"]["drawer"]
     assert d["value"] - d["range"][0] <= 0.006
-    changes = [t for t in r["transitions"] if t["node"].startswith("PR-PR") and t["new"] == "SUCCESS"]
+    changes = [t for t in r["transitions"] if t["node"].startswith("PR-PR") and not t["node"].endswith("?") and t["new"] == "SUCCESS"]
     assert len(changes) == 2  # out, then back
 
 

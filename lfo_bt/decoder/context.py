@@ -115,8 +115,10 @@ class DecoderContext:
         self.backend.set_hand(side, closure)  # type: ignore[arg-type]
         self._world = None
 
-    def safe_stop(self, max_time: float = 2.0) -> float:
-        """Brake the arms from the last commanded state with ruckig; returns its duration [s].
+    def safe_stop(self, max_time: float = 2.0, settle: float = 0.4) -> float:
+        """Brake the arms from the last commanded state with ruckig, then hold the stop
+        pose for ``settle`` [s] so the arm (which lags its targets) comes to rest; returns
+        the braking duration [s].
 
         Velocity is clipped to the limits first: a finite-difference estimate of a jump
         (e.g. the first target of a new trajectory) is not a real speed.
@@ -132,6 +134,8 @@ class DecoderContext:
             self.command_joints(stop.joint_targets(k * self.dt))
             self.step()
         self._q_cmd, self._dq_cmd = stop.sample(stop.duration)[0], np.zeros_like(self._dq_cmd)
+        for _ in range(int(round(settle / self.dt))):
+            self.step()
         self.notes["safe_stop_s"] = round(stop.duration, 3)
         return stop.duration
 

@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS
+
 from lfo_bt.decoder.builder import build_tree
 from lfo_bt.decoder.context import DecoderContext
 from lfo_bt.decoder.display import TreeDisplay
@@ -110,7 +112,7 @@ def execute(
         safety={
             "max_limit_violation_rad": context.max_limit_violation,
             "worst_joint": context.worst_joint,
-            "final_joint_speed_max": float(np.max(np.abs(list(backend.world().joint_velocities.values())))),
+            "final_joint_speed_max": float(np.max(np.abs([backend.world().joint_velocities[n] for n in CONTROLLED_JOINTS]))),
         },
     )
     return Execution(result, report, context, monitor)
