@@ -9,11 +9,10 @@
 from __future__ import annotations
 
 import argparse
-import os
-import tempfile
 from pathlib import Path
 
 from lfo_bt.errors import BadInput
+from lfo_bt.fileio import atomic_write
 
 CAMERAS = ("overview", "side", "front", "top")
 
@@ -28,18 +27,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=None, help="seed for --randomize")
     p.add_argument("--randomize", action="store_true", help="randomize object start poses and furniture offsets")
     p.set_defaults(func=run)
-
-
-def _atomic_write(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def run(args: argparse.Namespace) -> int:
@@ -60,10 +47,12 @@ def run(args: argparse.Namespace) -> int:
     try:
         print(f"scene {built.name}: {built.model.nbody} bodies, {built.model.nu} actuators, compiled in {built.compile_time:.2f} s")
         if args.save:
-            _atomic_write(Path(args.save), built.spec.to_xml().encode())
+            Path(args.save).parent.mkdir(parents=True, exist_ok=True)
+            atomic_write(Path(args.save), built.spec.to_xml().encode())
             print(f"wrote {args.save}")
         if backend is not None:
-            _atomic_write(Path(args.png), backend.render(camera=args.camera, width=w, height=h))
+            Path(args.png).parent.mkdir(parents=True, exist_ok=True)
+            atomic_write(Path(args.png), backend.render(camera=args.camera, width=w, height=h))
             print(f"wrote {args.png}")
     finally:
         if backend is not None:

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import tempfile
 from pathlib import Path
+
+from lfo_bt.fileio import atomic_write
 
 __all__ = ["register", "run"]
 
@@ -33,17 +33,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent if str(path.parent) else ".")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def run(args: argparse.Namespace) -> int:
     from lfo_bt.encoder.synth import synthesize
     from lfo_bt.errors import BadInput
@@ -56,9 +45,9 @@ def run(args: argparse.Namespace) -> int:
         raise BadInput(str(out), "the output folder does not exist")
     rec = json.dumps(syn.recording, separators=(",", ":"))
     truth = json.dumps(syn.truth, indent=1) if args.truth else None
-    _write_atomic(out, rec)
+    atomic_write(out, rec)
     if truth is not None:
-        _write_atomic(Path(args.truth), truth + "\n")
+        atomic_write(Path(args.truth), truth + "\n")
     t = syn.truth
     print(f"{args.operation} seed {args.seed} ({args.noise} noise): {t['frames']} frames at {t['rate_hz']:.0f} Hz, "
           f"{t['hand']} hand, grasp frame {t['grasp_frame']}, release frame {t['release_frame']}")

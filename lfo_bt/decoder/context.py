@@ -219,7 +219,7 @@ class DecoderContext:
 
         path = waypoint_poses([self.tool_pose(side, p_palm_tool), *poses], step=step)[1:]
         task = plan_kw.pop("task", None)
-        postures = self.posture_targets(task.posture, side, len(path), task.t_start, task.t_end) if task is not None else []
+        postures = self.posture_targets(task.posture, side, len(path), task.t_end) if task is not None else []
         try:
             Q = self.plan(side, path, p_palm_tool, postures, what=what, **plan_kw)
         except PlanningError as exc:
@@ -230,7 +230,7 @@ class DecoderContext:
             Q = self.plan(side, path, p_palm_tool, (), what=what, **plan_kw)
         return self.execute(Q, what, guard, speed, settle)
 
-    def posture_targets(self, posture: PostureSequence | None, side: str, n: int, t0: float | None, t1: float | None) -> list[list[PostureTarget]]:
+    def posture_targets(self, posture: PostureSequence | None, side: str, n: int, t_end: float | None = None) -> list[list[PostureTarget]]:
         """The demonstrated arm posture as soft IK targets (weight :attr:`posture_weight`)
         for ``n`` path samples: the codes the arm held at the end of the demonstrated
         segment — how the person held the arm where the move ends.  Not frame by frame: a
@@ -238,9 +238,7 @@ class DecoderContext:
         made the IK leap between branches mid-path (elbow jumps of 0.8 rad)."""
         if posture is None or not posture.frames or n == 0:
             return []
-        a = posture.frames[0].t if t0 is None else t0
-        b = posture.frames[-1].t if t1 is None else t1
-        f = posture.at(b)
+        f = posture.at(posture.frames[-1].t if t_end is None else t_end)
         return [[PostureTarget(side, getattr(f, f"{side}_upper_arm"), getattr(f, f"{side}_forearm"), weight=self.posture_weight)]] * n
 
     # --- world queries shared by guards and tasks -----------------------------------------

@@ -298,21 +298,12 @@ def _follows(ctx, side: str, name: str, point):
 
 
 
-def turn_handle(ctx, side: str, name: str, center, axis, target: float, what: str, progress, speed: float = 0.6) -> None:
-    """Carry the held handle about the hinge (``center``, ``axis`` in the joint's sense) until
-    the joint reads ``target`` [rad]; the door's measured angle ends the motion."""
+def _drive_handle(ctx, side: str, name: str, point, poses, target: float, what: str, progress, speed: float) -> None:
+    """Stream the hand along ``poses`` until the joint of ``name`` reads ``target``; stop
+    early (a failure) if the part does not follow the hand."""
     value = ctx.world().articulations[name].value
-    point = grasp_point(ctx, side, name)
-    sweep = target - value
-    if abs(sweep) < math.radians(0.5):
-        return
-    T0 = ctx.tool_pose(side, point)
-    # the hand turns less than the door (it rotates about the bar), keeping the wrist in range
-    poses = arc_poses(T0, center, axis, sweep + math.copysign(math.radians(2), sweep), step=0.01, turn=HAND_TURN)[1:]
-    reached = (lambda v: v >= target) if sweep > 0 else (lambda v: v <= target)
-
+    reached = (lambda v: v >= target) if target > value else (lambda v: v <= target)
     follows = _follows(ctx, side, name, point)
-
     hit: list[bool] = []
 
     def guard(w) -> str | None:
@@ -331,12 +322,24 @@ def turn_handle(ctx, side: str, name: str, center, axis, target: float, what: st
     progress(articulation_feedback(ctx, name, target))
 
 
+def turn_handle(ctx, side: str, name: str, center, axis, target: float, what: str, progress, speed: float = 0.6) -> None:
+    """Carry the held handle about the hinge (``center``, ``axis`` in the joint's sense) until
+    the joint reads ``target`` [rad]; the door's measured angle ends the motion."""
+    sweep = target - ctx.world().articulations[name].value
+    if abs(sweep) < math.radians(0.5):
+        return
+    point = grasp_point(ctx, side, name)
+    T0 = ctx.tool_pose(side, point)
+    # the hand turns less than the door (it rotates about the bar), keeping the wrist in range
+    poses = arc_poses(T0, center, axis, sweep + math.copysign(math.radians(2), sweep), step=0.01, turn=HAND_TURN)[1:]
+    _drive_handle(ctx, side, name, point, poses, target, what, progress, speed)
+
+
 def slide_handle(ctx, side: str, name: str, direction, target: float, what: str, progress, speed: float = 0.6) -> None:
-    """Carry the held handle along ``direction`` (unit, world) until the joint reads
-    ``target`` [m]."""
+    """Carry the held handle along the rail until the joint reads ``target`` [m];
+    ``direction`` (the demonstrated one, world) must run along the rail."""
     art = ctx.environment.articulation(name)
-    value = ctx.world().articulations[name].value
-    travel = target - value
+    travel = target - ctx.world().articulations[name].value
     if abs(travel) < 0.003:
         return
     d = np.asarray(direction, float) / np.linalg.norm(direction)
@@ -348,26 +351,7 @@ def slide_handle(ctx, side: str, name: str, direction, target: float, what: str,
     T0 = ctx.tool_pose(side, point)
     T1 = T0.copy()
     T1[:3, 3] += ja * (travel + math.copysign(0.01, travel))
-    reached = (lambda v: v >= target) if travel > 0 else (lambda v: v <= target)
-
-    follows = _follows(ctx, side, name, point)
-
-    hit: list[bool] = []
-
-    def guard(w) -> str | None:
-        progress(articulation_feedback(ctx, name, target))
-        if reached(w.articulations[name].value):
-            hit.append(True)
-            return "reached"
-        return follows(w)
-
-    Q = ctx.plan(side, line_poses(T0, T1, 0.008)[1:], point, what=what, tolerance=0.004)
-    try:
-        ctx.execute(Q, what, guard=guard, speed=speed, settle=0.1)
-    except TaskFailure:
-        if not hit:  # stopped because the target was reached: that is success
-            raise
-    progress(articulation_feedback(ctx, name, target))
+    _drive_handle(ctx, side, name, point, line_poses(T0, T1, 0.008)[1:], target, what, progress, speed)
 
 
 # --- hybrid: sliding over a surface with a regulated normal force ---------------------------

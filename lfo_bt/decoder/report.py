@@ -21,13 +21,12 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from lfo_bt.decoder.monitor import TreeMonitor
+from lfo_bt.fileio import atomic_write
 from lfo_bt.decoder.runner import RunResult
 
 __all__ = ["build_report", "write_report"]
@@ -77,13 +76,4 @@ def build_report(result: RunResult, monitor: TreeMonitor, world: dict[str, Any],
 
 
 def write_report(report: dict[str, Any], path: str | os.PathLike[str]) -> None:
-    target = Path(path)
-    text = json.dumps(report, indent=2, allow_nan=False) + "\n"
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent if str(target.parent) else ".")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write(path, json.dumps(report, indent=2, allow_nan=False) + "\n")

@@ -15,13 +15,13 @@ from __future__ import annotations
 import functools
 import json
 import os
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
 from lfo_bt.errors import BadInput
+from lfo_bt.fileio import atomic_write
 from lfo_bt.model.posture import PostureSequence
 from lfo_bt.model.skills import SkillParameters
 from lfo_bt.model.states import GRASP, RELEASE, ContactState
@@ -223,13 +223,4 @@ def dump_document(doc: TaskModelDocument) -> str:
 
 def write_task_model(doc: TaskModelDocument, path: str | os.PathLike[str]) -> None:
     """Write atomically: a reader never sees half a file, and a failure leaves none."""
-    text = dump_document(doc)
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent or Path("."))
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write(path, dump_document(doc))

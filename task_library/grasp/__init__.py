@@ -1,7 +1,6 @@
 """grasp: Close the hand on the target object (Table II); the grasp position is computed on site from the object's pose now."""
 
 from lfo_bt.model.skills import GraspSkill
-from lfo_bt.model.states import ContactState
 from lfo_bt.tasks import TaskPlugin, TaskSpec
 
 #: Verbs of Table III this task answers to, and their candidate task sequences.

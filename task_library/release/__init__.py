@@ -1,7 +1,6 @@
 """release: Open the hand and retreat, leaving the object at rest in the release location (Table II)."""
 
 from lfo_bt.model.skills import ReleaseSkill
-from lfo_bt.model.states import ContactState
 from lfo_bt.tasks import TaskPlugin, TaskSpec
 
 #: Verbs of Table III this task answers to, and their candidate task sequences.
