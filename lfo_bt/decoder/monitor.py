@@ -139,8 +139,12 @@ class TreeMonitor:
             self.transitions.append(tr)
             if self.on_transition:
                 self.on_transition(tr)
+            if s.status == "RUNNING" and s.started is not None:
+                s.elapsed += t - s.started
+                s.finished = t
             s.status, s.feedback = "FAILURE", reason
             s.failures += 1
+        self._last = self._build(t)
 
     def _build(self, t: float) -> Snapshot:
         tip = self.root.tip()

@@ -58,7 +58,10 @@ def run_tree(
         except Exception as exc:  # a bug in a behaviour must still stop the robot and show the node failed
             tip = root.tip() or root
             reason = f"{tip.name}: {type(exc).__name__}: {exc}"
-            monitor.mark_failed(tip, context.time() - t_start, reason)
+            node = tip
+            while node is not None:
+                monitor.mark_failed(node, context.time() - t_start, reason)
+                node = node.parent
             context.safe_stop()
             raise
         ticks.append(time.perf_counter() - a)
@@ -69,9 +72,14 @@ def run_tree(
         if root.status in (Status.SUCCESS, Status.FAILURE):
             break
         if t > max_time:
-            reason = f"timed out after {max_time:.0f} s of robot time in {(root.tip() or root).name}"
+            tip = root.tip() or root
+            reason = f"timed out after {max_time:.0f} s of robot time in {tip.name}"
+            chain = [tip]
+            while chain[-1].parent is not None:
+                chain.append(chain[-1].parent)
             root.stop(Status.INVALID)
-            monitor.mark_failed(root, t, reason)
+            for node in chain:  # the running branch shows as failed, not stuck on RUNNING
+                monitor.mark_failed(node, t, reason)
             break
         if realtime:
             next_deadline += dt
