@@ -82,9 +82,18 @@ def handle_point(ctx, articulation: str) -> np.ndarray:
 #: The tool point stays this high above the surface an object rests on, so the lowest
 #: finger of a side grasp clears it [m].
 FINGER_CLEARANCE = 0.032
-#: An object whose centre is less than this above its surface is flat: grasped from above [m].
-FLAT = 0.03
-FLAT_NORMAL_OFFSET = 0.036  #: [m] a flat object's centre from the palm plane, midway to the thumb
+#: An object whose centre is less than this above its surface is flat: grasped from above [m]
+#: (the 6.5 cm sponge: 3.25 cm; the cup: 4.5 cm).
+FLAT = 0.04
+FLAT_NORMAL_OFFSET = 0.043  #: [m] a flat object's centre from the palm plane: a 4 cm block just off the palm's face (±2.1 cm)
+#: A flat object is grasped with the palm origin (the spread axis' middle, where the thumb
+#: is) this high above its surface: the palm reaches 4.4 cm below it, so it clears the
+#: surface by 5 mm [m].
+FLAT_PALM_HEIGHT = 0.049
+#: A flat object is approached from above this much farther from the palm plane, then the
+#: hand closes the gap sideways (coming down at the final offset, the lateral tracking error
+#: of the arm landed the palm on the object's top) [m].
+FLAT_SIDE_GAP = 0.02
 
 
 def grasp_plan(ctx, side: str, obj: str, surface_z: float | None = None) -> GraspPlan:
@@ -100,7 +109,7 @@ def grasp_plan(ctx, side: str, obj: str, surface_z: float | None = None) -> Gras
         p = np.asarray(w.objects[obj].position, float)
         if surface_z is not None:
             flat = p[2] - surface_z < FLAT
-            p[2] = max(p[2], surface_z + FINGER_CLEARANCE)
+            p[2] = surface_z + FLAT_PALM_HEIGHT if flat else max(p[2], surface_z + FINGER_CLEARANCE)
     else:
         raise TaskFailure(f"{obj} is not in the scene")
     if ctx.is_articulation(obj):
@@ -108,6 +117,11 @@ def grasp_plan(ctx, side: str, obj: str, surface_z: float | None = None) -> Gras
     else:
         d = p[:2] - _shoulder_xy(ctx, side)
         yaw = float(np.clip(math.atan2(d[1], d[0]), -MAX_YAW, MAX_YAW))
+        if flat:  # fingers along the block's long side, the way nearest the natural reach
+            ax = np.asarray(w.objects[obj].rotation, float)[:2, 0]
+            a = math.atan2(ax[1], ax[0])
+            a = (a - yaw + math.pi / 2) % math.pi - math.pi / 2 + yaw
+            yaw = float(np.clip(a, -MAX_YAW, MAX_YAW))
     T = np.eye(4)
     T[:3, :3] = rotation_about((0, 0, 1), yaw)
     if ctx.is_articulation(obj):
@@ -135,6 +149,12 @@ def reach_and_grasp(ctx, task, progress=lambda m: None) -> GraspPlan:
     prims = ctx.primitives
     T_pre = plan.T_goal.copy()
     T_pre[:3, 3] -= PRE_GRASP_DISTANCE * plan.approach
+    T_side = None
+    if plan.approach[2] < -0.9:  # a flat object from above: come down beside it, then close the gap
+        normal = plan.T_goal[:3, :3] @ np.asarray(PALM_NORMAL[side], float)
+        T_pre[:3, 3] -= FLAT_SIDE_GAP * normal
+        T_side = plan.T_goal.copy()
+        T_side[:3, 3] -= FLAT_SIDE_GAP * normal
     T_via = T_pre.copy()
     T_via[2, 3] += CLEARANCE
     here = ctx.tool_pose(side, plan.p_palm_tool)[:3, 3]
@@ -152,7 +172,7 @@ def reach_and_grasp(ctx, task, progress=lambda m: None) -> GraspPlan:
         progress(f"approach {s.object}")
         # near contact the arm keeps the shape it reached with (the IK stays close to its warm
         # start); a posture target here would re-shape the arm while the fingers close in
-        ctx.move(side, [plan.T_goal], plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007)
+        ctx.move(side, [*([T_side] if T_side is not None else []), plan.T_goal], plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007)
     progress(f"closing on {s.object}")
     r = prims.grasp(side, plan.body)
     if not r:
@@ -413,6 +433,7 @@ def wipe(ctx, side: str, obj: str, skill, force_N: float, progress) -> dict:
         f_filt += FORCE_FILTER * (surface_force(w, obj) - f_filt)
         depth = float(np.clip(depth + ADMITTANCE * (force_N - f_filt) * dt, -0.01, MAX_PRESS))
         q, _ = traj.sample(max(t, 0.0))
+        ctx.command_hand(side, 1.0)  # keep squeezing: the fingers stall on the sponge at their torque limit
         ctx.command_joints(dict(zip(names, (q + D * depth).tolist())))
         if t >= 0.0:
             forces.append(f_filt)
