@@ -52,12 +52,25 @@ def test_unknown_task_type_lists_known_ones():
         get_registry().task("NC-XX")
 
 
-def test_missing_daemon_says_which_issue_brings_it():
-    plugin = get_registry().plugin("PR-PR")
-    if plugin.implemented()["behaviour"]:
-        pytest.skip("decoder behaviour present")
-    with pytest.raises(NotImplementedError, match="issue 4"):
+class _Declared(TaskPlugin):
+    """A plugin declared in a module with no daemon.py / behaviour.py beside it."""
+
+    spec = TaskSpec(type="DECL-ONLY", start=ContactState.NC, end=ContactState.NC, skill_model=WaypointsSkill)
+
+
+def test_a_missing_half_says_which_issue_brings_it():
+    plugin = _Declared()
+    assert plugin.implemented() == {"daemon": False, "behaviour": False}
+    with pytest.raises(NotImplementedError, match="behaviour not implemented yet; it arrives with the decoder"):
         plugin.behaviour(None, None)
+    with pytest.raises(NotImplementedError, match="daemon not implemented yet; it arrives with the encoder"):
+        plugin.encode(None, None)
+
+
+def test_every_built_in_task_has_its_daemon_and_behaviour():
+    reg = get_registry()
+    for t in TASK_TYPES:
+        assert reg.plugin(t).implemented() == {"daemon": True, "behaviour": True}, t
 
 
 @pytest.mark.parametrize(
