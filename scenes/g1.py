@@ -21,11 +21,11 @@ meshes) into placo and the two meet on those names alone.
 from __future__ import annotations
 
 import logging
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
+from lfo_bt.motion.kinematics import URDF_NAME, find_g1_urdf
 
 __all__ = [
     "G1_URDF_NAME",
@@ -45,7 +45,7 @@ __all__ = [
 
 log = logging.getLogger("lfo_bt.scenes.g1")
 
-G1_URDF_NAME = "g1_29dof_with_hand_rev_1_0.urdf"
+G1_URDF_NAME = URDF_NAME
 
 #: Collision bits.  Robot geoms: contype 2, conaffinity 0 -> they touch the world but not
 #: each other.  World geoms: contype 1, conaffinity 1|2 -> they touch each other and the robot.
@@ -187,29 +187,10 @@ def _gains(joint: str) -> _Gains | None:
 
 
 def g1_description_dir() -> Path:
-    """Folder ``g1_description`` of the installed ``example-robot-data`` (cmeel prefix).
-
-    Searched on ``sys.path`` and under ``sys.prefix`` so it works in any venv without
-    copying meshes into the repository.
-    """
-    rel = Path("share/example-robot-data/robots/g1_description")
-    candidates: list[Path] = []
-    for entry in sys.path:
-        p = Path(entry or ".")
-        candidates.append(p / "cmeel.prefix" / rel)
-        # the cmeel prefix's own site-packages sits at <prefix>/lib/pythonX.Y/site-packages
-        if p.name == "site-packages" and p.parent.parent.parent.name == "cmeel.prefix":
-            candidates.append(p.parent.parent.parent / rel)
-    vi = sys.version_info
-    candidates.append(Path(sys.prefix) / f"lib/python{vi.major}.{vi.minor}/site-packages/cmeel.prefix" / rel)
-    candidates.append(Path(sys.prefix) / rel)
-    for c in candidates:
-        if (c / "urdf" / G1_URDF_NAME).is_file():
-            return c.resolve()
-    raise FileNotFoundError(
-        f"{G1_URDF_NAME} not found; install example-robot-data (searched {len(candidates)} places, "
-        f"e.g. {candidates[0]})"
-    )
+    """Folder ``g1_description`` of the installed ``example-robot-data`` (cmeel prefix), found
+    where the kinematics finds the URDF (one search, one ``LFO_BT_G1_URDF`` override), so the
+    meshes are read from the package, never copied into the repository."""
+    return find_g1_urdf().resolve().parent.parent
 
 
 def g1_urdf_path() -> Path:
