@@ -88,12 +88,16 @@ FLAT = 0.04
 FLAT_NORMAL_OFFSET = 0.043  #: [m] a flat object's centre from the palm plane: a 4 cm block just off the palm's face (±2.1 cm)
 #: A flat object is grasped with the palm origin (the spread axis' middle, where the thumb
 #: is) this high above its surface: the palm reaches 4.4 cm below it, so it clears the
-#: surface by 5 mm [m].
-FLAT_PALM_HEIGHT = 0.049
+#: surface by 1 cm, room to press deeper [m].
+FLAT_PALM_HEIGHT = 0.054
+#: [m] a flat object's centre along the fingers: its rear end (4.5 cm back) clears the thumb
+#: (at 3.4 cm) even turned 0.3 rad against the hand; the curled fingers reach round its far side
+FLAT_ALONG = 0.095
 #: A flat object is approached from above this much farther from the palm plane, then the
 #: hand closes the gap sideways (coming down at the final offset, the lateral tracking error
 #: of the arm landed the palm on the object's top) [m].
-FLAT_SIDE_GAP = 0.02
+FLAT_SIDE_GAP = 0.015
+FLAT_YAW = (0.0, 0.2)  #: [rad] range of a flat object's grasp yaw (left hand, the right's is mirrored: fingers a little outward, the forearm away from the shelf); the gap covers the rest of the object's own yaw
 
 
 def grasp_plan(ctx, side: str, obj: str, surface_z: float | None = None) -> GraspPlan:
@@ -121,7 +125,10 @@ def grasp_plan(ctx, side: str, obj: str, surface_z: float | None = None) -> Gras
             ax = np.asarray(w.objects[obj].rotation, float)[:2, 0]
             a = math.atan2(ax[1], ax[0])
             a = (a - yaw + math.pi / 2) % math.pi - math.pi / 2 + yaw
-            yaw = float(np.clip(a, -MAX_YAW, MAX_YAW))
+            # nearly straight ahead: turned toward the midline, the wrist end of the palm
+            # swings out toward whatever stands beside the object (the shelf by the sponge)
+            lo, hi = FLAT_YAW if side == "left" else (-FLAT_YAW[1], -FLAT_YAW[0])
+            yaw = float(np.clip(a, lo, hi))
     T = np.eye(4)
     T[:3, :3] = rotation_about((0, 0, 1), yaw)
     if ctx.is_articulation(obj):
@@ -135,7 +142,7 @@ def grasp_plan(ctx, side: str, obj: str, surface_z: float | None = None) -> Gras
     approach = np.array([0.0, 0.0, -1.0]) if flat else T[:3, 0].copy()
     point = grasp_point(ctx, side, obj)
     if flat:  # between thumb and fingers: nearer the palm than a cup's centre
-        point = (point[0], math.copysign(FLAT_NORMAL_OFFSET, point[1]), point[2])
+        point = (FLAT_ALONG, math.copysign(FLAT_NORMAL_OFFSET, point[1]), point[2])
     return GraspPlan(side, body, T, point, approach)
 
 
@@ -380,6 +387,7 @@ def slide_handle(ctx, side: str, name: str, direction, target: float, what: str,
 ADMITTANCE = 0.004
 MAX_PRESS = 0.03  #: [m] deepest the tool is commanded below the start height
 FORCE_FILTER = 0.3  #: low-pass weight of a new force reading per control period
+MAX_TRANSFER = 0.10  #: [m] farthest the held object is slid (pressed) to the demonstrated start of the stroke
 
 
 def surface_force(world, obj: str) -> float:
@@ -398,13 +406,20 @@ def wipe(ctx, side: str, obj: str, skill, force_N: float, progress) -> dict:
     press = np.asarray(skill.axis, float)
     traj2 = np.asarray(skill.trajectory, float)
     T0 = ctx.tool_pose(side, point)
-    start = T0[:3, 3]
-    # the stroke in world coordinates, starting where the object is now
-    stroke = np.array([start + (p[0] - traj2[0, 0]) * u + (p[1] - traj2[0, 1]) * v for p in traj2])
+    here = T0[:3, 3]
     obj0 = np.asarray(ctx.world().objects[obj].position, float)
-    demo_obj_path = stroke - start + obj0
+    # the stroke starts where the demonstration started (``skill.origin``, in the plane, at
+    # the height the object is held now) when that is near; the object is first slid there
+    # under the same force.  A far origin (another table) re-anchors the stroke at the object.
+    to_origin = np.asarray(skill.origin, float) - obj0
+    shift = float(to_origin @ u) * u + float(to_origin @ v) * v
+    if np.linalg.norm(shift) > MAX_TRANSFER:
+        shift = np.zeros(3)
+    start = here + shift
+    stroke = np.array([start + (p[0] - traj2[0, 0]) * u + (p[1] - traj2[0, 1]) * v for p in traj2])
+    demo_obj_path = stroke - here + obj0
     poses = []
-    for p in stroke:
+    for p in ([start] if np.linalg.norm(shift) > 0.005 else []) + list(stroke):
         T = T0.copy()
         T[:3, 3] = p
         poses.append(T)

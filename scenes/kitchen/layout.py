@@ -110,7 +110,7 @@ class KitchenLayout:
     cup_mass: float = 0.15  # [kg]
     cup_xy: tuple[float, float] = (0.27, 0.02)  # start, before randomization [m]
     cup_yaw: float = 0.0  # [rad]
-    sponge_size: Vec3 = (0.09, 0.04, 0.065)  # full edges [m]: 4 cm across fits between the Dex3 palm and curled fingers; 6.5 cm tall: the palm (4.4 cm below the thumb) clears the table while thumb and lower finger hold its upper half
+    sponge_size: Vec3 = (0.09, 0.04, 0.07)  # full edges [m]: 4 cm across fits between the Dex3 palm and curled fingers; 7 cm tall: the palm (4.4 cm below the thumb) clears the table while thumb and lower finger hold its upper half
     sponge_mass: float = 0.03  # [kg]
     sponge_xy: tuple[float, float] = WIPE_XY  # the sponge starts on the wipe area
     sponge_yaw: float = 0.0
