@@ -1,0 +1,26 @@
+"""PC-PC wipe in MuJoCo: the left hand grasps the sponge, slides it over the table along the
+demonstrated path pressing with the modelled normal force (measured between sponge and
+table), and lets go of it on the wipe area."""
+
+from __future__ import annotations
+
+import pytest
+
+from lfo_bt.decoder import execute
+from lfo_bt.model.taskmodel import load_task_model
+from lfo_bt.plugins import get_registry
+
+from conftest import EXAMPLES
+
+pytestmark = pytest.mark.sim
+
+
+def test_wipe_holds_the_force_and_covers_the_path():
+    doc = load_task_model(EXAMPLES / "wipe-table.json")
+    backend = get_registry().backend("mujoco")("kitchen", seed=1, randomize=True)
+    ex = execute(doc, backend, display="quiet")
+    stats = ex.report["notes"]["wipe"]
+    assert stats["target_N"] == pytest.approx(5.0)
+    assert stats["force_in_band"] >= 0.8, stats
+    assert stats["coverage"] >= 0.8, stats
+    assert ex.report["outcome"] == "success", ex.report["reason"]
