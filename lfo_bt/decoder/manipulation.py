@@ -456,6 +456,15 @@ def wipe(ctx, side: str, obj: str, skill, force_N: float, progress) -> dict:
             progress(f"wiping: {f_filt:.1f}/{force_N:.1f} N, {t / max(traj.duration, 1e-9):.0%}")
         ctx.robot.step()
         t += dt
+    # back along the plane's second axis to the line the stroke started on, still in contact:
+    # the hand lets go there, away from what stands beyond the patch (the shelf by the
+    # sponge left no room to take the hand off it)
+    T_end = ctx.tool_pose(side, point)
+    back = -float((T_end[:3, 3] - start) @ v) * v
+    if np.linalg.norm(back) > 0.01:
+        T_back = T_end.copy()
+        T_back[:3, 3] += back
+        ctx.move(side, [T_back], point, "back to the stroke's start line", speed=0.5, tolerance=0.005)
     f = np.asarray(forces)
     in_band = float(np.mean(np.abs(f - force_N) <= 0.5 * force_N)) if len(f) else 0.0
     P = np.asarray(obj_path)[:, :2]
