@@ -83,7 +83,7 @@ def handle_point(ctx, articulation: str) -> np.ndarray:
 #: finger of a side grasp clears it [m].
 FINGER_CLEARANCE = 0.032
 #: An object whose centre is less than this above its surface is flat: grasped from above [m]
-#: (the 6.5 cm sponge: 3.25 cm; the cup: 4.5 cm).
+#: (the 7 cm sponge: 3.5 cm; the cup: 4.5 cm).
 FLAT = 0.04
 FLAT_NORMAL_OFFSET = 0.043  #: [m] a flat object's centre from the palm plane: a 4 cm block just off the palm's face (±2.1 cm)
 #: A flat object is grasped with the palm origin (the spread axis' middle, where the thumb
@@ -102,8 +102,10 @@ FLAT_YAW = (0.0, 0.2)  #: [rad] range of a flat object's grasp yaw (left hand, t
 
 def grasp_plan(ctx, side: str, obj: str, surface_z: float | None = None) -> GraspPlan:
     """Grasp pose for ``obj`` as it is now, the hand yawed toward it from the shoulder (a
-    natural reach that keeps the wrist off its limits).  A flat object is taken near its
-    top: the tool point stays :data:`FINGER_CLEARANCE` above ``surface_z`` [m]."""
+    natural reach that keeps the wrist off its limits).  A flat object is taken from above,
+    the palm vertical beside it and the fingers along its long side: the palm origin
+    :data:`FLAT_PALM_HEIGHT` above ``surface_z`` [m] (the palm clears the surface), the object
+    :data:`FLAT_NORMAL_OFFSET` off the palm plane and :data:`FLAT_ALONG` along the fingers."""
     w = ctx.world()
     body = ctx.body_of(obj)
     flat = False
@@ -141,7 +143,7 @@ def grasp_plan(ctx, side: str, obj: str, surface_z: float | None = None) -> Gras
     # straddling it (coming in sideways, the thumb sweeps over its top and pushes it)
     approach = np.array([0.0, 0.0, -1.0]) if flat else T[:3, 0].copy()
     point = grasp_point(ctx, side, obj)
-    if flat:  # between thumb and fingers: nearer the palm than a cup's centre
+    if flat:  # against the palm, ahead of the thumb, the fingers curling round its far side
         point = (FLAT_ALONG, math.copysign(FLAT_NORMAL_OFFSET, point[1]), point[2])
     return GraspPlan(side, body, T, point, approach)
 
