@@ -213,13 +213,17 @@ class DecoderContext:
              speed: float = 1.0, settle: float = 0.1, step: float = 0.01, **plan_kw: Any) -> PrimitiveResult:
         """Straight segments from the current tool pose through ``poses``: plan and execute.
         With ``task=``, the task's demonstrated posture is a soft target along the path
-        (:meth:`posture_targets`); if no path honours it, the path is planned without it
+        (:meth:`posture_targets`); ``posture=`` gives one explicitly; if no path honours it, the path is planned without it
         and ``notes["posture_dropped"]`` says so."""
         from lfo_bt.motion.primitives import waypoint_poses
 
         path = waypoint_poses([self.tool_pose(side, p_palm_tool), *poses], step=step)[1:]
         task = plan_kw.pop("task", None)
-        postures = self.posture_targets(task.posture, side, len(path), task.t_end) if task is not None else []
+        posture = plan_kw.pop("posture", None)
+        if posture:
+            postures = [posture] * len(path)
+        else:
+            postures = self.posture_targets(task.posture, side, len(path), task.t_end) if task is not None else []
         try:
             Q = self.plan(side, path, p_palm_tool, postures, what=what, **plan_kw)
         except PlanningError as exc:

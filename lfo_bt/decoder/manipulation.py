@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from lfo_bt.errors import TaskFailure
-from lfo_bt.motion.ik import GRASP_POINT_BAR, GRASP_POINT_CUP, PALM_NORMAL
+from lfo_bt.errors import PlanningError
+from lfo_bt.motion.ik import GRASP_POINT_BAR, GRASP_POINT_CUP, PALM_NORMAL, HandTarget, PostureTarget
 from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, SEGMENT_POINT_FRAMES
 from lfo_bt.motion.primitives import arc_poses, line_poses, rotation_about, waypoint_poses
 from lfo_bt.motion.timing import time_parameterize
@@ -27,6 +28,7 @@ from lfo_bt.motion.timing import time_parameterize
 __all__ = ["GraspPlan", "grasp_plan", "grasp_point", "reach_and_grasp", "open_and_retreat", "move_until_contact"]
 
 PRE_GRASP_DISTANCE = 0.10  # [m] back along the approach axis
+BLOCKED = 0.08  # [rad] an approach that ends this far behind its targets was blocked
 CLEARANCE = 0.06  # [m] the pre-grasp is reached via a point this much above it
 MAX_YAW = 0.8  # [rad] hand yaw toward the target, from the shoulder
 
@@ -181,7 +183,23 @@ def reach_and_grasp(ctx, task, progress=lambda m: None) -> GraspPlan:
         progress(f"approach {s.object}")
         # near contact the arm keeps the shape it reached with (the IK stays close to its warm
         # start); a posture target here would re-shape the arm while the fingers close in
-        ctx.move(side, [*([T_side] if T_side is not None else []), plan.T_goal], plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007)
+        approach = [*([T_side] if T_side is not None else []), plan.T_goal]
+        r = ctx.move(side, approach, plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007)
+        if r.detail.get("tracking_error", 0.0) > BLOCKED:
+            # the arm did not follow: something the IK does not know (furniture) is in its way.
+            # Back up and come again with the elbow tucked in, the way a person reaches past
+            # a shelf; the real contacts decide again.
+            ctx.notes.setdefault("regrasp", []).append(f"{s.object}: approach blocked ({r.detail['tracking_error']:.2f} rad behind)")
+            progress(f"approach {s.object} blocked; again with the elbow in")
+            tucked = [PostureTarget(side, "place-low", "place-low", weight=ctx.posture_weight)]
+            ctx.move(side, [T_via], plan.p_palm_tool, "back up", speed=0.5, tolerance=0.01)
+            q0 = ctx.commanded_q()
+            try:  # one IK solve with the elbow in, then a joint-space move there (free space above the object)
+                res = prims.ik.solve([HandTarget.from_pose(side, T_pre, plan.p_palm_tool)], tucked, q_start=dict(zip(CONTROLLED_JOINTS, q0)))
+            except PlanningError as exc:
+                raise TaskFailure(f"approach {s.object} blocked, and no pre-grasp with the elbow in: {exc}") from None
+            ctx.execute(np.vstack([q0, (q0 + res.q_array) / 2, res.q_array]), "to pre-grasp, elbow in", speed=0.5)
+            ctx.move(side, approach, plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007)
     progress(f"closing on {s.object}")
     r = prims.grasp(side, plan.body)
     if not r:
