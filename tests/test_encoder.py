@@ -112,7 +112,8 @@ def test_wipe_plane(tmp_path, kitchen):
     plane = next(t.skill for t in enc.document.operations[0].tasks if t.type == "PC-PC")
     assert angle_deg(plane.axis, [0, 0, -1]) < 10  # press down into the table
     uv = np.array(plane.trajectory)
-    assert np.ptp(uv[:, 0]) > 0.12  # the strokes span the plane's main axis
+    area = kitchen.area("wipe-area")
+    assert 0.05 < np.ptp(uv[:, 0]) <= max(area.size[:2]) + 0.01  # real strokes, inside the area the person was asked to wipe
 
 
 def test_open_is_disambiguated_by_the_trajectory(tmp_path, kitchen):

@@ -23,6 +23,7 @@ def lfo(*args: str) -> subprocess.CompletedProcess:
         ("pick-carry-place-cup", lambda w: all(abs(p - c) <= s / 2 for p, c, s in zip(w["objects"]["cup"]["position"], w["areas"]["shelf-top"]["center"], w["areas"]["shelf-top"]["size"]))),
         ("open-fridge", lambda w: math.degrees(w["articulations"]["fridge-door"]["value"]) >= 60),
         ("open-drawer", lambda w: w["articulations"]["drawer"]["fraction_open"] >= 0.8),
+        ("wipe-table", lambda w: not any("sponge" in h["contacts"] for h in w["hands"].values())),
     ],
 )
 def test_shown_once_done_elsewhere(tmp_path, operation, check):
@@ -35,3 +36,5 @@ def test_shown_once_done_elsewhere(tmp_path, operation, check):
     rep = json.loads(report.read_text())
     assert r.returncode == 0, rep["reason"]
     assert check(rep["world"]), rep["world"]
+    if operation == "wipe-table":  # the PC-PC postcondition's measurements, from the sponge–table contact
+        assert rep["notes"]["wipe"]["force_in_band"] >= 0.8 and rep["notes"]["wipe"]["coverage"] >= 0.8

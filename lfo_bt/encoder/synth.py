@@ -293,10 +293,12 @@ def _wipe(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray, yaw
     start = _surface_point(area, rng, grip_h, near=known) if known is not None else _surface_point(area, rng, grip_h)
     grip = np.array([0.0, 0.0, -0.028])
     strokes = int(rng.integers(3, 5))
-    amp = float(rng.uniform(0.08, 0.13))  # half stroke [m]
     heading = float(rng.uniform(-0.5, 0.5)) + yaw + math.pi / 2  # strokes mostly side to side
     u = np.array([math.cos(heading), math.sin(heading), 0.0])
     v = np.cross(_UP, u)
+    # a person wipes the area they were asked to: the sponge's centre stays inside it
+    reach = abs(u[0]) * area.size[0] / 2 + abs(u[1]) * area.size[1] / 2
+    amp = float(rng.uniform(0.8, 1.0)) * max(0.02, reach - 0.02)  # half stroke [m]
     drift = float(rng.uniform(-0.04, 0.04))
     dur = float(strokes * rng.uniform(0.6, 0.8))
 

@@ -42,7 +42,7 @@ __all__ = [
 ]
 
 ROBOT_BASE = (0.0, 0.0, 0.793)  # pelvis origin [m, world]
-WIPE_XY = (0.42, 0.10)  # centre of the wipe area on the nominal table [m]: left of the cup, the left hand clear of the shelf
+WIPE_XY = (0.42, 0.08)  # centre of the wipe area on the nominal table [m]: left of the cup, far enough from the shelf that the left hand wipes all of it
 ENVIRONMENT_JSON = Path(__file__).resolve().parent / "environment.json"
 
 Vec3 = tuple[float, float, float]
