@@ -293,13 +293,36 @@ def move_until_contact(ctx, side: str, obj: str, axis: Sequence[float], max_dist
 # --- articulations: doors (revolute) and drawers (prismatic) ---------------------------------
 
 
-def held_articulation(ctx) -> tuple[str, str, object]:
-    """(side, articulation name, its environment entry) of the handle the active hand holds."""
+_PART = {"revolute": "a hinged part", "prismatic": "a sliding part"}
+
+
+def held_articulation(ctx, kind: str, task_type: str) -> tuple[str, str, object]:
+    """(side, articulation name, its environment entry) of the handle the active hand holds,
+    which must be of ``kind`` (revolute / prismatic) for ``task_type``."""
     side = ctx.active_hand
     name = ctx.held_object(side)
     if name is None or not ctx.is_articulation(name):
         raise TaskFailure(f"the {side} hand holds no handle (holding {name or 'nothing'})")
-    return side, name, ctx.environment.articulation(name)
+    art = ctx.environment.articulation(name)
+    if art.kind != kind:
+        raise TaskFailure(f"{task_type} needs {_PART[kind]}; {name} is {art.kind}")
+    return side, name, art
+
+
+def articulation_aim(task, world, context) -> tuple[str, float, dict] | None:
+    """For a postcondition: (name, joint value now, what the task's behaviour aimed at —
+    its ``task_state``) of the held handle, or None if the behaviour never ran."""
+    st = context.task_state.get(id(task))
+    name = context.held_object(context.active_hand)
+    if st is None or name not in world.articulations:
+        return None
+    return name, world.articulations[name].value, st
+
+
+def share_reached(st: dict, value: float) -> float:
+    """How much of the aimed-at motion (``start`` → ``target``) the joint made (1 = all)."""
+    want = st["target"] - st["start"]
+    return 1.0 if abs(want) < 1e-9 else (value - st["start"]) / want
 
 
 def articulation_feedback(ctx, name: str, target: float | None = None) -> str:

@@ -7,8 +7,7 @@ from typing import Any
 import numpy as np
 
 from lfo_bt.decoder.behaviour import TaskBehaviour
-from lfo_bt.decoder.manipulation import held_articulation, slide_handle
-from lfo_bt.errors import TaskFailure
+from lfo_bt.decoder.manipulation import articulation_aim, held_articulation, slide_handle
 from lfo_bt.tasks import TRANSITION_TRAVEL_M, Check
 
 DETACH_DISTANCE = TRANSITION_TRAVEL_M  #: [m] off the stop before PR-PR takes over (the encoder's cut)
@@ -17,9 +16,7 @@ DETACH_DISTANCE = TRANSITION_TRAVEL_M  #: [m] off the stop before PR-PR takes ov
 class DetachPrismaticBehaviour(TaskBehaviour):
     def run(self) -> None:
         ctx = self.context
-        side, name, art = held_articulation(ctx)
-        if art.kind != "prismatic":
-            raise TaskFailure(f"OP-PR needs a sliding part; {name} is {art.kind}")
+        side, name, art = held_articulation(ctx, "prismatic", "OP-PR")
         value = ctx.world().articulations[name].value
         sign = 1.0 if float(np.asarray(self.task.skill.axis) @ np.asarray(art.axis)) >= 0 else -1.0
         target = float(np.clip(value + sign * DETACH_DISTANCE, *art.range))
@@ -33,9 +30,9 @@ def behaviour(task: Any, context: Any) -> DetachPrismaticBehaviour:
 
 def postcondition(task: Any, world: Any, context: Any) -> Check:
     """PR: the drawer left its stop."""
-    st = context.task_state.get(id(task))
-    name = context.held_object(context.active_hand)
-    if st is None or name not in world.articulations:
+    aim = articulation_aim(task, world, context)
+    if aim is None:
         return Check(False, "the drawer was not pulled")
-    moved = abs(world.articulations[name].value - st["start"])
+    name, value, st = aim
+    moved = abs(value - st["start"])
     return Check(moved >= DETACH_DISTANCE / 2, f"{name} {moved * 100:.1f} cm off its stop")

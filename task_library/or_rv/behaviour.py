@@ -8,8 +8,7 @@ from typing import Any
 import numpy as np
 
 from lfo_bt.decoder.behaviour import TaskBehaviour
-from lfo_bt.decoder.manipulation import handle_point, held_articulation, turn_handle
-from lfo_bt.errors import TaskFailure
+from lfo_bt.decoder.manipulation import articulation_aim, handle_point, held_articulation, turn_handle
 from lfo_bt.tasks import TRANSITION_TRAVEL_M, Check
 
 #: The handle travels TRANSITION_TRAVEL_M along its arc before RV-RV takes over (the
@@ -20,9 +19,7 @@ MIN_DETACH_ANGLE = math.radians(2.0)
 class DetachRevoluteBehaviour(TaskBehaviour):
     def run(self) -> None:
         ctx = self.context
-        side, name, art = held_articulation(ctx)
-        if art.kind != "revolute":
-            raise TaskFailure(f"{self.task.type} needs a hinged part; {name} is {art.kind}")
+        side, name, art = held_articulation(ctx, "revolute", "OR-RV")
         o, a = np.asarray(art.anchor), np.asarray(art.axis)
         value = ctx.world().articulations[name].value
         arm = handle_point(ctx, name) - o
@@ -41,9 +38,9 @@ def behaviour(task: Any, context: Any) -> DetachRevoluteBehaviour:
 
 def postcondition(task: Any, world: Any, context: Any) -> Check:
     """RV: the door turned off its stop (at least half the detach angle)."""
-    st = context.task_state.get(id(task))
-    name = context.held_object(context.active_hand)
-    if st is None or name not in world.articulations:
+    aim = articulation_aim(task, world, context)
+    if aim is None:
         return Check(False, "the door was not pulled")
-    moved = abs(world.articulations[name].value - st["start"])
+    name, value, st = aim
+    moved = abs(value - st["start"])
     return Check(moved >= st["detach"] / 2, f"{name} {math.degrees(moved):.1f}° off its stop")

@@ -6,7 +6,6 @@ from typing import Any
 
 from lfo_bt.decoder.behaviour import TaskBehaviour
 from lfo_bt.decoder.manipulation import held_articulation, slide_handle
-from lfo_bt.errors import TaskFailure
 from lfo_bt.tasks import Check
 
 CLOSED = 0.006  #: [m] within this of the stop counts as closed
@@ -15,9 +14,7 @@ CLOSED = 0.006  #: [m] within this of the stop counts as closed
 class AttachPrismaticBehaviour(TaskBehaviour):
     def run(self) -> None:
         ctx = self.context
-        side, name, art = held_articulation(ctx)
-        if art.kind != "prismatic":
-            raise TaskFailure(f"PR-OP needs a sliding part; {name} is {art.kind}")
+        side, name, art = held_articulation(ctx, "prismatic", "PR-OP")
         target = art.range[0] + 0.002
         ctx.task_state[id(self.task)] = {"target": target}
         slide_handle(ctx, side, name, self.task.skill.axis, target, f"close {name}", self.progress, speed=0.5)

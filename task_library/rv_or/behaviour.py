@@ -9,7 +9,6 @@ import numpy as np
 
 from lfo_bt.decoder.behaviour import TaskBehaviour
 from lfo_bt.decoder.manipulation import held_articulation, turn_handle
-from lfo_bt.errors import TaskFailure
 from lfo_bt.tasks import Check
 
 CLOSED = math.radians(2.0)  #: within this of the stop counts as closed [rad]
@@ -18,9 +17,7 @@ CLOSED = math.radians(2.0)  #: within this of the stop counts as closed [rad]
 class AttachRevoluteBehaviour(TaskBehaviour):
     def run(self) -> None:
         ctx = self.context
-        side, name, art = held_articulation(ctx)
-        if art.kind != "revolute":
-            raise TaskFailure(f"RV-OR needs a hinged part; {name} is {art.kind}")
+        side, name, art = held_articulation(ctx, "revolute", "RV-OR")
         target = art.range[0] + math.radians(0.5)
         ctx.task_state[id(self.task)] = {"target": target}
         turn_handle(ctx, side, name, np.asarray(art.anchor), np.asarray(art.axis), target, f"close {name}", self.progress, speed=0.5)

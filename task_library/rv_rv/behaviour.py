@@ -8,8 +8,7 @@ from typing import Any
 import numpy as np
 
 from lfo_bt.decoder.behaviour import TaskBehaviour
-from lfo_bt.decoder.manipulation import held_articulation, hinge_on_site, turn_handle
-from lfo_bt.errors import TaskFailure
+from lfo_bt.decoder.manipulation import articulation_aim, held_articulation, hinge_on_site, share_reached, turn_handle
 from lfo_bt.tasks import Check
 
 #: The door must reach this share of the demonstrated sweep.
@@ -23,9 +22,7 @@ class ArcBehaviour(TaskBehaviour):
 
     def run(self) -> None:
         ctx, s = self.context, self.task.skill
-        side, name, art = held_articulation(ctx)
-        if art.kind != "revolute":
-            raise TaskFailure(f"RV-RV needs a hinged part; {name} is {art.kind}")
+        side, name, art = held_articulation(ctx, "revolute", "RV-RV")
         center, axis, sign = hinge_on_site(ctx, art, s.center, s.hinge_axis)
         value = ctx.world().articulations[name].value
         lo, hi = art.range
@@ -40,11 +37,8 @@ def behaviour(task: Any, context: Any) -> ArcBehaviour:
 
 def postcondition(task: Any, world: Any, context: Any) -> Check:
     """Still RV, and the door swept at least 90 % of the demonstrated angle."""
-    st = context.task_state.get(id(task))
-    name = context.held_object(context.active_hand)
-    if st is None or name not in world.articulations:
+    aim = articulation_aim(task, world, context)
+    if aim is None:
         return Check(False, "the door did not turn")
-    want = st["target"] - st["start"]
-    got = world.articulations[name].value - st["start"]
-    ok = want == 0 or got / want >= REACHED
-    return Check(ok, f"{name} at {math.degrees(world.articulations[name].value):.0f}° (target {math.degrees(st['target']):.0f}°)")
+    name, value, st = aim
+    return Check(share_reached(st, value) >= REACHED, f"{name} at {math.degrees(value):.0f}° (target {math.degrees(st['target']):.0f}°)")
