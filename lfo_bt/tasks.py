@@ -12,7 +12,7 @@ verbs it answers to, and provides
 a plugin module is just ``plugin = MyTask()`` behind an entry point.  The built-in plugins
 keep the daemon in ``<package>/daemon.py`` and the behaviour and postcondition in
 ``<package>/behaviour.py``; the default methods import them lazily, so loading the registry
-(``lfo-bt plugins``, ``validate``) stays fast and a missing half says which issue brings it.
+(``lfo-bt plugins``, ``validate``) stays fast and a missing half says what is missing.
 """
 
 from __future__ import annotations
@@ -72,39 +72,40 @@ class TaskPlugin:
     # -- the contract -----------------------------------------------------------------------
     def encode(self, segment: Any, context: Any) -> BaseModel:
         """Fill this task's skill parameters from a demonstration segment."""
-        return self._part("daemon", "the encoder (issue 5)").encode(segment, context)
+        return self._part("daemon").encode(segment, context)
 
     def fit(self, segment: Any, context: Any) -> float:
         """How well ``segment`` fits this task (higher is better)."""
-        return float(self._part("daemon", "the encoder (issue 5)").fit(segment, context))
+        return float(self._part("daemon").fit(segment, context))
 
     def behaviour(self, task: Any, context: Any) -> Any:
         """A ``py_trees`` behaviour executing ``task``."""
-        return self._part("behaviour", "the decoder (issue 4)").behaviour(task, context)
+        return self._part("behaviour").behaviour(task, context)
 
-    def postcondition(self, task: Any, world: Any, context: Any) -> Check:
-        """Whether ``world`` is in the end state of ``task``."""
-        return self._part("behaviour", "the decoder (issue 4)").postcondition(task, world, context)
+    def postcondition(self, task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
+        """Whether ``world`` is in the end state of ``task``; ``outcome`` is what its
+        behaviour measured or aimed at (``None`` if it did not run)."""
+        return self._part("behaviour").postcondition(task, world, context, outcome)
 
     def implemented(self) -> dict[str, bool]:
         """Which halves of the contract this plugin has (shown by ``lfo-bt plugins``)."""
         out = {}
         for part in ("daemon", "behaviour"):
             try:
-                self._part(part, "")
+                self._part(part)
                 out[part] = True
             except NotImplementedError:
                 out[part] = False
         return out
 
-    def _part(self, name: str, issue: str) -> Any:
+    def _part(self, name: str) -> Any:
         package = type(self).__module__
         try:
             return importlib.import_module(f"{package}.{name}")
         except ModuleNotFoundError as exc:
             if exc.name != f"{package}.{name}":
                 raise
-            raise NotImplementedError(f"{self.spec.type}: {name} not implemented yet; it arrives with {issue}") from None
+            raise NotImplementedError(f"{self.spec.type}: the plugin has no {name} (no module {package}.{name})") from None
 
     # -- pluggy hooks: dispatch on the task type ------------------------------------------------
     @hookimpl
@@ -124,5 +125,5 @@ class TaskPlugin:
         return self.behaviour(task, context) if task.type == self.spec.type else None
 
     @hookimpl
-    def lfo_bt_postcondition(self, task: Any, world: Any, context: Any) -> Check | None:
-        return self.postcondition(task, world, context) if task.type == self.spec.type else None
+    def lfo_bt_postcondition(self, task: Any, world: Any, context: Any, outcome: Any) -> Check | None:
+        return self.postcondition(task, world, context, outcome) if task.type == self.spec.type else None

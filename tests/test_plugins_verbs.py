@@ -58,12 +58,12 @@ class _Declared(TaskPlugin):
     spec = TaskSpec(type="DECL-ONLY", start=ContactState.NC, end=ContactState.NC, skill_model=WaypointsSkill)
 
 
-def test_a_missing_half_says_which_issue_brings_it():
+def test_a_missing_half_says_what_is_missing():
     plugin = _Declared()
     assert plugin.implemented() == {"daemon": False, "behaviour": False}
-    with pytest.raises(NotImplementedError, match="behaviour not implemented yet; it arrives with the decoder"):
+    with pytest.raises(NotImplementedError, match="DECL-ONLY: the plugin has no behaviour"):
         plugin.behaviour(None, None)
-    with pytest.raises(NotImplementedError, match="daemon not implemented yet; it arrives with the encoder"):
+    with pytest.raises(NotImplementedError, match="DECL-ONLY: the plugin has no daemon"):
         plugin.encode(None, None)
 
 

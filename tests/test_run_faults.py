@@ -40,7 +40,7 @@ def test_cup_removed_before_the_grasp():
 
 def test_cup_knocked_out_of_the_hand_mid_carry():
     b = backend()
-    knock = Knock("cup", force=(0.0, -300.0, 150.0), duration=0.1, when=lambda ctx: "carry_goal" in ctx.notes and ctx.time() > 0)
+    knock = Knock("cup", force=(0.0, -300.0, 150.0), duration=0.1, when=lambda ctx: ctx.running is not None and ctx.running.name.startswith("NC-NC"))
     ex = execute(load_task_model(EXAMPLES / "pick-carry-place-cup.json"), b, display="quiet", on_cycle=knock)
     assert knock.started is not None
     assert_safe(ex)

@@ -31,6 +31,7 @@ class LockStep:
 
     def __init__(self, script: Callable[[], Any], name: str = "task"):
         self._script = script
+        self.name = name  #: the behaviour (tree node) whose script this is
         self._go = threading.Semaphore(0)  # tree → worker: run
         self._yielded = threading.Semaphore(0)  # worker → tree: I want a step / I am done
         self._cancel = False

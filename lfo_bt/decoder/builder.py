@@ -15,8 +15,9 @@
             --> release
             --> release done?
 
-Every behaviour comes from the task's plugin (``lfo_bt_decoder_behaviour``), every check from
-its postcondition (``lfo_bt_postcondition``): the builder knows no concrete task.
+Every behaviour comes from the plugin answering ``pm.hook.lfo_bt_decoder_behaviour``, every
+check from ``pm.hook.lfo_bt_postcondition`` (handed the behaviour's ``outcome``): the builder
+knows no concrete task, and a plugin implementing the hooks without :class:`TaskPlugin` works.
 """
 
 from __future__ import annotations
@@ -29,24 +30,34 @@ from lfo_bt.decoder.guards import Condition, HoldingGuard
 from lfo_bt.errors import BadInput
 from lfo_bt.model.taskmodel import TaskModelDocument
 from lfo_bt.plugins import Registry, get_registry
+from lfo_bt.tasks import Check
 
 __all__ = ["build_tree"]
 
 
 def _behaviour(registry: Registry, task: Any, context: Any, where: str) -> py_trees.behaviour.Behaviour:
-    plugin = registry.plugin(task.type)
+    """The task's behaviour, from whichever plugin answers ``lfo_bt_decoder_behaviour``."""
     try:
-        node = plugin.behaviour(task, context)
+        node = registry.pm.hook.lfo_bt_decoder_behaviour(task=task, context=context)
     except NotImplementedError as exc:
         raise BadInput(where, str(exc)) from None
+    if node is None:
+        raise BadInput(where, f"no installed plugin provides a decoder behaviour for {task.type!r}")
     if not isinstance(node, py_trees.behaviour.Behaviour):
         raise BadInput(where, f"the {task.type} plugin returned {node!r}, not a py_trees behaviour")
     return node
 
 
-def _postcondition(registry: Registry, task: Any, context: Any, label: str) -> Condition:
-    plugin = registry.plugin(task.type)
-    return Condition(f"{label} done?", lambda: plugin.postcondition(task, context.world(), context), context.record_failure)
+def _postcondition(registry: Registry, task: Any, node: Any, context: Any, label: str) -> Condition:
+    """A check of the task's postcondition (``lfo_bt_postcondition``), handed what the behaviour
+    ``node`` measured or aimed at (its ``outcome``)."""
+
+    def check() -> Check:
+        verdict = registry.pm.hook.lfo_bt_postcondition(task=task, world=context.world(), context=context,
+                                                        outcome=getattr(node, "outcome", None))
+        return verdict if verdict is not None else Check(False, f"no installed plugin gives a postcondition for {task.type!r}")
+
+    return Condition(f"{label} done?", check, context.record_failure)
 
 
 def build_tree(doc: TaskModelDocument, context: Any, registry: Registry | None = None) -> py_trees.behaviour.Behaviour:
@@ -67,7 +78,7 @@ def build_tree(doc: TaskModelDocument, context: Any, registry: Registry | None =
             label = f"{task.type}" if [t.type for t in middle].count(task.type) == 1 else f"{task.type} ({j})"
             node = _behaviour(registry, task, context, f"operations[{i}].tasks[{j}]")
             node.name = label
-            tasks.add_children([node, _postcondition(registry, task, context, label)])
+            tasks.add_children([node, _postcondition(registry, task, node, context, label)])
         guard = HoldingGuard(
             f"holding {obj}",
             tasks,
@@ -75,14 +86,16 @@ def build_tree(doc: TaskModelDocument, context: Any, registry: Registry | None =
             dt=context.dt,
             on_fail=context.record_failure,
         )
+        grasp_node = _behaviour(registry, grasp, context, f"operations[{i}].tasks[0]")
+        release_node = _behaviour(registry, release, context, f"operations[{i}].tasks[{len(op.tasks) - 1}]")
         seq.add_children(
             [
                 pre,
-                _behaviour(registry, grasp, context, f"operations[{i}].tasks[0]"),
-                _postcondition(registry, grasp, context, "grasp"),
+                grasp_node,
+                _postcondition(registry, grasp, grasp_node, context, "grasp"),
                 guard,
-                _behaviour(registry, release, context, f"operations[{i}].tasks[{len(op.tasks) - 1}]"),
-                _postcondition(registry, release, context, "release"),
+                release_node,
+                _postcondition(registry, release, release_node, context, "release"),
             ]
         )
         root.add_child(seq)

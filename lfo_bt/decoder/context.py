@@ -35,6 +35,21 @@ class DecoderContext:
 
     ``force_override`` [N] replaces every task's modelled force magnitude (``--force``).
     ``velocity_scale`` / ``acceleration_scale`` scale the joint limits the planner uses.
+
+    For task plugins (the members a behaviour or postcondition may use):
+
+    * the world: :meth:`world` (cached per control cycle), :meth:`time`, ``environment``,
+      :meth:`body_of`, :meth:`is_articulation`, :meth:`tilt_deg`;
+    * the hands: ``active_hand``, :meth:`held_object`, :meth:`holding`, ``grasp_positions``;
+    * planning and motion: :meth:`tool_pose` (at the commanded joints, where plans start),
+      :meth:`measured_tool_pose`, :meth:`plan`, :meth:`execute` (a guard returning a reason
+      stops the motion; that is a :class:`TaskFailure` unless the behaviour catches it),
+      :meth:`move`, :meth:`command_hand`, :meth:`command_joints`, ``robot.step()`` /
+      ``robot.wait(s)`` (one control period / some seconds of the script's time), ``dt``;
+    * parameters: :meth:`force` (``--force`` or the model's), ``posture_weight``;
+    * the report: ``notes`` — a dict of measurements that goes into ``--report`` as
+      ``notes`` (for a person to read; a postcondition judges its behaviour's ``outcome``,
+      never ``notes``).
     """
 
     def __init__(
@@ -61,7 +76,6 @@ class DecoderContext:
         self.last_released: str | None = None
         self.grasp_positions: dict[str, np.ndarray] = {}  #: object → where it was grasped [m]
         self.tool_points: dict[tuple[str, str], tuple[float, float, float]] = {}  #: (hand, object) → palm-frame point holding it
-        self.task_state: dict[int, dict[str, Any]] = {}  #: id(task) → what its behaviour aimed at, for its postcondition
         self.failures: list[tuple[str, str]] = []
         self.planned: list[tuple[str, float, float]] = []  #: (what, toppra duration, executed duration) [s]
         self.notes: dict[str, Any] = {}  #: per-run measurements tasks leave for the report

@@ -14,6 +14,7 @@ import numpy as np
 from pydantic import BaseModel
 
 from lfo_bt.encoder.posture import PostureEncoder
+from lfo_bt.errors import BadInput
 from lfo_bt.encoder.segment import EncoderContext, Segment
 from lfo_bt.model.posture import PostureSequence
 from lfo_bt.plugins import Registry
@@ -41,7 +42,9 @@ class SkillParameterFinder:
             codes = self.posture.codes(ctx.demo)
         out = []
         for seg in segments:
-            skill = self.registry.plugin(seg.task_type).encode(seg, ctx)
+            skill = self.registry.pm.hook.lfo_bt_encode_skill(task_type=seg.task_type, segment=seg, context=ctx)
+            if skill is None:
+                raise BadInput(ctx.demo.sensor.source, f"no installed plugin encodes {seg.task_type!r} (an encoder daemon)")
             posture = PostureEncoder.sequence(ctx.demo, codes, seg.start, seg.stop + 1)
             out.append(FoundTask(seg, skill, posture))
         return out

@@ -139,7 +139,8 @@ class TaskDetector:
             total = 0.0
             if len(candidates) > 1:
                 for seg in segs[1:-1]:
-                    total += float(self.registry.plugin(seg.task_type).fit(seg, ctx))
+                    score = self.registry.pm.hook.lfo_bt_fit_score(task_type=seg.task_type, segment=seg, context=ctx)
+                    total += float(score) if score is not None else 0.0
             scores.append(total)
             laid.append(segs)
         best = int(np.argmax(scores))

@@ -4,9 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from lfo_bt.decoder.behaviour import TaskBehaviour
-from lfo_bt.decoder.manipulation import reach_and_grasp
-from lfo_bt.tasks import Check
+from lfo_bt.skills import Check, TaskBehaviour, reach_and_grasp
 
 
 class GraspBehaviour(TaskBehaviour):
@@ -18,6 +16,6 @@ def behaviour(task: Any, context: Any) -> GraspBehaviour:
     return GraspBehaviour(task, context, name="grasp")
 
 
-def postcondition(task: Any, world: Any, context: Any) -> Check:
+def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
     """The object is held: pinched by the thumb and an opposing finger."""
     return context.holding(task.skill.hand, task.skill.object)

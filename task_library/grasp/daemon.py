@@ -1,21 +1,41 @@
-"""Encoder daemon of Grasp (paper Sec. IV-C): object, spoken attributes, hand, grasp type (affordance), grasp location (area at the hand).
-
-The mechanics are shared with the other daemons in :mod:`lfo_bt.encoder.daemons`.
+"""Encoder daemon of grasp (paper Table II): object, spoken attributes, hand, grasp type (by affordance), grasp location (the area at the hand).
 """
 
 from __future__ import annotations
 
-from lfo_bt.encoder import daemons
-from lfo_bt.encoder.segment import EncoderContext, Segment
+import numpy as np
+
+from lfo_bt.model.skills import GraspSkill
+from lfo_bt.skills.encoding import EncoderContext, Segment, area_near, unit
+
+APPROACH_FRAMES = 15  #: the approach direction is taken over this many frames before the grasp
+FROM_ABOVE = -0.8  #: an approach whose direction's z is below this comes from above
+
 
 __all__ = ["encode", "fit"]
 
-
-def encode(segment: Segment, context: EncoderContext):
-    """Fill this task's skill parameters from its demonstration segment."""
-    return daemons.grasp(segment, context)
+def encode(segment: Segment, context: EncoderContext) -> GraspSkill:
+    """A handle's grasp is at its handle area (power on a door, hook on a drawer); a free
+    object's at the area under the hand, precision when a cylinder is taken from above."""
+    tgt = context.target
+    g = context.grasp_frame
+    if tgt.kind == "articulation" and context.environment is not None:
+        art = context.environment.articulation(tgt.name)
+        location = art.handle_area
+        grasp_type = "power" if art.kind == "revolute" else "hook"
+    else:
+        pts = [context.hand.p[g]] + ([tgt.positions[g]] if tgt.positions is not None else [])
+        location = area_near(context, pts)
+        approach = context.hand.p[g] - context.hand.p[max(0, g - APPROACH_FRAMES)]
+        from_above = np.linalg.norm(approach) > 1e-3 and float(unit(approach)[2]) < FROM_ABOVE
+        obj = next((o for o in context.environment.objects if o.name == tgt.name), None) if context.environment else None
+        shape = obj.attributes.get("shape", "") if obj else ""
+        grasp_type = "precision" if from_above and shape == "cylinder" else "power"
+    return GraspSkill(object=tgt.name, attributes=dict(tgt.attributes), grasp_type=grasp_type,
+                      hand=context.hand.hand, location=location)
 
 
 def fit(segment: Segment, context: EncoderContext) -> float:
-    """How well the segment fits this task (higher is better)."""
-    return daemons.fit_neutral(segment, context)
+    """A grasp has no path shape: neutral (0 on the
+    residual scale of :func:`lfo_bt.skills.encoding.residual_score`)."""
+    return 0.0

@@ -2,16 +2,24 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from lfo_bt.decoder.behaviour import TaskBehaviour
-from lfo_bt.decoder.manipulation import grasp_point
-from lfo_bt.tasks import Check
+from lfo_bt.skills import Check, TaskBehaviour, grasp_point
 
 #: The tool point must end within this distance of the last (re-anchored) waypoint [m].
-END_TOLERANCE = 0.03
+END_TOLERANCE_M = 0.03
+CARRY_SPEED = 0.8  #: share of the planner's limits while carrying
+CARRY_TOLERANCE_M = 0.006  #: [m] IK position tolerance along the carry (free space)
+
+
+@dataclass(frozen=True)
+class CarryOutcome:
+    """Where the carry aimed its tool point: the last re-anchored waypoint [m, world]."""
+
+    goal: tuple[float, float, float]
 
 
 def reanchored(waypoints: np.ndarray, start: np.ndarray) -> np.ndarray:
@@ -38,22 +46,21 @@ class CarryBehaviour(TaskBehaviour):
             T = T0.copy()
             T[:3, 3] = p
             poses.append(T)
-        ctx.notes["carry_goal"] = W[-1].tolist()
+        self.outcome = CarryOutcome(tuple(float(x) for x in W[-1]))
         self.progress(f"carry {obj} ({len(poses)} waypoints)")
-        ctx.move(side, poses, point, f"carry {obj}", speed=0.8, orientation="upright", tolerance=0.006, task=self.task)
+        ctx.move(side, poses, point, f"carry {obj}", speed=CARRY_SPEED, orientation="upright", tolerance=CARRY_TOLERANCE_M, task=self.task)
 
 
 def behaviour(task: Any, context: Any) -> CarryBehaviour:
     return CarryBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any) -> Check:
+def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
     """Still NC and at the end of the path: the tool point reached the last waypoint."""
     side = context.active_hand
-    goal = context.notes.get("carry_goal")
     obj = context.held_object(side)
-    if goal is None or obj is None:
+    if not isinstance(outcome, CarryOutcome) or obj is None:
         return Check(False, "carry did not run")
     p = context.measured_tool_pose(side, grasp_point(context, side, obj))[:3, 3]
-    err = float(np.linalg.norm(p - goal))
-    return Check(err < END_TOLERANCE, f"{err * 100:.1f} cm from the last waypoint")
+    err = float(np.linalg.norm(p - np.asarray(outcome.goal)))
+    return Check(err < END_TOLERANCE_M, f"{err * 100:.1f} cm from the last waypoint")

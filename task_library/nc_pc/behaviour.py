@@ -4,11 +4,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from lfo_bt.decoder.behaviour import TaskBehaviour
-from lfo_bt.decoder.manipulation import move_until_contact
-from lfo_bt.tasks import Check
+from lfo_bt.skills import Check, SurfaceContact, TaskBehaviour, move_until_contact
 
-MAX_DESCENT = 0.12  #: [m] no surface within this distance is a failure
+MAX_DESCENT_M = 0.12  #: [m] no surface within this distance is a failure
+AT_REST_M_S = 0.05  #: [m/s] vertical speed below which the placed object is still
 
 
 class AttachBehaviour(TaskBehaviour):
@@ -16,20 +15,19 @@ class AttachBehaviour(TaskBehaviour):
         ctx, side = self.context, self.context.active_hand
         obj = ctx.held_object(side)
         self.progress(f"place {obj}")
-        moved = move_until_contact(ctx, side, obj, self.task.skill.axis, MAX_DESCENT, f"place {obj}")
-        self.progress(f"{obj} down {moved * 100:.1f} cm, on a surface")
+        self.outcome = move_until_contact(ctx, side, obj, self.task.skill.axis, MAX_DESCENT_M, f"place {obj}")
+        self.progress(f"{obj} down {self.outcome.moved_m * 100:.1f} cm, on a surface")
 
 
 def behaviour(task: Any, context: Any) -> AttachBehaviour:
     return AttachBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any) -> Check:
+def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
     """PC: the object met a surface in the last descent and is nearly still."""
     side = context.active_hand
     obj = context.held_object(side)
-    contacts = context.notes.get("contacts", [])
-    if obj is None or not contacts or contacts[-1]["object"] != obj:
+    if obj is None or not isinstance(outcome, SurfaceContact) or outcome.object != obj:
         return Check(False, "no contact with a surface")
     v = float(abs(world.objects[obj].linear_velocity[2]))
-    return Check(v < 0.05, f"{obj} on a surface, vertical speed {v:.3f} m/s")
+    return Check(v < AT_REST_M_S, f"{obj} on a surface, vertical speed {v:.3f} m/s")

@@ -6,11 +6,12 @@ from typing import Any
 
 import numpy as np
 
-from lfo_bt.decoder.behaviour import TaskBehaviour
-from lfo_bt.decoder.manipulation import articulation_aim, held_articulation, slide_handle
-from lfo_bt.tasks import TRANSITION_TRAVEL_M, Check
+from lfo_bt.skills import TRANSITION_TRAVEL_M, ArticulationAim, Check, TaskBehaviour, held_articulation, slide_handle
 
 DETACH_DISTANCE = TRANSITION_TRAVEL_M  #: [m] off the stop before PR-PR takes over (the encoder's cut)
+
+
+DETACH_SPEED = 0.4  #: share of the planner's limits while pulling off the stop
 
 
 class DetachPrismaticBehaviour(TaskBehaviour):
@@ -20,19 +21,17 @@ class DetachPrismaticBehaviour(TaskBehaviour):
         value = ctx.world().articulations[name].value
         sign = 1.0 if float(np.asarray(self.task.skill.axis) @ np.asarray(art.axis)) >= 0 else -1.0
         target = float(np.clip(value + sign * DETACH_DISTANCE, *art.range))
-        ctx.task_state[id(self.task)] = {"start": value, "target": target}
-        slide_handle(ctx, side, name, self.task.skill.axis, target, f"pull {name} off its stop", self.progress, speed=0.4)
+        self.outcome = ArticulationAim(name, value, target, DETACH_DISTANCE)
+        slide_handle(ctx, side, name, self.task.skill.axis, target, f"pull {name} off its stop", self.progress, speed=DETACH_SPEED)
 
 
 def behaviour(task: Any, context: Any) -> DetachPrismaticBehaviour:
     return DetachPrismaticBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any) -> Check:
+def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
     """PR: the drawer left its stop."""
-    aim = articulation_aim(task, world, context)
-    if aim is None:
+    if not isinstance(outcome, ArticulationAim) or outcome.name not in world.articulations:
         return Check(False, "the drawer was not pulled")
-    name, value, st = aim
-    moved = abs(value - st["start"])
-    return Check(moved >= DETACH_DISTANCE / 2, f"{name} {moved * 100:.1f} cm off its stop")
+    moved = abs(world.articulations[outcome.name].value - outcome.start)
+    return Check(moved >= DETACH_DISTANCE / 2, f"{outcome.name} {moved * 100:.1f} cm off its stop")

@@ -1,21 +1,21 @@
-"""Encoder daemon of OP-PR (paper Sec. IV-C): pulling a slide off its closed stop; force direction = Δv over the first centimetres.
-
-The mechanics are shared with the other daemons in :mod:`lfo_bt.encoder.daemons`.
+"""Encoder daemon of OP-PR (paper Sec. IV-C): pulling a drawer off its stop: the force direction is the hand's displacement from the grasp pause.
 """
 
 from __future__ import annotations
 
-from lfo_bt.encoder import daemons
-from lfo_bt.encoder.segment import EncoderContext, Segment
+from lfo_bt.model.skills import DetachingAxisSkill
+from lfo_bt.skills.encoding import EncoderContext, Segment, force_direction
+
 
 __all__ = ["encode", "fit"]
 
-
-def encode(segment: Segment, context: EncoderContext):
-    """Fill this task's skill parameters from its demonstration segment."""
-    return daemons.detaching_axis(segment, context)
+def encode(segment: Segment, context: EncoderContext) -> DetachingAxisSkill:
+    """Table I "detaching axis": the force direction (:func:`force_direction`); the
+    magnitude is the skill model's default, overridable at execution."""
+    return DetachingAxisSkill(axis=force_direction(segment, context))
 
 
 def fit(segment: Segment, context: EncoderContext) -> float:
-    """How well the segment fits this task (higher is better)."""
-    return daemons.fit_neutral(segment, context)
+    """A contact transition says nothing about the shape of the path: neutral (0 on the
+    residual scale of :func:`lfo_bt.skills.encoding.residual_score`)."""
+    return 0.0

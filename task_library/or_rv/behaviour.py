@@ -7,13 +7,15 @@ from typing import Any
 
 import numpy as np
 
-from lfo_bt.decoder.behaviour import TaskBehaviour
-from lfo_bt.decoder.manipulation import articulation_aim, handle_point, held_articulation, turn_handle
-from lfo_bt.tasks import TRANSITION_TRAVEL_M, Check
+from lfo_bt.skills import TRANSITION_TRAVEL_M, ArticulationAim, Check, TaskBehaviour, handle_point, held_articulation, turn_handle
 
 #: The handle travels TRANSITION_TRAVEL_M along its arc before RV-RV takes over (the
 #: encoder's cut); at least this angle off the stop [rad].
-MIN_DETACH_ANGLE = math.radians(2.0)
+MIN_DETACH_RAD = math.radians(2.0)
+
+
+MIN_RADIUS_M = 0.05  #: a handle nearer its hinge than this is treated as this far [m]
+DETACH_SPEED = 0.4  #: share of the planner's limits while pulling off the stop
 
 
 class DetachRevoluteBehaviour(TaskBehaviour):
@@ -26,21 +28,19 @@ class DetachRevoluteBehaviour(TaskBehaviour):
         tangent = np.cross(a, arm)  # handle velocity for +angle
         sign = 1.0 if float(tangent @ np.asarray(self.task.skill.axis)) >= 0 else -1.0
         radius = float(np.linalg.norm(arm - a * (arm @ a)))
-        detach = max(MIN_DETACH_ANGLE, TRANSITION_TRAVEL_M / max(radius, 0.05))
+        detach = max(MIN_DETACH_RAD, TRANSITION_TRAVEL_M / max(radius, MIN_RADIUS_M))
         target = float(np.clip(value + sign * detach, *art.range))
-        ctx.task_state[id(self.task)] = {"start": value, "target": target, "detach": detach}
-        turn_handle(ctx, side, name, o, a, target, f"pull {name} off its stop", self.progress, speed=0.4)
+        self.outcome = ArticulationAim(name, value, target, detach)
+        turn_handle(ctx, side, name, o, a, target, f"pull {name} off its stop", self.progress, speed=DETACH_SPEED)
 
 
 def behaviour(task: Any, context: Any) -> DetachRevoluteBehaviour:
     return DetachRevoluteBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any) -> Check:
+def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
     """RV: the door turned off its stop (at least half the detach angle)."""
-    aim = articulation_aim(task, world, context)
-    if aim is None:
+    if not isinstance(outcome, ArticulationAim) or outcome.name not in world.articulations:
         return Check(False, "the door was not pulled")
-    name, value, st = aim
-    moved = abs(value - st["start"])
-    return Check(moved >= st["detach"] / 2, f"{name} {math.degrees(moved):.1f}° off its stop")
+    moved = abs(world.articulations[outcome.name].value - outcome.start)
+    return Check(moved >= outcome.detach / 2, f"{outcome.name} {math.degrees(moved):.1f}° off its stop")

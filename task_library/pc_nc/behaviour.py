@@ -6,9 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from lfo_bt.decoder.behaviour import TaskBehaviour
-from lfo_bt.decoder.manipulation import grasp_point
-from lfo_bt.tasks import TRANSITION_TRAVEL_M, Check
+from lfo_bt.skills import TRANSITION_TRAVEL_M, Check, TaskBehaviour, grasp_point
 
 #: How far the object is lifted off its surface before the next task takes over [m]
 #: (the convention the encoder cuts this transition with).
@@ -34,7 +32,7 @@ def behaviour(task: Any, context: Any) -> DetachBehaviour:
     return DetachBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any) -> Check:
+def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
     """NC: the held object rose along the axis by most of the detach distance."""
     obj = context.held_object(context.active_hand)
     start = context.grasp_positions.get(obj)

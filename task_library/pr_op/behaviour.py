@@ -4,30 +4,30 @@ from __future__ import annotations
 
 from typing import Any
 
-from lfo_bt.decoder.behaviour import TaskBehaviour
-from lfo_bt.decoder.manipulation import held_articulation, slide_handle
-from lfo_bt.tasks import Check
+from lfo_bt.skills import ArticulationAim, Check, TaskBehaviour, held_articulation, slide_handle
 
-CLOSED = 0.006  #: [m] within this of the stop counts as closed
+CLOSED_M = 0.006  #: [m] within this of the stop counts as closed
+AIM_PAST_STOP_M = 0.002  #: the slide aims this far short of the stop [m]
+CLOSE_SPEED = 0.5  #: share of the planner's limits while closing
 
 
 class AttachPrismaticBehaviour(TaskBehaviour):
     def run(self) -> None:
         ctx = self.context
         side, name, art = held_articulation(ctx, "prismatic", "PR-OP")
-        target = art.range[0] + 0.002
-        ctx.task_state[id(self.task)] = {"target": target}
-        slide_handle(ctx, side, name, self.task.skill.axis, target, f"close {name}", self.progress, speed=0.5)
+        target = art.range[0] + AIM_PAST_STOP_M
+        self.outcome = ArticulationAim(name, ctx.world().articulations[name].value, target)
+        slide_handle(ctx, side, name, self.task.skill.axis, target, f"close {name}", self.progress, speed=CLOSE_SPEED)
 
 
 def behaviour(task: Any, context: Any) -> AttachPrismaticBehaviour:
     return AttachPrismaticBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any) -> Check:
+def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
     """OP: the drawer rests on its closed stop."""
     name = context.held_object(context.active_hand)
     if name not in world.articulations:
         return Check(False, "no drawer held")
     a = world.articulations[name]
-    return Check(a.value - a.range[0] <= CLOSED, f"{name} at {a.value * 100:.1f} cm")
+    return Check(a.value - a.range[0] <= CLOSED_M, f"{name} at {a.value * 100:.1f} cm")

@@ -6,12 +6,10 @@ from typing import Any
 
 import numpy as np
 
-from lfo_bt.decoder.behaviour import TaskBehaviour
-from lfo_bt.decoder.manipulation import articulation_aim, held_articulation, share_reached, slide_handle
-from lfo_bt.tasks import Check
+from lfo_bt.skills import ArticulationAim, Check, TaskBehaviour, held_articulation, slide_handle
 
 REACHED = 0.9  #: share of the demonstrated distance that must be covered
-STOP_MARGIN = 0.005  #: [m]
+STOP_MARGIN_M = 0.005  #: stay this far from a rail stop [m]
 
 
 class LineBehaviour(TaskBehaviour):
@@ -24,8 +22,8 @@ class LineBehaviour(TaskBehaviour):
         value = ctx.world().articulations[name].value
         sign = 1.0 if float(np.asarray(s.axis) @ np.asarray(art.axis)) >= 0 else -1.0
         lo, hi = art.range
-        target = float(np.clip(value + sign * s.distance, lo + STOP_MARGIN, hi - STOP_MARGIN))
-        ctx.task_state[id(self.task)] = {"start": value, "target": target}
+        target = float(np.clip(value + sign * s.distance, lo + STOP_MARGIN_M, hi - STOP_MARGIN_M))
+        self.outcome = ArticulationAim(name, value, target)
         slide_handle(ctx, side, name, s.axis, target, f"slide {name}", self.progress)
 
 
@@ -33,10 +31,9 @@ def behaviour(task: Any, context: Any) -> LineBehaviour:
     return LineBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any) -> Check:
+def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
     """Still PR, and the drawer moved at least 90 % of the demonstrated distance."""
-    aim = articulation_aim(task, world, context)
-    if aim is None:
+    if not isinstance(outcome, ArticulationAim) or outcome.name not in world.articulations:
         return Check(False, "the drawer did not slide")
-    name, value, st = aim
-    return Check(share_reached(st, value) >= REACHED, f"{name} at {value * 100:.1f} cm (target {st['target'] * 100:.1f} cm)")
+    value = world.articulations[outcome.name].value
+    return Check(outcome.share_reached(value) >= REACHED, f"{outcome.name} at {value * 100:.1f} cm (target {outcome.target * 100:.1f} cm)")

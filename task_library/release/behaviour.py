@@ -7,10 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from lfo_bt.decoder.behaviour import TaskBehaviour
-from lfo_bt.decoder.manipulation import open_and_retreat
-from lfo_bt.errors import TaskFailure
-from lfo_bt.tasks import Check
+from lfo_bt.skills import Check, TaskBehaviour, TaskFailure, open_and_retreat
 
 UPRIGHT_DEG = 15.0  #: a free object counts as upright below this tilt
 AT_REST = 0.05  #: [m/s]
@@ -32,7 +29,7 @@ def behaviour(task: Any, context: Any) -> ReleaseBehaviour:
     return ReleaseBehaviour(task, context, name="release")
 
 
-def postcondition(task: Any, world: Any, context: Any) -> Check:
+def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
     """The hand is off the object; a free object rests upright inside the release area."""
     loc = task.skill.location
     obj = context.last_released

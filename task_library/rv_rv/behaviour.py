@@ -7,13 +7,29 @@ from typing import Any
 
 import numpy as np
 
-from lfo_bt.decoder.behaviour import TaskBehaviour
-from lfo_bt.decoder.manipulation import articulation_aim, held_articulation, hinge_on_site, share_reached, turn_handle
-from lfo_bt.tasks import Check
+from lfo_bt.model.environment import Articulation
+from lfo_bt.skills import ArticulationAim, Check, TaskBehaviour, held_articulation, turn_handle
 
+SNAP_DISTANCE_M = 0.05  #: a taught hinge this near the scene's joint ...
+SNAP_ANGLE_RAD = math.radians(10)  #: ... and this parallel to it is snapped onto the joint
 #: The door must reach this share of the demonstrated sweep.
 REACHED = 0.9
-STOP_MARGIN = math.radians(2.0)  #: stay this far from a joint stop [rad]
+STOP_MARGIN_RAD = math.radians(2.0)  #: stay this far from a joint stop [rad]
+
+
+def hinge_on_site(art: Articulation, center, hinge_axis) -> tuple[np.ndarray, np.ndarray, float]:
+    """The hinge to turn about: the taught one, snapped to the scene's joint when it is
+    within 5 cm and 10° of it (the environment model is measured for this reset; the
+    demonstration's estimate carries its fitting error).  Returns (point, axis, sign) where
+    ``sign`` maps an angle about the taught axis onto the joint's coordinate."""
+    c, a = np.asarray(center, float), np.asarray(hinge_axis, float)
+    o, ja = np.asarray(art.anchor, float), np.asarray(art.axis, float)
+    sign = 1.0 if float(a @ ja) >= 0 else -1.0
+    off = (c - o) - ja * float((c - o) @ ja)
+    if np.linalg.norm(off) < SNAP_DISTANCE_M and abs(float(a @ ja)) > math.cos(SNAP_ANGLE_RAD):
+        return o, ja, sign
+    return c, a, sign
+
 
 
 class ArcBehaviour(TaskBehaviour):
@@ -23,11 +39,11 @@ class ArcBehaviour(TaskBehaviour):
     def run(self) -> None:
         ctx, s = self.context, self.task.skill
         side, name, art = held_articulation(ctx, "revolute", "RV-RV")
-        center, axis, sign = hinge_on_site(ctx, art, s.center, s.hinge_axis)
+        center, axis, sign = hinge_on_site(art, s.center, s.hinge_axis)
         value = ctx.world().articulations[name].value
         lo, hi = art.range
-        target = float(np.clip(value + sign * s.angle, lo + STOP_MARGIN, hi - STOP_MARGIN))
-        ctx.task_state[id(self.task)] = {"start": value, "target": target}
+        target = float(np.clip(value + sign * s.angle, lo + STOP_MARGIN_RAD, hi - STOP_MARGIN_RAD))
+        self.outcome = ArticulationAim(name, value, target)
         turn_handle(ctx, side, name, center, axis, target, f"turn {name}", self.progress)
 
 
@@ -35,10 +51,9 @@ def behaviour(task: Any, context: Any) -> ArcBehaviour:
     return ArcBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any) -> Check:
+def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
     """Still RV, and the door swept at least 90 % of the demonstrated angle."""
-    aim = articulation_aim(task, world, context)
-    if aim is None:
+    if not isinstance(outcome, ArticulationAim) or outcome.name not in world.articulations:
         return Check(False, "the door did not turn")
-    name, value, st = aim
-    return Check(share_reached(st, value) >= REACHED, f"{name} at {math.degrees(value):.0f}° (target {math.degrees(st['target']):.0f}°)")
+    value = world.articulations[outcome.name].value
+    return Check(outcome.share_reached(value) >= REACHED, f"{outcome.name} at {math.degrees(value):.0f}° (target {math.degrees(outcome.target):.0f}°)")

@@ -13,9 +13,11 @@ from typing import Annotated, Any
 
 from pydantic import Field
 
-from lfo_bt.model.skills import SkillParameters, UnitVec3
-from lfo_bt.model.states import ContactState
-from lfo_bt.tasks import Check, TaskPlugin, TaskSpec
+from lfo_bt.skills import Check, ContactState, SkillParameters, TaskPlugin, TaskSpec, UnitVec3
+
+#: The pour counts when the object was tilted at least this share of the demonstrated angle ...
+TILT_REACHED = 0.8
+UPRIGHT_DEG = 20.0  #: ... and it is back below this tilt at the end [deg]
 
 __all__ = ["PourSkill", "PourTask", "plugin"]
 
@@ -44,13 +46,20 @@ class PourTask(TaskPlugin):
 
         return PourBehaviour(task, context)
 
-    def postcondition(self, task: Any, world: Any, context: Any) -> Check:
-        # Poured and back: the object is still held and upright again.
+    def postcondition(self, task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
+        """Poured and back: the object really tilted to at least :data:`TILT_REACHED` of the
+        demonstrated angle (measured while held tilted), and it is upright again, still held."""
+        from lfo_bt_pour.behaviour import PourOutcome
+
         obj = context.held_object(context.active_hand)
         if obj is None:
             return Check(False, "no object in hand after pouring")
+        if not isinstance(outcome, PourOutcome):
+            return Check(False, "the pour did not run")
+        if outcome.max_tilt_deg < TILT_REACHED * outcome.demonstrated_deg:
+            return Check(False, f"{obj} tilted only {outcome.max_tilt_deg:.0f}° of {outcome.demonstrated_deg:.0f}°")
         tilt = context.tilt_deg(obj, world)
-        return Check(tilt < 20.0, f"{obj} tilted {tilt:.0f}° after pouring")
+        return Check(tilt < UPRIGHT_DEG, f"{obj} tilted {outcome.max_tilt_deg:.0f}° while pouring, {tilt:.0f}° after")
 
     def encode(self, segment: Any, context: Any) -> Any:
         raise NotImplementedError("pour: this example plugin has no encoder daemon; write its task models by hand")

@@ -7,10 +7,24 @@ period per tick, the holding guard watches the grip, and a failure is a ``TaskFa
 
 from __future__ import annotations
 
-from lfo_bt.decoder import TaskBehaviour
-from lfo_bt.decoder.manipulation import grasp_point
-from lfo_bt.errors import TaskFailure
-from lfo_bt.motion.primitives import arc_poses
+import math
+from dataclasses import dataclass
+
+from lfo_bt.skills import TaskBehaviour, TaskFailure, arc_poses, grasp_point
+
+TILT_SPEED = 0.5  #: share of the planner's limits while tilting
+ARC_STEP_M = 0.01  #: [m] spacing of the tilt's tool-path samples
+TILT_TOLERANCE_M = 0.005  #: [m] IK position tolerance of the tilt
+
+
+@dataclass(frozen=True)
+class PourOutcome:
+    """What the pour measured: the object's largest tilt while it was held tilted [deg]."""
+
+    max_tilt_deg: float
+    demonstrated_deg: float
+
+
 
 
 class PourBehaviour(TaskBehaviour):
@@ -23,11 +37,15 @@ class PourBehaviour(TaskBehaviour):
         point = grasp_point(ctx, side, obj)
         T0 = ctx.tool_pose(side, point)
         # rotate the tool frame about the axis through the grasp point: the object turns in place
-        tilt = arc_poses(T0, T0[:3, 3], s.axis, s.angle, step=0.01)[1:]
+        tilt = arc_poses(T0, T0[:3, 3], s.axis, s.angle, step=ARC_STEP_M)[1:]
         self.progress(f"tilting {obj}")
-        ctx.execute(ctx.plan(side, tilt, point, what="tilt", tolerance=0.005), "tilt", speed=0.5)
+        ctx.execute(ctx.plan(side, tilt, point, what="tilt", tolerance=TILT_TOLERANCE_M), "tilt", speed=TILT_SPEED)
         self.progress(f"pouring for {s.hold:.1f} s")
-        ctx.robot.wait(s.hold)
-        back = arc_poses(ctx.tool_pose(side, point), T0[:3, 3], s.axis, -s.angle, step=0.01)[1:]
+        most = ctx.tilt_deg(obj)
+        for _ in range(max(1, round(s.hold / ctx.dt))):  # hold, reading the tilt the object really has
+            ctx.robot.step()
+            most = max(most, ctx.tilt_deg(obj))
+        self.outcome = PourOutcome(most, math.degrees(s.angle))
+        back = arc_poses(ctx.tool_pose(side, point), T0[:3, 3], s.axis, -s.angle, step=ARC_STEP_M)[1:]
         self.progress("tilting back")
-        ctx.execute(ctx.plan(side, back, point, what="tilt back", tolerance=0.005), "tilt back", speed=0.5)
+        ctx.execute(ctx.plan(side, back, point, what="tilt back", tolerance=TILT_TOLERANCE_M), "tilt back", speed=TILT_SPEED)

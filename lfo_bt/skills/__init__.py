@@ -1,0 +1,72 @@
+"""The public API task plugins build on.  A plugin imports from here, never from the core's
+internals (``lfo_bt.decoder.*``, ``lfo_bt.motion.*``, ``lfo_bt.encoder.*``).
+
+* **Writing a task**: :class:`TaskSpec`, :class:`TaskPlugin`, :class:`TaskBehaviour`,
+  :class:`Check`, :class:`TaskFailure`, :data:`TRANSITION_TRAVEL_M`.
+* **Grasping** (:mod:`lfo_bt.skills.grasping`): grasp geometry, reach-and-close, open-and-retreat.
+* **Contact moves** (:mod:`lfo_bt.skills.contact`): move a held object until a surface is felt.
+* **Articulations** (:mod:`lfo_bt.skills.articulation`): drive a held handle along an arc or a
+  rail until the joint reads its target, guarded against a part that does not follow.
+* **Force regulation** (:mod:`lfo_bt.skills.force`): slide under an admittance-regulated force.
+* **Encoding** (:mod:`lfo_bt.skills.encoding`): segments, fits, force directions, fit scores.
+* **Motion** helpers for tool paths: :func:`line_poses`, :func:`arc_poses`,
+  :func:`waypoint_poses`, :func:`rotation_about`.
+
+The decoder context a behaviour receives is :class:`DecoderContext`; its documented members
+are the ones listed under "For task plugins" in its docstring.
+"""
+
+from lfo_bt.decoder.behaviour import TaskBehaviour
+from lfo_bt.decoder.context import DecoderContext
+from lfo_bt.errors import PlanningError, TaskFailure
+from lfo_bt.model.skills import SkillParameters, UnitVec3
+from lfo_bt.model.states import ContactState
+from lfo_bt.motion.primitives import arc_poses, line_poses, rotation_about, waypoint_poses
+from lfo_bt.skills.articulation import ArticulationAim, articulation_feedback, drive_handle, held_articulation, slide_handle, turn_handle
+from lfo_bt.skills.contact import CONTACT_FORCE_N, SurfaceContact, move_until_contact, surface_force
+from lfo_bt.skills.force import ForceTrace, regulated_slide
+from lfo_bt.skills.grasping import HAND_TURN, GraspPlan, grasp_plan, grasp_point, handle_point, open_and_retreat, reach_and_grasp
+from lfo_bt.tasks import TRANSITION_TRAVEL_M, Check, TaskPlugin, TaskSpec
+
+__all__ = [
+    # writing a task
+    "TaskSpec",
+    "TaskPlugin",
+    "TaskBehaviour",
+    "DecoderContext",
+    "Check",
+    "TaskFailure",
+    "PlanningError",
+    "TRANSITION_TRAVEL_M",
+    "SkillParameters",
+    "UnitVec3",
+    "ContactState",
+    # grasping
+    "GraspPlan",
+    "grasp_plan",
+    "grasp_point",
+    "handle_point",
+    "reach_and_grasp",
+    "open_and_retreat",
+    "HAND_TURN",
+    # contact moves
+    "SurfaceContact",
+    "move_until_contact",
+    "surface_force",
+    "CONTACT_FORCE_N",
+    # articulations
+    "ArticulationAim",
+    "held_articulation",
+    "articulation_feedback",
+    "drive_handle",
+    "turn_handle",
+    "slide_handle",
+    # force regulation
+    "ForceTrace",
+    "regulated_slide",
+    # tool paths
+    "line_poses",
+    "arc_poses",
+    "waypoint_poses",
+    "rotation_about",
+]

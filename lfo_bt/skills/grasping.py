@@ -1,0 +1,284 @@
+"""Grasping and letting go: the grasp geometry of a hand at an object or a handle, the reach
+and close of a grasp, and the open-and-retreat of a release.
+
+Written as blocking scripts called from a :class:`lfo_bt.skills.TaskBehaviour` ``run()``; each
+plans from the world at the moment it is called.  Grasp geometry follows what was measured on
+the G1's Dex3 hands (``robots/g1/NOTES.md``): side grasps with the palm frame's x axis along
+the fingers, y the palm normal (fingers curl toward +y on the right hand, −y on the left), z the
+spread axis up; a cup's centre sits at ``GRASP_POINT_CUP`` in the palm frame and a bar handle at
+``GRASP_POINT_BAR``.  The hand reaches its pre-grasp pose already oriented, and only then moves
+straight in (moving and rotating at once near an object swept the fingers through it).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from lfo_bt.errors import PlanningError, TaskFailure
+from lfo_bt.motion.ik import GRASP_POINT_BAR, GRASP_POINT_CUP, PALM_NORMAL, HandTarget, PostureTarget
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, SEGMENT_POINT_FRAMES
+from lfo_bt.motion.primitives import rotation_about
+
+if TYPE_CHECKING:
+    from lfo_bt.decoder.context import DecoderContext
+    from lfo_bt.model.taskmodel import Task
+
+__all__ = [
+    "GraspPlan",
+    "grasp_plan",
+    "grasp_point",
+    "handle_point",
+    "reach_and_grasp",
+    "open_and_retreat",
+    "HAND_TURN",
+]
+
+Progress = Callable[[str], None]
+
+PRE_GRASP_DISTANCE_M = 0.10  # [m] back along the approach axis
+BLOCKED_RAD = 0.08  # [rad] an approach that ends this far behind its targets was blocked
+VIA_CLEARANCE_M = 0.06  # [m] the pre-grasp is reached via a point this much above it
+MAX_REACH_YAW_RAD = 0.8  # [rad] hand yaw toward the target, from the shoulder
+
+
+@dataclass(frozen=True)
+class GraspPlan:
+    """Where the tool point goes and how it gets there [world]."""
+
+    side: str
+    body: str
+    T_goal: np.ndarray  # 4×4 tool pose at the grasp
+    p_palm_tool: tuple[float, float, float]
+    approach: np.ndarray  # unit direction of the final straight motion
+
+
+#: Where a bar handle sits in the palm frame [m] (G1-NOTES; ``scenes.kitchen.scripted``).
+HANDLE_POINT = GRASP_POINT_BAR
+#: The hand's rotation about a hinge, per radian of door rotation: it turns less than the
+#: door (it rotates about the bar), keeping the wrist in range.
+HAND_TURN = 0.6
+HANDLE_YAW_RAD = 0.3  #: [rad] hand yaw at a handle, fingers toward the midline (wrist limits)
+HANDLE_APPROACH_M = 0.16  #: [m] straight approach to a handle along the fingers
+HANDLE_HEIGHT_M = (0.09, 0.52)  #: grasp a bar this far above its lower end [m], at most this share of its length
+
+
+def grasp_point(ctx: DecoderContext, side: str, obj: str) -> tuple[float, float, float]:
+    """The palm-frame tool point that holds ``obj``: where it was grasped, else a handle's
+    bar or a cup-like body's centre."""
+    held = ctx.tool_points.get((side, obj))
+    if held is not None:
+        return held
+    return tuple(HANDLE_POINT[side] if ctx.is_articulation(obj) else GRASP_POINT_CUP[side])
+
+
+def _shoulder_xy(ctx: DecoderContext, side: str) -> np.ndarray:
+    kin = ctx.primitives.ik.kin
+    kin.set_q(ctx.commanded_q())
+    return kin.T_world_frame(SEGMENT_POINT_FRAMES[side][0])[:3, 3][:2]
+
+
+def handle_point(ctx: DecoderContext, articulation: str) -> np.ndarray:
+    """Where on its bar a handle is grasped, now: its area is where the bar is when closed,
+    and an open door or drawer has carried it along the joint."""
+    art = ctx.environment.articulation(articulation)
+    area = ctx.environment.area(art.handle_area)
+    value = ctx.world().articulations[art.name].value
+    c = np.asarray(area.center, float)
+    c[2] = area.center[2] - area.size[2] / 2 + min(HANDLE_HEIGHT_M[0], HANDLE_HEIGHT_M[1] * area.size[2])
+    a = np.asarray(art.axis, float)
+    if art.kind == "prismatic":
+        return c + a * value
+    o = np.asarray(art.anchor, float)
+    return o + rotation_about(a, value) @ (c - o)
+
+
+#: The tool point stays this high above the surface an object rests on, so the lowest
+#: finger of a side grasp clears it [m].
+FINGER_CLEARANCE_M = 0.032
+#: An object whose centre is less than this above its surface is flat: grasped from above [m]
+#: (the 7 cm sponge: 3.5 cm; the cup: 4.5 cm).
+FLAT_M = 0.04
+FLAT_NORMAL_OFFSET_M = 0.043  #: [m] a flat object's centre from the palm plane: a 4 cm block just off the palm's face (±2.1 cm)
+#: A flat object is grasped with the palm origin (the spread axis' middle, where the thumb
+#: is) this high above its surface: the palm reaches 4.4 cm below it, so it clears the
+#: surface by 1 cm, room to press deeper [m].
+FLAT_PALM_HEIGHT_M = 0.054
+#: [m] a flat object's centre along the fingers: its rear end (4.5 cm back) clears the thumb
+#: (at 3.4 cm) even turned 0.3 rad against the hand; the curled fingers reach round its far side
+FLAT_ALONG_M = 0.095
+#: A flat object is approached from above this much farther from the palm plane, then the
+#: hand closes the gap sideways (coming down at the final offset, the lateral tracking error
+#: of the arm landed the palm on the object's top) [m].
+FLAT_SIDE_GAP_M = 0.015
+FLAT_YAW_RAD = (0.0, 0.2)  #: [rad] range of a flat object's grasp yaw (left hand, the right's is mirrored: fingers a little outward, the forearm away from the shelf); the gap covers the rest of the object's own yaw
+
+
+def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None = None) -> GraspPlan:
+    """Grasp pose for ``obj`` as it is now, the hand yawed toward it from the shoulder (a
+    natural reach that keeps the wrist off its limits).  A flat object is taken from above,
+    the palm vertical beside it and the fingers along its long side: the palm origin
+    :data:`FLAT_PALM_HEIGHT_M` above ``surface_z`` [m] (the palm clears the surface), the object
+    :data:`FLAT_NORMAL_OFFSET_M` off the palm plane and :data:`FLAT_ALONG_M` along the fingers."""
+    w = ctx.world()
+    body = ctx.body_of(obj)
+    flat = False
+    if ctx.is_articulation(obj):
+        p = handle_point(ctx, obj)
+    elif obj in w.objects:
+        p = np.asarray(w.objects[obj].position, float)
+        if surface_z is not None:
+            flat = p[2] - surface_z < FLAT_M
+            p[2] = surface_z + FLAT_PALM_HEIGHT_M if flat else max(p[2], surface_z + FINGER_CLEARANCE_M)
+    else:
+        raise TaskFailure(f"{obj} is not in the scene")
+    if ctx.is_articulation(obj):
+        yaw = -HANDLE_YAW_RAD if side == "right" else HANDLE_YAW_RAD  # fingers toward the body's midline
+    else:
+        d = p[:2] - _shoulder_xy(ctx, side)
+        yaw = float(np.clip(math.atan2(d[1], d[0]), -MAX_REACH_YAW_RAD, MAX_REACH_YAW_RAD))
+        if flat:  # fingers along the block's long side, the way nearest the natural reach
+            ax = np.asarray(w.objects[obj].rotation, float)[:2, 0]
+            a = math.atan2(ax[1], ax[0])
+            a = (a - yaw + math.pi / 2) % math.pi - math.pi / 2 + yaw
+            # nearly straight ahead: turned toward the midline, the wrist end of the palm
+            # swings out toward whatever stands beside the object (the shelf by the sponge)
+            lo, hi = FLAT_YAW_RAD if side == "left" else (-FLAT_YAW_RAD[1], -FLAT_YAW_RAD[0])
+            yaw = float(np.clip(a, lo, hi))
+    T = np.eye(4)
+    T[:3, :3] = rotation_about((0, 0, 1), yaw)
+    if ctx.is_articulation(obj):
+        art = ctx.environment.articulation(obj)
+        if art.kind == "revolute":  # an open door has turned its handle: turn the hand with it
+            value = w.articulations[obj].value
+            T[:3, :3] = rotation_about(art.axis, HAND_TURN * value) @ T[:3, :3]
+    T[:3, 3] = p
+    # a tall object is approached fingers first; a flat one from above, fingers and thumb
+    # straddling it (coming in sideways, the thumb sweeps over its top and pushes it)
+    approach = np.array([0.0, 0.0, -1.0]) if flat else T[:3, 0].copy()
+    point = grasp_point(ctx, side, obj)
+    if flat:  # against the palm, ahead of the thumb, the fingers curling round its far side
+        point = (FLAT_ALONG_M, math.copysign(FLAT_NORMAL_OFFSET_M, point[1]), point[2])
+    return GraspPlan(side, body, T, point, approach)
+
+
+def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda m: None) -> GraspPlan:
+    """Open, reach the pre-grasp pose (via a point above it when coming from below),
+    approach straight in, close until the object is pinched and the fingers stall."""
+    s = task.skill
+    side = s.hand
+    area = ctx.environment.area(s.location)
+    plan = grasp_plan(ctx, side, s.object, surface_z=area.center[2] - area.size[2] / 2)
+    prims = ctx.primitives
+    T_pre = plan.T_goal.copy()
+    T_pre[:3, 3] -= PRE_GRASP_DISTANCE_M * plan.approach
+    T_side = None
+    if plan.approach[2] < -0.9:  # a flat object from above: come down beside it, then close the gap
+        normal = plan.T_goal[:3, :3] @ np.asarray(PALM_NORMAL[side], float)
+        T_pre[:3, 3] -= FLAT_SIDE_GAP_M * normal
+        T_side = plan.T_goal.copy()
+        T_side[:3, 3] -= FLAT_SIDE_GAP_M * normal
+    T_via = T_pre.copy()
+    T_via[2, 3] += VIA_CLEARANCE_M
+    here = ctx.tool_pose(side, plan.p_palm_tool)[:3, 3]
+    via = [T_via] if here[2] < T_via[2, 3] - 0.01 else []
+    progress("to pre-grasp")
+    if ctx.is_articulation(s.object):
+        # a handle is reached through free space, turning the hand on the way, and only the
+        # straight approach is a Cartesian line (moving and turning at once near the bar
+        # swept the fingers through it)
+        r = prims.approach(side, plan.T_goal, plan.approach, HANDLE_APPROACH_M, plan.p_palm_tool, free_space=True)
+        if not r:
+            raise TaskFailure(r.reason)
+    else:
+        ctx.move(side, [*via, T_pre], plan.p_palm_tool, "to pre-grasp", task=task)
+        progress(f"approach {s.object}")
+        # near contact the arm keeps the shape it reached with (the IK stays close to its warm
+        # start); a posture target here would re-shape the arm while the fingers close in
+        approach = [*([T_side] if T_side is not None else []), plan.T_goal]
+        r = ctx.move(side, approach, plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007)
+        if r.detail.get("tracking_error", 0.0) > BLOCKED_RAD:
+            # the arm did not follow: something the IK does not know (furniture) is in its way.
+            # Back up and come again with the elbow tucked in, the way a person reaches past
+            # a shelf; the real contacts decide again.
+            ctx.notes.setdefault("regrasp", []).append(f"{s.object}: approach blocked ({r.detail['tracking_error']:.2f} rad behind)")
+            progress(f"approach {s.object} blocked; again with the elbow in")
+            tucked = [PostureTarget(side, "place-low", "place-low", weight=ctx.posture_weight)]
+            ctx.move(side, [T_via], plan.p_palm_tool, "back up", speed=0.5, tolerance=0.01)
+            q0 = ctx.commanded_q()
+            try:  # one IK solve with the elbow in, then a joint-space move there (free space above the object)
+                res = prims.ik.solve([HandTarget.from_pose(side, T_pre, plan.p_palm_tool)], tucked, q_start=dict(zip(CONTROLLED_JOINTS, q0)))
+            except PlanningError as exc:
+                raise TaskFailure(f"approach {s.object} blocked, and no pre-grasp with the elbow in: {exc}") from None
+            ctx.execute(np.vstack([q0, (q0 + res.q_array) / 2, res.q_array]), "to pre-grasp, elbow in", speed=0.5)
+            ctx.move(side, approach, plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007)
+    progress(f"closing on {s.object}")
+    r = prims.grasp(side, plan.body)
+    if not r:
+        raise TaskFailure(r.reason)
+    ctx.held[side] = s.object
+    ctx.tool_points[(side, s.object)] = plan.p_palm_tool
+    ctx.active_hand = side
+    ctx.grasp_positions[s.object] = np.asarray(ctx.world().objects[s.object].position if s.object in ctx.world().objects else plan.T_goal[:3, 3], float)
+    progress(r.reason)
+    return plan
+
+
+#: Off a released object: first this far along the palm normal, away from it [m] ...
+RELEASE_OFF_M = 0.04
+RELEASE_RISE_M = 0.02  #: ... and this much up at the same time [m]
+RELEASE_BACK_M = 0.10  #: then back along the fingers [m]
+HANDLE_BACK_M = 0.05  #: off a handle: back along the fingers after the sideways step [m]
+HANDLE_STRAIGHT_BACK_M = 0.06  #: off a handle, the last way out: straight back [m]
+RELEASE_TIMEOUT_S = 1.5  #: the fingers must have left the object within this [s]
+RETREAT_SPEED = 0.7  #: share of the planner's limits while retreating
+
+
+def open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float = RELEASE_BACK_M, progress: Progress = lambda m: None) -> None:
+    """Open the hand until it touches ``obj`` no more, then back out along the palm's x
+    axis (the way it came in) and up a little, keeping the palm level."""
+    body = ctx.body_of(obj)
+    progress(f"letting go of {obj}")
+    r = ctx.primitives.release(side, body, timeout=RELEASE_TIMEOUT_S)
+    if not r and ctx.world().hands[side].thumb_and_finger(body):
+        raise TaskFailure(r.reason)
+    # an open hand may still rest against the object: backing out separates them, and the
+    # release postcondition checks that it did
+    ctx.held[side] = None
+    ctx.last_released = obj
+    T = ctx.tool_pose(side, (0.0, 0.0, 0.0))
+    progress("retreat")
+    normal = T[:3, :3] @ np.asarray(PALM_NORMAL[side], float)  # toward what the hand held
+    if ctx.is_articulation(obj):
+        # off a handle: first sideways off the bar (backing out along the fingers drags a
+        # drawer open again with the thumb), then back; beside a wide-open door the arm is
+        # near its limits, so shorter ways out are tried after that
+        away = T.copy()
+        away[:3, 3] -= RELEASE_OFF_M * normal
+        back = away.copy()
+        back[:3, 3] -= HANDLE_BACK_M * T[:3, 0]
+        straight = T.copy()
+        straight[:3, 3] -= HANDLE_STRAIGHT_BACK_M * T[:3, 0]
+        for path in ([away, back], [away], [straight]):
+            try:
+                ctx.move(side, path, (0.0, 0.0, 0.0), "retreat", speed=RETREAT_SPEED, tolerance=0.012)
+                return
+            except TaskFailure as exc:
+                ctx.notes.setdefault("retreat_failed", []).append(str(exc)[:200])
+        if body in ctx.world().hands[side].bodies:
+            raise TaskFailure(f"cannot take the {side} hand off {obj}: {ctx.notes['retreat_failed'][-1]}")
+        return
+    away = T.copy()  # first off the object along the palm normal, so open fingertips cannot drag it
+    away[:3, 3] += -RELEASE_OFF_M * normal + np.array([0.0, 0.0, RELEASE_RISE_M])
+    back = away.copy()
+    back[:3, 3] += -retreat * T[:3, 0]
+    try:
+        ctx.move(side, [away, back], (0.0, 0.0, 0.0), "retreat", speed=RETREAT_SPEED, tolerance=0.005)
+    except TaskFailure:  # not all the way back (e.g. next to a joint limit): off the object is enough
+        ctx.move(side, [away], (0.0, 0.0, 0.0), "retreat", speed=RETREAT_SPEED, tolerance=0.01)
+
+
