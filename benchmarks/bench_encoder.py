@@ -33,10 +33,10 @@ import numpy as np
 
 from lfo_bt.encoder.pipeline import encode_demonstration
 from lfo_bt.encoder.posture import SEGMENTS
-from lfo_bt.encoder.synth import OPERATIONS, synthesize
-from lfo_bt.encoder.synth_noise import NOISE_LEVELS
+from lfo_bt.synth import OPERATIONS, synthesize
+from lfo_bt.synth.noise import NOISE_LEVELS
 from lfo_bt.errors import BadInput
-from lfo_bt.model.environment import load_environment
+from lfo_bt.scene import load_environment
 from lfo_bt.model.posture import direction_matrix
 from lfo_bt.plugins import get_registry
 from plugins.azure_kinect import AzureKinectReader

@@ -35,11 +35,11 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
 
     from plugins.mujoco_backend import MujocoBackend
-    from scenes.catalog import build_scene
-    from scenes.kitchen.scripted import pick_and_place_cup
+    from lfo_bt.scene import get_scene
+    from lfo_bt.testing.scripted import pick_and_place_cup
 
-    compile_first_s = build_scene("kitchen").compile_time  # cold: mesh files read and decoded
-    compile_s = statistics.median(build_scene("kitchen", seed=k, randomize=True).compile_time for k in range(args.repeat))
+    compile_first_s = get_scene("kitchen").build().compile_time  # cold: mesh files read and decoded
+    compile_s = statistics.median(get_scene("kitchen").build(seed=k, randomize=True).compile_time for k in range(args.repeat))
 
     b = MujocoBackend(seed=args.seed, randomize=True)
     idle = []

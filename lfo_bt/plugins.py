@@ -46,6 +46,7 @@ class Registry:
     tasks: dict[str, TaskSpec] = field(default_factory=dict)
     backends: dict[str, Callable[..., Any]] = field(default_factory=dict)
     recording_formats: dict[str, Any] = field(default_factory=dict)
+    scenes: dict[str, Any] = field(default_factory=dict)  #: name -> :class:`lfo_bt.scene.Scene`
     plugins: list[PluginInfo] = field(default_factory=list)
     failures: list[tuple[str, str]] = field(default_factory=list)  #: (entry point, error)
     _task_plugins: dict[str, Any] = field(default_factory=dict)
@@ -67,11 +68,12 @@ class Registry:
         except KeyError:
             raise UnknownPlugin("backend", name, list(self.backends)) from None
 
-    def recording_format(self, name: str) -> Any:
+    def scene(self, name: str) -> Any:
+        """The scene plugin registered as ``name`` (a :class:`lfo_bt.scene.Scene`)."""
         try:
-            return self.recording_formats[name]
+            return self.scenes[name]
         except KeyError:
-            raise UnknownPlugin("recording format", name, list(self.recording_formats)) from None
+            raise UnknownPlugin("scene", name, list(self.scenes)) from None
 
 
 def make_plugin_manager(extra: list[Any] = (), load_entry_points: bool = True) -> Registry:  # type: ignore[assignment]
@@ -116,6 +118,7 @@ def make_plugin_manager(extra: list[Any] = (), load_entry_points: bool = True) -
             reg._task_plugins[t] = impl.plugin
     pm.hook.lfo_bt_register_backends(register=lambda name, factory: reg.backends.setdefault(name, factory))
     pm.hook.lfo_bt_register_recording_formats(register=lambda name, reader: reg.recording_formats.setdefault(name, reader))
+    pm.hook.lfo_bt_register_scenes(register=lambda name, scene: reg.scenes.setdefault(name, scene))
     return reg
 
 

@@ -29,15 +29,13 @@ from lfo_bt import hookimpl
 from lfo_bt.backend import ArticulationState, HandContact, HandSide, ObjectPose, WorldState, hand_closure
 from lfo_bt.model.environment import EnvironmentModel
 from plugins.mujoco_render import Mp4Writer, offscreen_renderer, png_bytes
-from scenes.catalog import build_scene
+from lfo_bt.scene import get_scene
 from scenes.g1 import ARM_JOINTS, HAND_BODIES, HAND_JOINTS, PALM_BODY, WAIST_JOINTS, hand_closure_targets
 
 __all__ = ["MujocoBackend", "make_backend", "lfo_bt_register_backends"]
 
 log = logging.getLogger("lfo_bt.plugins.mujoco")
 
-#: Bodies whose pose a reset may set: static furniture (offsets) — never written after reset.
-_FURNITURE_BODIES = ("table", "shelf", "cabinet", "fridge")
 
 
 class MujocoBackend:
@@ -65,7 +63,9 @@ class MujocoBackend:
         self.control_rate = float(control_rate)
         self.substeps = substeps
         self.settle_time = settle_time  # [s] physics run at reset so objects rest on their supports
-        self.built = build_scene(scene, seed=seed, randomize=randomize, timestep=timestep)
+        self.scene_plugin = get_scene(scene)  #: the :class:`lfo_bt.scene.Scene` (by name or file)
+        self.scene = self.scene_plugin.name
+        self.built = self.scene_plugin.build(seed=seed, randomize=randomize, timestep=timestep)
         self.model: mujoco.MjModel = self.built.model
         self.data = mujoco.MjData(self.model)
         self.compile_time = self.built.compile_time
@@ -122,32 +122,10 @@ class MujocoBackend:
         return self._joint_names
 
     def reset(self, seed: int | None = None, randomize: bool = False) -> WorldState:
-        from scenes.kitchen.layout import environment_model, sample_layout
-
         m, d = self.model, self.data
-        if self.scene == "kitchen":
-            layout = sample_layout(seed, randomize)
-            self.layout = layout
-            self.environment = environment_model(layout)
-            offsets = {
-                "table": layout.table_offset,
-                "shelf": tuple(a + b for a, b in zip(layout.table_offset, layout.shelf_offset)),
-                "cabinet": layout.cabinet_offset,
-                "fridge": layout.cabinet_offset,
-            }
-            for name, off in offsets.items():
-                m.body_pos[m.body(name).id] = off
-            poses = {
-                "cup": (layout.cup_position(), layout.cup_yaw),
-                "sponge": (layout.sponge_position(), layout.sponge_yaw),
-            }
-        else:  # pragma: no cover - only the kitchen exists so far
-            poses = {}
-        mujoco.mj_resetData(m, d)
-        for name, (p, yaw) in poses.items():
-            qa, _ = self._obj_free[name]
-            d.qpos[qa : qa + 3] = p
-            d.qpos[qa + 3 : qa + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+        # the scene places its furniture and objects for this seed (the one moment poses are
+        # written), and says what they mean
+        self.environment, self.layout = self.scene_plugin.reset(m, d, seed, randomize)
         d.ctrl[:] = 0.0
         for n, a in self._act.items():
             lo, hi = m.actuator_ctrlrange[a]

@@ -17,9 +17,9 @@ import pytest
 from lfo_bt.cli import main
 from lfo_bt.encoder.pipeline import encode_demonstration
 from lfo_bt.encoder.recording import read_recording
-from lfo_bt.encoder.synth import OPERATIONS, synthesize
+from lfo_bt.synth import OPERATIONS, synthesize
 from lfo_bt.errors import BadInput
-from lfo_bt.model.environment import load_environment
+from lfo_bt.scene import load_environment
 from lfo_bt.model.taskmodel import load_task_model
 
 

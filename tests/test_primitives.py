@@ -66,7 +66,7 @@ def sim():
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_pick_lift_carry_place_cup_on_shelf(sim, seed):
-    from scenes.kitchen.scripted import pick_and_place_cup
+    from lfo_bt.testing.scripted import pick_and_place_cup
 
     b, p = sim
     b.reset(seed=seed, randomize=True)
@@ -82,7 +82,7 @@ def test_pick_lift_carry_place_cup_on_shelf(sim, seed):
 
 @pytest.mark.parametrize("seed", [0, 3])
 def test_pull_fridge_door_open_along_an_arc(sim, seed):
-    from scenes.kitchen.scripted import open_fridge_door
+    from lfo_bt.testing.scripted import open_fridge_door
 
     b, p = sim
     b.reset(seed=seed, randomize=True)
@@ -95,7 +95,7 @@ def test_pull_fridge_door_open_along_an_arc(sim, seed):
 
 @pytest.mark.parametrize("seed", [0, 5])
 def test_pull_drawer_open(sim, seed):
-    from scenes.kitchen.scripted import open_drawer
+    from lfo_bt.testing.scripted import open_drawer
 
     b, p = sim
     b.reset(seed=seed, randomize=True)

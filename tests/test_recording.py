@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from lfo_bt.encoder.recording import MAX_GAP_S, read_recording, recording_formats
-from lfo_bt.encoder.synth import synthesize
+from lfo_bt.synth import synthesize
 from lfo_bt.errors import BadInput
 from lfo_bt.model.demonstration import AZURE_KINECT_JOINTS
-from lfo_bt.model.environment import load_environment
+from lfo_bt.scene import load_environment
 
 KINECT_V2 = Path("/work/shared/data/kinect-v2-gestures/Ges01_wavehand.csv")
 

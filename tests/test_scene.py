@@ -10,15 +10,14 @@ import pytest
 
 from lfo_bt.cli import main
 from lfo_bt.errors import BadInput
-from lfo_bt.model.environment import load_environment
-from scenes.catalog import build_scene
+from lfo_bt.scene import get_scene, load_environment
 from scenes.g1 import ARM_JOINTS, HAND_JOINTS, WAIST_JOINTS, build_g1_spec
 from scenes.kitchen.layout import ENVIRONMENT_JSON, environment_json, environment_model, nominal_layout, sample_layout
 
 
 @pytest.fixture(scope="module")
 def kitchen():
-    return build_scene("kitchen")
+    return get_scene("kitchen").build()
 
 
 def test_robot_keeps_palms_and_head_and_drops_legs():
@@ -88,7 +87,7 @@ def test_randomization_is_seeded_and_stays_in_the_areas():
 
 def test_unknown_scene_is_bad_input(capsys):
     with pytest.raises(BadInput):
-        build_scene("garage")
+        get_scene("garage")
     assert main(["scene", "garage"]) == 2
     assert "garage" in capsys.readouterr().err
 

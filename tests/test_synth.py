@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from lfo_bt.cli import main
-from lfo_bt.encoder.synth import OPERATIONS, RATE_HZ, min_jerk, synthesize
+from lfo_bt.synth import OPERATIONS, RATE_HZ, min_jerk, synthesize
 from lfo_bt.model.demonstration import AZURE_KINECT_JOINTS
-from lfo_bt.model.environment import load_environment
+from lfo_bt.scene import load_environment
 from lfo_bt.model.posture import is_possible
 
 

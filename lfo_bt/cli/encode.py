@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     from lfo_bt.encoder.recording import read_recording
     from lfo_bt.errors import BadInput
     from lfo_bt.model.demonstration import Instruction
-    from lfo_bt.model.environment import load_environment
+    from lfo_bt.scene import load_environment
     from lfo_bt.model.taskmodel import write_task_model
 
     out = Path(args.output)

@@ -34,16 +34,11 @@ def run(args: argparse.Namespace) -> int:
         w, h = (int(v) for v in args.size.lower().split("x"))
     except ValueError:
         raise BadInput("lfo-bt scene", f"--size must look like 960x720, not {args.size!r}") from None
-    backend = None
-    if args.png:
-        from plugins.mujoco_backend import MujocoBackend
+    from lfo_bt.plugins import get_registry
+    from lfo_bt.scene import get_scene
 
-        backend = MujocoBackend(args.name, seed=args.seed, randomize=args.randomize)
-        built = backend.built
-    else:
-        from scenes.catalog import build_scene
-
-        built = build_scene(args.name, seed=args.seed, randomize=args.randomize)
+    built = get_scene(args.name).build(seed=args.seed, randomize=args.randomize)
+    backend = get_registry().backend("mujoco")(args.name, seed=args.seed, randomize=args.randomize) if args.png else None
     try:
         print(f"scene {built.name}: {built.model.nbody} bodies, {built.model.nu} actuators, compiled in {built.compile_time:.2f} s")
         if args.save:

@@ -17,8 +17,8 @@ __all__ = ["register", "run"]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from lfo_bt.encoder.synth import OPERATIONS
-    from lfo_bt.encoder.synth_noise import NOISE_LEVELS
+    from lfo_bt.synth import OPERATIONS
+    from lfo_bt.synth.noise import NOISE_LEVELS
 
     p = subparsers.add_parser("synth", help="synthesize a demonstration with ground truth", description=__doc__,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -34,9 +34,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from lfo_bt.encoder.synth import synthesize
+    from lfo_bt.synth import synthesize
     from lfo_bt.errors import BadInput
-    from lfo_bt.model.environment import load_environment
+    from lfo_bt.scene import load_environment
 
     env = load_environment(args.scene)
     syn = synthesize(args.operation, env, seed=args.seed, noise=args.noise, duration_s=args.duration)

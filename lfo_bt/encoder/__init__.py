@@ -5,8 +5,9 @@
 * :mod:`~lfo_bt.encoder.grasp` — ``GraspDetector`` (grasp & release, focus of attention);
 * :mod:`~lfo_bt.encoder.tasks` — ``TaskDetector`` (verbs → sequence, disambiguated by fit);
 * :mod:`~lfo_bt.encoder.skills` — ``SkillParameterFinder`` (the task plugins' daemons);
-* :mod:`~lfo_bt.encoder.pipeline` — ``encode_demonstration``, the three in a row;
-* :mod:`~lfo_bt.encoder.synth` — the synthetic demonstrator with ground truth.
+* :mod:`~lfo_bt.encoder.pipeline` — ``encode_demonstration``, the three in a row.
+
+The synthetic demonstrator that tests it lives apart, in :mod:`lfo_bt.synth`.
 
 Submodules are imported on use, so reading a recording does not load the plugin registry.
 """

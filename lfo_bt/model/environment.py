@@ -20,7 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from lfo_bt.errors import BadInput
 
-__all__ = ["Area", "ObjectInfo", "Articulation", "RobotMount", "EnvironmentModel", "load_environment", "scene_dir"]
+__all__ = ["Area", "ObjectInfo", "Articulation", "RobotMount", "EnvironmentModel"]
 
 Vec3 = tuple[float, float, float]
 
@@ -49,6 +49,8 @@ class ObjectInfo(_Strict):
     attributes: dict[str, str] = Field(default_factory=dict, description="e.g. {'color': 'red'}")
     area: str = Field(description="the area it starts in")
     body: str = Field(description="MuJoCo body name")
+    position: tuple[float, float, float] | None = Field(
+        default=None, description="where it starts in this reset [m, world], when the scene knows (a demonstrator reads it)")
 
 
 class Articulation(_Strict):
@@ -107,29 +109,3 @@ class EnvironmentModel(_Strict):
         if near:
             return min(near, key=lambda a: float(np.linalg.norm(np.asarray(p) - np.asarray(a.center)))).name
         return None
-
-
-def scene_dir(scene: str) -> Path:
-    """Folder of a built-in scene (``scenes/<scene>/``)."""
-    import scenes
-
-    return Path(scenes.__file__).resolve().parent / scene
-
-
-def load_environment(scene_or_path: str | Path) -> EnvironmentModel:
-    """Load a scene's environment model by scene name or by path to its JSON file."""
-    p = Path(scene_or_path)
-    if not p.suffix:
-        p = scene_dir(str(scene_or_path)) / "environment.json"
-        if not p.exists():
-            import scenes
-
-            known = sorted(d.name for d in Path(scenes.__file__).parent.iterdir() if (d / "environment.json").exists())
-            raise BadInput("lfo-bt", f"unknown scene {str(scene_or_path)!r}; known: {', '.join(known) or 'none'}")
-    try:
-        data = json.loads(p.read_text())
-        return EnvironmentModel.model_validate(data)
-    except (OSError, json.JSONDecodeError) as exc:
-        raise BadInput(str(p), str(exc)) from exc
-    except ValidationError as exc:
-        raise BadInput(str(p), [(".".join(map(str, e["loc"])), e["msg"]) for e in exc.errors()]) from exc

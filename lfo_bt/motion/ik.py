@@ -27,7 +27,7 @@ adds :meth:`WholeBodyIK.solve_path` for Cartesian paths.
 Example::
 
     import numpy as np
-    from lfo_bt.model.environment import load_environment
+    from lfo_bt.scene import load_environment
     from lfo_bt.motion.ik import HandTarget, PostureTarget, WholeBodyIK, GRASP_POINT_CUP
     from lfo_bt.motion.kinematics import pose_matrix
 

@@ -1,36 +1,27 @@
 """The kitchen scene: the G1 at a table, a shelf, a cabinet with a drawer and a fridge.
 
-``build_kitchen(seed, randomize)`` returns the compiled model together with the layout it
-was built from and the matching environment model (areas shifted with the furniture).
-Geometry lives in :mod:`scenes.kitchen.layout`, MJCF assembly in
-:mod:`scenes.kitchen.furniture`, the robot in :mod:`scenes.g1`.
+A scene plugin (entry point ``kitchen = "scenes.kitchen:plugin"``): :class:`KitchenScene`
+builds the compiled model, gives the environment model of a reset (areas shifted with the
+furniture), and performs the reset itself.  Geometry lives in :mod:`scenes.kitchen.layout`,
+MJCF assembly in :mod:`scenes.kitchen.furniture`, the robot in :mod:`scenes.g1`.
 """
 
 from __future__ import annotations
 
+import math
 import time
-from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 
+from lfo_bt import hookimpl
 from lfo_bt.model.environment import EnvironmentModel
+from lfo_bt.scene import BuiltScene
 from scenes.g1 import build_g1_spec
 from scenes.kitchen.furniture import add_kitchen
 from scenes.kitchen.layout import KitchenLayout, environment_model, sample_layout
 
-__all__ = ["BuiltScene", "build_kitchen_spec", "build_kitchen"]
-
-
-@dataclass
-class BuiltScene:
-    """A compiled scene and what it means."""
-
-    name: str
-    spec: mujoco.MjSpec
-    model: mujoco.MjModel
-    layout: KitchenLayout
-    environment: EnvironmentModel
-    compile_time: float  # [s] spec build + compile
+__all__ = ["KitchenScene", "build_kitchen_spec", "build_kitchen", "plugin"]
 
 
 def build_kitchen_spec(seed: int | None = None, randomize: bool = False, timestep: float = 0.004) -> tuple[mujoco.MjSpec, KitchenLayout]:
@@ -49,3 +40,43 @@ def build_kitchen(seed: int | None = None, randomize: bool = False, timestep: fl
     spec, layout = build_kitchen_spec(seed, randomize, timestep)
     model = spec.compile()
     return BuiltScene("kitchen", spec, model, layout, environment_model(layout), time.perf_counter() - t0)
+
+
+class KitchenScene:
+    """The kitchen as a :class:`lfo_bt.scene.Scene`."""
+
+    name = "kitchen"
+
+    def environment(self, seed: int | None = None, randomize: bool = False) -> EnvironmentModel:
+        return environment_model(sample_layout(seed, randomize))
+
+    def build(self, seed: int | None = None, randomize: bool = False, timestep: float = 0.004) -> BuiltScene:
+        return build_kitchen(seed, randomize, timestep)
+
+    def reset(self, model: Any, data: Any, seed: int | None = None, randomize: bool = False) -> tuple[EnvironmentModel, KitchenLayout]:
+        """Furniture offsets (static bodies' ``body_pos``), then ``mj_resetData``, then the cup and
+        the sponge on their free joints."""
+        layout = sample_layout(seed, randomize)
+        offsets = {
+            "table": layout.table_offset,
+            "shelf": tuple(a + b for a, b in zip(layout.table_offset, layout.shelf_offset)),
+            "cabinet": layout.cabinet_offset,
+            "fridge": layout.cabinet_offset,
+        }
+        for name, off in offsets.items():
+            model.body_pos[model.body(name).id] = off
+        mujoco.mj_resetData(model, data)
+        for name, (p, yaw) in {"cup": (layout.cup_position(), layout.cup_yaw), "sponge": (layout.sponge_position(), layout.sponge_yaw)}.items():
+            qa = int(model.jnt_qposadr[model.body(name).jntadr[0]])
+            data.qpos[qa:qa + 3] = p
+            data.qpos[qa + 3:qa + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+        return environment_model(layout), layout
+
+
+class _Plugin:
+    @hookimpl
+    def lfo_bt_register_scenes(self, register: Any) -> None:
+        register("kitchen", KitchenScene())
+
+
+plugin = _Plugin()

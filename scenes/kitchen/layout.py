@@ -260,8 +260,8 @@ def environment_model(layout: KitchenLayout) -> EnvironmentModel:
             _area("drawer-inside", drawer_inside),
         ],
         objects=[
-            ObjectInfo(name="cup", attributes={"color": "red", "shape": "cylinder"}, area="table-top", body="cup"),
-            ObjectInfo(name="sponge", attributes={"color": "yellow", "shape": "box"}, area="wipe-area", body="sponge"),
+            ObjectInfo(name="cup", attributes={"color": "red", "shape": "cylinder"}, area="table-top", body="cup", position=tuple(layout.cup_position())),
+            ObjectInfo(name="sponge", attributes={"color": "yellow", "shape": "box"}, area="wipe-area", body="sponge", position=tuple(layout.sponge_position())),
         ],
         articulations=articulations,
     )

@@ -3,10 +3,10 @@
 It exists so the encoder can be measured against ground truth it never sees: the person's
 hand follows minimum-jerk sub-movements (Flash & Hogan: bell-shaped speed, overlapping
 sub-movements blend without stopping), pauses at the grasp and at the release, and holds
-a natural elbow (analytic 2-link IK with a swivel, :mod:`lfo_bt.encoder.synth_body`) in
+a natural elbow (analytic 2-link IK with a swivel, :mod:`lfo_bt.synth.body`) in
 the geometry of the scene's environment model — the cup's and sponge's areas, the fridge
 door's hinge, the drawer's rail.  The skeleton goes through a body-tracker noise model
-(:mod:`lfo_bt.encoder.synth_noise`) and is written as Azure Kinect offline-processor JSON
+(:mod:`lfo_bt.synth.noise`) and is written as Azure Kinect offline-processor JSON
 (millimetres, depth-camera frame) with the ``lfo_bt`` extension (instruction, scene,
 camera pose, object tracks).  The ground truth — task sequence, grasp/release frames,
 skill parameters, noise-free posture codes — is returned apart and never written into the
@@ -24,8 +24,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lfo_bt.encoder.synth_body import Anthropometry, Stance, rest_hand, skeleton, trunk
-from lfo_bt.encoder.synth_noise import NOISE_LEVELS, apply_tracker_noise
+from lfo_bt.encoder.fitting import arc_resample
+from lfo_bt.motion.primitives import rotation_about
+from lfo_bt.synth.body import Anthropometry, Stance, rest_hand, skeleton, trunk
+from lfo_bt.synth.noise import NOISE_LEVELS, apply_tracker_noise
 from lfo_bt.errors import BadInput
 from lfo_bt.model.demonstration import AZURE_KINECT_JOINTS
 from lfo_bt.model.environment import Area, Articulation, EnvironmentModel, ObjectInfo
@@ -111,12 +113,6 @@ def _articulation(env: EnvironmentModel, word: str, kind: str) -> Articulation:
     raise BadInput(f"scene {env.scene}", f"no {kind} articulation like {word!r} in the scene")
 
 
-def _rot(axis: np.ndarray, angle: float) -> np.ndarray:
-    a = axis / np.linalg.norm(axis)
-    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
-
-
 def _surface_point(area: Area, rng: np.random.Generator, height: float, spread: float = 0.25,
                    near: np.ndarray | None = None) -> np.ndarray:
     """A point ``height`` [m] above an area's floor, inside its inner footprint."""
@@ -130,17 +126,10 @@ def _side_for(p: np.ndarray, base: np.ndarray, yaw: float) -> str:
     return "left" if float((p[:2] - base[:2]) @ left) > 0.05 else "right"
 
 
-def _layout_object_xy(env: EnvironmentModel, name: str) -> np.ndarray | None:
-    """Where the scene's layout puts a free object (environment models give only its area)."""
-    try:
-        from scenes.kitchen import layout as kitchen  # the kitchen's own geometry, when present
-    except ImportError:
-        return None
-    if env.scene != "kitchen":
-        return None
-    lay = kitchen.nominal_layout()
-    pos = {"cup": lay.cup_position(), "sponge": lay.sponge_position()}.get(name)
-    return None if pos is None else np.asarray(pos, float)
+def _start_xy(env: EnvironmentModel, name: str) -> np.ndarray | None:
+    """Where the scene puts a free object in this reset, if its environment model says."""
+    obj = next((o for o in env.objects if o.name == name), None)
+    return None if obj is None or obj.position is None else np.asarray(obj.position, float)
 
 
 # --- the operations ----------------------------------------------------------------------------
@@ -150,7 +139,7 @@ def _pick_carry_place(env: EnvironmentModel, rng: np.random.Generator, base: np.
     cup = _object(env, "cup")
     src, dst = env.area(cup.area), _area(env, "shelf")
     grip_h = 0.045  # cup centre above the support [m]: mid-height of a mug
-    known = _layout_object_xy(env, cup.name)
+    known = _start_xy(env, cup.name)
     c0 = _surface_point(src, rng, grip_h, near=known) if known is not None else _surface_point(src, rng, grip_h)
     c1 = _surface_point(dst, rng, grip_h, spread=0.15)
     # a side grasp: the palm is on the cup's near side, toward the person
@@ -179,7 +168,7 @@ def _pick_carry_place(env: EnvironmentModel, rng: np.random.Generator, base: np.
 
     def truth(t, p, bounds):
         a, b, c, d = bounds
-        wp = _arc_resample(p[b:c + 1], 0.05)
+        wp = arc_resample(p[b:c + 1], 0.05)
         return {
             "PC-NC": {"axis": [0.0, 0.0, 1.0]},
             "NC-NC": {"waypoints": wp.tolist()},
@@ -210,7 +199,7 @@ def _revolute(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray,
     radial = rel - rel_axis  # hinge → handle, ⟂ axis
 
     def at(angle: np.ndarray) -> np.ndarray:
-        return np.array([center + _rot(axis, sign * a) @ radial for a in np.atleast_1d(angle)])
+        return np.array([center + rotation_about(axis, sign * a) @ radial for a in np.atleast_1d(angle)])
 
     start = at(a0)[0]
     dur = float(rng.uniform(1.3, 1.9))
@@ -289,7 +278,7 @@ def _wipe(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray, yaw
         raise BadInput(f"scene {env.scene}", "no sponge or cloth to wipe with")
     area = env.area(sponge.area)
     grip_h = 0.045  # palm on top of the sponge [m above the table]
-    known = _layout_object_xy(env, sponge.name)
+    known = _start_xy(env, sponge.name)
     start = _surface_point(area, rng, grip_h, near=known) if known is not None else _surface_point(area, rng, grip_h)
     grip = np.array([0.0, 0.0, -0.028])
     strokes = int(rng.integers(3, 5))
@@ -342,15 +331,6 @@ def _swept(p: np.ndarray, center: np.ndarray, axis: np.ndarray) -> float:
     a -= (a @ axis) * axis
     b -= (b @ axis) * axis
     return math.atan2(float(np.cross(a, b) @ axis), float(a @ b))
-
-
-def _arc_resample(p: np.ndarray, spacing: float) -> np.ndarray:
-    """Points every ``spacing`` [m] of arc length along a path, both ends included."""
-    seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    n = max(2, int(math.ceil(s[-1] / spacing)) + 1)
-    q = np.linspace(0.0, s[-1], n)
-    return np.stack([np.interp(q, s, p[:, k]) for k in range(3)], axis=1)
 
 
 def _yaw_of(q: tuple[float, float, float, float]) -> float:
