@@ -267,7 +267,7 @@ class DecoderContext:
                 return o.body
         for a in self.environment.articulations:
             if a.name == name:
-                return getattr(a, "body", None) or a.name.replace("-", "_")
+                return a.body or a.name.replace("-", "_")
         known = [o.name for o in self.environment.objects] + [a.name for a in self.environment.articulations]
         raise TaskFailure(f"no object or articulation {name!r} in scene {self.environment.scene!r}; known: {', '.join(known)}")
 

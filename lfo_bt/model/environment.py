@@ -63,6 +63,7 @@ class Articulation(_Strict):
     axis: Vec3 = Field(description="joint axis, unit [world]")
     anchor: Vec3 = Field(description="a point on the joint axis [m, world] (revolute)")
     range: tuple[float, float] = Field(description="closed stop, open stop [rad or m]")
+    body: str | None = Field(default=None, description="the moving MuJoCo body (default: the name with '-' as '_')")
 
 
 class RobotMount(_Strict):

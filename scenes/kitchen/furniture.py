@@ -18,7 +18,7 @@ import numpy as np
 from scenes.g1 import WORLD_CONAFFINITY, WORLD_CONTYPE
 from scenes.kitchen.layout import Box, KitchenLayout
 
-__all__ = ["add_kitchen", "look_at_xyaxes"]
+__all__ = ["add_kitchen", "add_stage", "add_cabinet_and_drawer", "add_door_unit", "look_at_xyaxes"]
 
 WOOD = (0.62, 0.46, 0.32, 1.0)
 WHITE = (0.9, 0.9, 0.92, 1.0)
@@ -82,7 +82,8 @@ def _add_shelf(spec: mujoco.MjSpec, L: KitchenLayout) -> None:
     _box(body, "shelf_side_l", Box((s.lo[0], s.hi[1] - w, base), (s.hi[0], s.hi[1], s.lo[2])), rgba=WHITE)
 
 
-def _add_cabinet_and_drawer(spec: mujoco.MjSpec, L: KitchenLayout) -> None:
+def add_cabinet_and_drawer(spec: mujoco.MjSpec, L: KitchenLayout) -> None:
+    """A cabinet carcass with one drawer on a slide (its closed and open stops are the joint limits)."""
     c, o = L.cabinet, L.drawer_opening
     body = _static(spec, "cabinet", L.cabinet_offset)
     _box(body, "cabinet_base", Box(c.lo, (c.hi[0], c.hi[1], o.lo[2])), rgba=WHITE)
@@ -136,7 +137,8 @@ def _handle(body: mujoco.MjsBody, name: str, standoff: float, y: float, z: tuple
         )
 
 
-def _add_fridge(spec: mujoco.MjSpec, L: KitchenLayout) -> None:
+def add_door_unit(spec: mujoco.MjSpec, L: KitchenLayout) -> None:
+    """A cupboard (the kitchen's fridge) with a door hinged on its left edge, handle on the right."""
     f = L.fridge
     body = _static(spec, "fridge", L.cabinet_offset)
     w = 0.02
@@ -207,7 +209,7 @@ def look_at_xyaxes(eye, target, up=(0.0, 0.0, 1.0)) -> list[float]:
     return [*x.tolist(), *y.tolist()]
 
 
-def _add_stage(spec: mujoco.MjSpec) -> None:
+def add_stage(spec: mujoco.MjSpec) -> None:
     """Floor, lights, cameras and offscreen buffer size."""
     floor = spec.worldbody.add_geom()
     floor.name = "floor"
@@ -242,9 +244,9 @@ def _add_stage(spec: mujoco.MjSpec) -> None:
 
 def add_kitchen(spec: mujoco.MjSpec, layout: KitchenLayout) -> None:
     """Add floor, table, shelf, cabinet with drawer, fridge with door, cup and sponge."""
-    _add_stage(spec)
+    add_stage(spec)
     _add_table(spec, layout)
     _add_shelf(spec, layout)
-    _add_cabinet_and_drawer(spec, layout)
-    _add_fridge(spec, layout)
+    add_cabinet_and_drawer(spec, layout)
+    add_door_unit(spec, layout)
     _add_free_objects(spec, layout)
