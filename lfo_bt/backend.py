@@ -184,6 +184,11 @@ class Backend(Protocol):
         """Advance ``n`` control periods and return the state after them."""
         ...
 
+    def advance(self, n: int = 1) -> None:
+        """Like :meth:`step` without building the :class:`WorldState` (streaming a trajectory
+        reads the world only where a guard needs it)."""
+        ...
+
     def wait(self, seconds: float) -> WorldState:
         """Hold the current targets for ``seconds`` [s] (rounded to control periods)."""
         ...

@@ -55,6 +55,7 @@ class MujocoBackend:
         timestep: float = 0.004,
         control_rate: float = 125.0,
         settle_time: float = 0.2,
+        viewer: bool = False,
     ):
         substeps = round(1.0 / (control_rate * timestep))
         if substeps < 1 or abs(substeps * timestep * control_rate - 1.0) > 1e-6:
@@ -80,7 +81,12 @@ class MujocoBackend:
         #: (for real-time-factor figures; reset them to measure a stretch)
         self.physics_wall_time = 0.0
         self.physics_sim_time = 0.0
+        self._viewer = None
         self.reset(seed, randomize)
+        if viewer:  # the passive MuJoCo viewer, synced every control period (needs a display)
+            from mujoco import viewer as mj_viewer
+
+            self._viewer = mj_viewer.launch_passive(self.model, self.data)
 
     # --- indexing -------------------------------------------------------------------------
     def _index(self) -> None:
@@ -261,6 +267,8 @@ class MujocoBackend:
                 t0 = time.perf_counter()
         self.physics_wall_time += time.perf_counter() - t0
         self.physics_sim_time += n / self.control_rate
+        if self._viewer is not None:
+            self._viewer.sync()
 
     def wait(self, seconds: float) -> WorldState:
         return self.step(max(1, int(round(seconds * self.control_rate))))
@@ -308,6 +316,9 @@ class MujocoBackend:
 
     def close(self) -> None:
         self.stop_recording()
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
         for r in self._renderers.values():
             r.close()
         self._renderers.clear()

@@ -9,6 +9,7 @@ from rich.console import Console
 from rich.table import Table
 
 from lfo_bt.plugins import get_registry
+from lfo_bt.tasks import TaskPlugin
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -23,15 +24,17 @@ def run(args: argparse.Namespace) -> int:
     for col in ("type", "states", "control", "skill model", "daemon", "behaviour", "verbs"):
         tasks.add_column(col)
     for t, spec in reg.tasks.items():
-        impl = reg.plugin(t).implemented() if hasattr(reg.plugin(t), "implemented") else {}
+        plugin = reg.plugin(t)
         states = f"{spec.start.value}→{spec.end.value}" if spec.start else "hand"
-        tasks.add_row(
-            t, states, spec.control, spec.skill_model.__name__,
-            "yes" if impl.get("daemon") else "no", "yes" if impl.get("behaviour") else "no",
-            ", ".join(spec.verbs) or "-",
-        )
+        if isinstance(plugin, TaskPlugin):
+            impl = plugin.implemented()
+            daemon, behaviour = ("yes" if impl["daemon"] else "no"), ("yes" if impl["behaviour"] else "no")
+        else:  # a plugin implementing the hooks itself: what it answers is known only when asked
+            daemon = behaviour = "hooks"
+        tasks.add_row(t, states, spec.control, spec.skill_model.__name__, daemon, behaviour, ", ".join(spec.verbs) or "-")
     console.print(tasks)
     console.print(f"backends: {', '.join(reg.backends) or 'none'}")
+    console.print(f"scenes: {', '.join(sorted(reg.scenes)) or 'none'}")
     console.print(f"recording formats: {', '.join(reg.recording_formats) or 'none'}")
     dists = Table(title="plugins (entry-point group lfo_bt)")
     for col in ("name", "distribution", "version", "hooks"):

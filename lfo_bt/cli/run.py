@@ -44,29 +44,22 @@ def run(args: argparse.Namespace) -> int:
         if path and not os.path.isdir(os.path.dirname(os.path.abspath(path))):
             raise BadInput(f"--{flag}", f"directory of {path!r} does not exist")
     factory = get_registry().backend(args.backend)
-    backend = factory(args.scene, seed=args.seed, randomize=args.randomize)
+    options = {"viewer": True} if args.viewer else {}  # a backend that has no viewer refuses the option
+    try:
+        backend = factory(args.scene, seed=args.seed, randomize=args.randomize, **options)
+    except TypeError as exc:
+        raise BadInput("--viewer", f"the {args.backend} backend has no viewer ({exc})") from None
     from lfo_bt.decoder import execute
     from lfo_bt.decoder.report import write_report
 
-    viewer = None
     try:
         if args.video:
             backend.start_recording(args.video)
-        on_cycle = None
-        if args.viewer:
-            import mujoco.viewer
-
-            viewer = mujoco.viewer.launch_passive(backend.model, backend.data)
-            on_cycle = lambda ctx: viewer.sync()  # noqa: E731
-        ex = execute(
-            doc, backend, force=args.force, display=args.display, max_time=args.max_time,
-            realtime=args.viewer, on_cycle=on_cycle, source=args.file,
-        )
+        ex = execute(doc, backend, force=args.force, display=args.display, max_time=args.max_time,
+                     realtime=args.viewer, source=args.file)
         if args.video:
             backend.stop_recording()
     finally:
-        if viewer is not None:
-            viewer.close()
         backend.close()
     if args.report:
         ex.report.update(task_model=args.file, scene=args.scene, seed=args.seed, randomize=args.randomize, force_override=args.force)

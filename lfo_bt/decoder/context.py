@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -59,6 +59,7 @@ class DecoderContext:
         velocity_scale: float = 0.5,
         acceleration_scale: float = 0.5,
         posture_weight: float = 0.1,
+        on_cycle: Callable[[DecoderContext], None] | None = None,
     ):
         self.backend = backend
         self.environment = backend.environment
@@ -67,6 +68,7 @@ class DecoderContext:
         self.velocity_scale = velocity_scale
         self.acceleration_scale = acceleration_scale
         self.posture_weight = posture_weight  #: scale of the demonstrated posture's IK weight
+        self.on_cycle = on_cycle  #: called after every control period (a disturbance in a test, a viewer's sync)
         self.running: LockStep | None = None  #: the behaviour script being stepped now
         #: the backend as scripts see it: ``step()`` waits for the tree's next tick
         self.robot = SteppedBackend(backend, lambda: self.running, self.world, self.command_joints, self.command_hand)
@@ -100,15 +102,14 @@ class DecoderContext:
         """Advance the backend one control period (the tree's side of the cycle), and watch
         the measured joints against their limits."""
         self._world = None
-        if hasattr(self.backend, "advance"):
-            self.backend.advance(1)
-        else:
-            self.backend.step(1)
+        self.backend.advance(1)
         q = self.world().q(CONTROLLED_JOINTS)
         over = np.maximum(self._lim["lower"] - q, q - self._lim["upper"])
         k = int(np.argmax(over))
         if over[k] > self.max_limit_violation:
             self.max_limit_violation, self.worst_joint = float(over[k]), CONTROLLED_JOINTS[k]
+        if self.on_cycle is not None:
+            self.on_cycle(self)
 
     # --- commands -------------------------------------------------------------------------
     def command_joints(self, q: Mapping[str, float]) -> None:

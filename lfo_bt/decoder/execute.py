@@ -85,20 +85,12 @@ def execute(
     ``on_cycle(context)`` is called after every control period (a viewer's sync, a test's
     disturbance); ``registry`` overrides the installed plugins (tests)."""
     preflight(doc, backend.environment, source)
-    context = DecoderContext(backend, force_override=force)
+    context = DecoderContext(backend, force_override=force, on_cycle=on_cycle)
     root = build_tree(doc, context, registry)
     root.setup_with_descendants()
     monitor = TreeMonitor(root)
     live = {"auto": None, "live": True, "lines": False, "quiet": False}[display]
     with TreeDisplay(monitor, stream=stream, live=live, quiet=display == "quiet") as shown:
-        if on_cycle is not None:
-            original = context.step
-
-            def step_with_hook() -> None:
-                original()
-                on_cycle(context)
-
-            context.step = step_with_hook  # type: ignore[method-assign]
         result = run_tree(root, context, monitor, max_time=max_time, realtime=realtime)
     if display != "quiet":
         print(f"{result.outcome.upper()}" + (f": {result.reason}" if result.reason else ""), file=shown.stream)

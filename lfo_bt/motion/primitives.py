@@ -232,7 +232,7 @@ class Primitives:
         names = CONTROLLED_JOINTS
         for i in range(1, len(ts)):
             b.set_joint_targets(dict(zip(names, q[i].tolist())))
-            b.advance(1) if hasattr(b, "advance") else b.step(1)
+            b.advance(1)
             if guard is not None and i % self.guard_every == 0:
                 w = b.world()
                 why = guard(w)
@@ -307,11 +307,6 @@ class Primitives:
         except PlanningError as exc:
             return PrimitiveResult(False, f"{what}: no motion: {exc}", self.backend.world(), 0.0)
         return self.execute(Q, guard, what)
-
-    def move_line(self, side: str, T_goal: np.ndarray, p_palm_tool: Sequence[float], guard: Guard | None = None, what: str = "line", **kw) -> PrimitiveResult:
-        """Tool point along a straight line from where it is to ``T_goal`` (orientation slerped)."""
-        T0 = self.commanded_tool_pose(side, p_palm_tool)
-        return self.move_through(side, line_poses(T0, T_goal, self.path_step)[1:], p_palm_tool, guard, what=what, **kw)
 
     def move_offset(self, side: str, delta_world: Sequence[float], p_palm_tool: Sequence[float], guard: Guard | None = None, what: str = "offset", **kw) -> PrimitiveResult:
         """Translate the tool by ``delta_world`` [m], keeping the measured orientation."""

@@ -78,10 +78,6 @@ class TimedTrajectory:
         q, _ = self.sample(t)
         return dict(zip(self.joint_names, map(float, q)))
 
-    def sample_acceleration(self, t: float | np.ndarray) -> np.ndarray:
-        """Joint accelerations [rad/s²] at ``t`` [s]."""
-        return np.asarray(self._spline(self._t(t), 2))
-
     def sample_many(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, dq, ddq) at many times, each (len(ts), dof)."""
         tt = self._t(ts)

@@ -16,10 +16,12 @@ The decoder context a behaviour receives is :class:`DecoderContext`; its documen
 are the ones listed under "For task plugins" in its docstring.
 """
 
+from lfo_bt.backend import WorldState
 from lfo_bt.decoder.behaviour import TaskBehaviour
 from lfo_bt.decoder.context import DecoderContext
 from lfo_bt.errors import PlanningError, TaskFailure
 from lfo_bt.model.skills import SkillParameters, UnitVec3
+from lfo_bt.model.taskmodel import Task
 from lfo_bt.model.states import ContactState
 from lfo_bt.motion.primitives import arc_poses, line_poses, rotation_about, waypoint_poses
 from lfo_bt.skills.articulation import ArticulationAim, articulation_feedback, drive_handle, held_articulation, slide_handle, turn_handle
@@ -34,6 +36,8 @@ __all__ = [
     "TaskPlugin",
     "TaskBehaviour",
     "DecoderContext",
+    "Task",
+    "WorldState",
     "Check",
     "TaskFailure",
     "PlanningError",

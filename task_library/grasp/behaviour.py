@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Any
 
-from lfo_bt.skills import Check, TaskBehaviour, reach_and_grasp
+from lfo_bt.skills import Check, DecoderContext, Task, TaskBehaviour, WorldState, reach_and_grasp
 
 
 class GraspBehaviour(TaskBehaviour):
@@ -12,10 +11,10 @@ class GraspBehaviour(TaskBehaviour):
         reach_and_grasp(self.context, self.task, self.progress)
 
 
-def behaviour(task: Any, context: Any) -> GraspBehaviour:
+def behaviour(task: Task, context: DecoderContext) -> GraspBehaviour:
     return GraspBehaviour(task, context, name="grasp")
 
 
-def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
+def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
     """The object is held: pinched by the thumb and an opposing finger."""
     return context.holding(task.skill.hand, task.skill.object)

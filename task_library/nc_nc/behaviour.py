@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
-from lfo_bt.skills import Check, TaskBehaviour, grasp_point
+from lfo_bt.skills import Check, DecoderContext, Task, TaskBehaviour, WorldState, grasp_point
 
 #: The tool point must end within this distance of the last (re-anchored) waypoint [m].
 END_TOLERANCE_M = 0.03
@@ -51,11 +50,11 @@ class CarryBehaviour(TaskBehaviour):
         ctx.move(side, poses, point, f"carry {obj}", speed=CARRY_SPEED, orientation="upright", tolerance=CARRY_TOLERANCE_M, task=self.task)
 
 
-def behaviour(task: Any, context: Any) -> CarryBehaviour:
+def behaviour(task: Task, context: DecoderContext) -> CarryBehaviour:
     return CarryBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
+def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
     """Still NC and at the end of the path: the tool point reached the last waypoint."""
     side = context.active_hand
     obj = context.held_object(side)

@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
-from typing import Any
 
-from lfo_bt.skills import Check, SurfaceContact, TaskBehaviour, move_until_contact
+from lfo_bt.skills import (
+    Check,
+    DecoderContext,
+    SurfaceContact,
+    Task,
+    TaskBehaviour,
+    WorldState,
+    move_until_contact,
+)
 
 MAX_DESCENT_M = 0.12  #: [m] no surface within this distance is a failure
 AT_REST_M_S = 0.05  #: [m/s] vertical speed below which the placed object is still
@@ -19,11 +26,11 @@ class AttachBehaviour(TaskBehaviour):
         self.progress(f"{obj} down {self.outcome.moved_m * 100:.1f} cm, on a surface")
 
 
-def behaviour(task: Any, context: Any) -> AttachBehaviour:
+def behaviour(task: Task, context: DecoderContext) -> AttachBehaviour:
     return AttachBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
+def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
     """PC: the object met a surface in the last descent and is nearly still."""
     side = context.active_hand
     obj = context.held_object(side)

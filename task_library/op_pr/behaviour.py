@@ -2,11 +2,20 @@
 
 from __future__ import annotations
 
-from typing import Any
 
 import numpy as np
 
-from lfo_bt.skills import TRANSITION_TRAVEL_M, ArticulationAim, Check, TaskBehaviour, held_articulation, slide_handle
+from lfo_bt.skills import (
+    TRANSITION_TRAVEL_M,
+    ArticulationAim,
+    Check,
+    DecoderContext,
+    Task,
+    TaskBehaviour,
+    WorldState,
+    held_articulation,
+    slide_handle,
+)
 
 DETACH_DISTANCE = TRANSITION_TRAVEL_M  #: [m] off the stop before PR-PR takes over (the encoder's cut)
 
@@ -25,11 +34,11 @@ class DetachPrismaticBehaviour(TaskBehaviour):
         slide_handle(ctx, side, name, self.task.skill.axis, target, f"pull {name} off its stop", self.progress, speed=DETACH_SPEED)
 
 
-def behaviour(task: Any, context: Any) -> DetachPrismaticBehaviour:
+def behaviour(task: Task, context: DecoderContext) -> DetachPrismaticBehaviour:
     return DetachPrismaticBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
+def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
     """PR: the drawer left its stop."""
     if not isinstance(outcome, ArticulationAim) or outcome.name not in world.articulations:
         return Check(False, "the drawer was not pulled")

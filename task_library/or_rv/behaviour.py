@@ -3,11 +3,21 @@
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
-from lfo_bt.skills import TRANSITION_TRAVEL_M, ArticulationAim, Check, TaskBehaviour, handle_point, held_articulation, turn_handle
+from lfo_bt.skills import (
+    TRANSITION_TRAVEL_M,
+    ArticulationAim,
+    Check,
+    DecoderContext,
+    Task,
+    TaskBehaviour,
+    WorldState,
+    handle_point,
+    held_articulation,
+    turn_handle,
+)
 
 #: The handle travels TRANSITION_TRAVEL_M along its arc before RV-RV takes over (the
 #: encoder's cut); at least this angle off the stop [rad].
@@ -34,11 +44,11 @@ class DetachRevoluteBehaviour(TaskBehaviour):
         turn_handle(ctx, side, name, o, a, target, f"pull {name} off its stop", self.progress, speed=DETACH_SPEED)
 
 
-def behaviour(task: Any, context: Any) -> DetachRevoluteBehaviour:
+def behaviour(task: Task, context: DecoderContext) -> DetachRevoluteBehaviour:
     return DetachRevoluteBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
+def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
     """RV: the door turned off its stop (at least half the detach angle)."""
     if not isinstance(outcome, ArticulationAim) or outcome.name not in world.articulations:
         return Check(False, "the door was not pulled")

@@ -2,11 +2,18 @@
 
 from __future__ import annotations
 
-from typing import Any
 
 import numpy as np
 
-from lfo_bt.skills import TRANSITION_TRAVEL_M, Check, TaskBehaviour, grasp_point
+from lfo_bt.skills import (
+    TRANSITION_TRAVEL_M,
+    Check,
+    DecoderContext,
+    Task,
+    TaskBehaviour,
+    WorldState,
+    grasp_point,
+)
 
 #: How far the object is lifted off its surface before the next task takes over [m]
 #: (the convention the encoder cuts this transition with).
@@ -28,11 +35,11 @@ class DetachBehaviour(TaskBehaviour):
         ctx.move(side, [T], point, f"lift {obj} off", speed=0.5, orientation="upright")
 
 
-def behaviour(task: Any, context: Any) -> DetachBehaviour:
+def behaviour(task: Task, context: DecoderContext) -> DetachBehaviour:
     return DetachBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
+def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
     """NC: the held object rose along the axis by most of the detach distance."""
     obj = context.held_object(context.active_hand)
     start = context.grasp_positions.get(obj)

@@ -10,11 +10,18 @@ force) and re-anchored at the object otherwise.  The force loop is the public
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
-from lfo_bt.skills import Check, TaskBehaviour, grasp_point, regulated_slide
+from lfo_bt.skills import (
+    Check,
+    DecoderContext,
+    Task,
+    TaskBehaviour,
+    WorldState,
+    grasp_point,
+    regulated_slide,
+)
 
 #: Share of the stroke that must be pressed within ±50 % of the modelled force.
 IN_BAND = 0.8
@@ -90,11 +97,11 @@ class WipeBehaviour(TaskBehaviour):
                              "stroke_s": self.outcome.stroke_s}
 
 
-def behaviour(task: Any, context: Any) -> WipeBehaviour:
+def behaviour(task: Task, context: DecoderContext) -> WipeBehaviour:
     return WipeBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
+def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
     """Still PC, the path covered, and the normal force in band for most of the stroke."""
     if not isinstance(outcome, WipeOutcome):
         return Check(False, "no stroke was made")

@@ -6,7 +6,15 @@ from __future__ import annotations
 import numpy as np
 
 from lfo_bt.model.skills import PlaneSkill
-from lfo_bt.skills.encoding import EncoderContext, Segment, arc_resample, fit_plane, residual_score, unit, vec3
+from lfo_bt.skills.encoding import (
+    EncoderContext,
+    Segment,
+    arc_resample,
+    fit_plane,
+    residual_score,
+    unit,
+    vec3,
+)
 
 PLANE_SPACING_M = 0.02  #: one trajectory point every this much of the stroke [m]
 

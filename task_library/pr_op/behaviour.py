@@ -2,9 +2,17 @@
 
 from __future__ import annotations
 
-from typing import Any
 
-from lfo_bt.skills import ArticulationAim, Check, TaskBehaviour, held_articulation, slide_handle
+from lfo_bt.skills import (
+    ArticulationAim,
+    Check,
+    DecoderContext,
+    Task,
+    TaskBehaviour,
+    WorldState,
+    held_articulation,
+    slide_handle,
+)
 
 CLOSED_M = 0.006  #: [m] within this of the stop counts as closed
 AIM_PAST_STOP_M = 0.002  #: the slide aims this far short of the stop [m]
@@ -20,11 +28,11 @@ class AttachPrismaticBehaviour(TaskBehaviour):
         slide_handle(ctx, side, name, self.task.skill.axis, target, f"close {name}", self.progress, speed=CLOSE_SPEED)
 
 
-def behaviour(task: Any, context: Any) -> AttachPrismaticBehaviour:
+def behaviour(task: Task, context: DecoderContext) -> AttachPrismaticBehaviour:
     return AttachPrismaticBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
+def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
     """OP: the drawer rests on its closed stop."""
     name = context.held_object(context.active_hand)
     if name not in world.articulations:

@@ -2,11 +2,19 @@
 
 from __future__ import annotations
 
-from typing import Any
 
 import numpy as np
 
-from lfo_bt.skills import ArticulationAim, Check, TaskBehaviour, held_articulation, slide_handle
+from lfo_bt.skills import (
+    ArticulationAim,
+    Check,
+    DecoderContext,
+    Task,
+    TaskBehaviour,
+    WorldState,
+    held_articulation,
+    slide_handle,
+)
 
 REACHED = 0.9  #: share of the demonstrated distance that must be covered
 STOP_MARGIN_M = 0.005  #: stay this far from a rail stop [m]
@@ -27,11 +35,11 @@ class LineBehaviour(TaskBehaviour):
         slide_handle(ctx, side, name, s.axis, target, f"slide {name}", self.progress)
 
 
-def behaviour(task: Any, context: Any) -> LineBehaviour:
+def behaviour(task: Task, context: DecoderContext) -> LineBehaviour:
     return LineBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
+def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
     """Still PR, and the drawer moved at least 90 % of the demonstrated distance."""
     if not isinstance(outcome, ArticulationAim) or outcome.name not in world.articulations:
         return Check(False, "the drawer did not slide")

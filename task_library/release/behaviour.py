@@ -3,11 +3,18 @@
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
-from lfo_bt.skills import Check, TaskBehaviour, TaskFailure, open_and_retreat
+from lfo_bt.skills import (
+    Check,
+    DecoderContext,
+    Task,
+    TaskBehaviour,
+    TaskFailure,
+    WorldState,
+    open_and_retreat,
+)
 
 UPRIGHT_DEG = 15.0  #: a free object counts as upright below this tilt
 AT_REST = 0.05  #: [m/s]
@@ -25,11 +32,11 @@ class ReleaseBehaviour(TaskBehaviour):
         ctx.robot.wait(0.3)
 
 
-def behaviour(task: Any, context: Any) -> ReleaseBehaviour:
+def behaviour(task: Task, context: DecoderContext) -> ReleaseBehaviour:
     return ReleaseBehaviour(task, context, name="release")
 
 
-def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
+def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
     """The hand is off the object; a free object rests upright inside the release area."""
     loc = task.skill.location
     obj = context.last_released

@@ -3,11 +3,19 @@
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
-from lfo_bt.skills import ArticulationAim, Check, TaskBehaviour, held_articulation, turn_handle
+from lfo_bt.skills import (
+    ArticulationAim,
+    Check,
+    DecoderContext,
+    Task,
+    TaskBehaviour,
+    WorldState,
+    held_articulation,
+    turn_handle,
+)
 
 CLOSED_RAD = math.radians(2.0)  #: within this of the stop counts as closed [rad]
 AIM_PAST_STOP_RAD = math.radians(0.5)  #: the turn aims this far short of the stop [rad]
@@ -23,11 +31,11 @@ class AttachRevoluteBehaviour(TaskBehaviour):
         turn_handle(ctx, side, name, np.asarray(art.anchor), np.asarray(art.axis), target, f"close {name}", self.progress, speed=CLOSE_SPEED)
 
 
-def behaviour(task: Any, context: Any) -> AttachRevoluteBehaviour:
+def behaviour(task: Task, context: DecoderContext) -> AttachRevoluteBehaviour:
     return AttachRevoluteBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
+def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
     """OR: the door rests on its closed stop."""
     name = context.held_object(context.active_hand)
     if name not in world.articulations:

@@ -3,12 +3,20 @@
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
 from lfo_bt.model.environment import Articulation
-from lfo_bt.skills import ArticulationAim, Check, TaskBehaviour, held_articulation, turn_handle
+from lfo_bt.skills import (
+    ArticulationAim,
+    Check,
+    DecoderContext,
+    Task,
+    TaskBehaviour,
+    WorldState,
+    held_articulation,
+    turn_handle,
+)
 
 SNAP_DISTANCE_M = 0.05  #: a taught hinge this near the scene's joint ...
 SNAP_ANGLE_RAD = math.radians(10)  #: ... and this parallel to it is snapped onto the joint
@@ -47,11 +55,11 @@ class ArcBehaviour(TaskBehaviour):
         turn_handle(ctx, side, name, center, axis, target, f"turn {name}", self.progress)
 
 
-def behaviour(task: Any, context: Any) -> ArcBehaviour:
+def behaviour(task: Task, context: DecoderContext) -> ArcBehaviour:
     return ArcBehaviour(task, context)
 
 
-def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
+def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
     """Still RV, and the door swept at least 90 % of the demonstrated angle."""
     if not isinstance(outcome, ArticulationAim) or outcome.name not in world.articulations:
         return Check(False, "the door did not turn")
