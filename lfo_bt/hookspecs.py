@@ -79,3 +79,14 @@ def lfo_bt_register_scenes(register: Callable[[str, Any], None]) -> None:
     is an object with ``environment(seed=None, randomize=False) -> EnvironmentModel`` and,
     for the simulator, ``build(seed=None, randomize=False, timestep=...) -> BuiltScene``
     (see :mod:`lfo_bt.scene`)."""
+
+
+@hookspec
+def lfo_bt_synthetic_demonstrations(register: Callable[[str, Callable[..., Any]], None]) -> None:
+    """Called once by ``lfo-bt synth`` (and :func:`lfo_bt.synth.synthesize`).  Call
+    ``register(operation, plan)`` for each operation the plugin can demonstrate
+    synthetically; ``plan(env, rng, base, yaw) -> lfo_bt.synth.DemoPlan`` lays out the
+    person's hand path in the scene's geometry (``rng`` a ``numpy`` generator, ``base`` and
+    ``yaw`` where the person stands), and the core's demonstrator turns it into the same
+    Azure Kinect recording and ground truth as its built-in operations (body, tracker
+    noise, camera, object track)."""

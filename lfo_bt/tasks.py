@@ -51,6 +51,11 @@ class TaskSpec:
     verbs: dict[str, tuple[tuple[str, ...], ...]] = field(default_factory=dict)
     control: str = "position"  #: position | force | hybrid | grasp (Sec. III-C)
     summary: str = ""
+    #: ``False``: the task needs no grasp (an open-hand push).  An operation of such tasks has
+    #: no grasp and no release; its skill model then names ``object``, ``hand`` and
+    #: ``location`` itself (the precondition reads them), and the tree guards it with a
+    #: contact condition (the object stays supported and upright) instead of the holding guard.
+    prehensile: bool = True
 
 
 @dataclass(frozen=True)

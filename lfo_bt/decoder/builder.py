@@ -14,6 +14,12 @@
                     --> NC-NC  …
             --> release
             --> release done?
+        {-} operation 1: push cup              a non-prehensile operation (no grasp, no release)
+            --> precondition: cup in table-top, right hand free
+            -^- cup supported, upright         (guard: the object's surface contact and tilt)
+                {-} tasks
+                    --> push
+                    --> push done?
 
 Every behaviour comes from the plugin answering ``pm.hook.lfo_bt_decoder_behaviour``, every
 check from ``pm.hook.lfo_bt_postcondition`` (handed the behaviour's ``outcome``): the builder
@@ -26,7 +32,7 @@ from typing import Any
 
 import py_trees
 
-from lfo_bt.decoder.guards import Condition, HoldingGuard
+from lfo_bt.decoder.guards import Condition, ContactGuard, HoldingGuard
 from lfo_bt.errors import BadInput
 from lfo_bt.model.taskmodel import TaskModelDocument
 from lfo_bt.plugins import Registry, get_registry
@@ -60,11 +66,48 @@ def _postcondition(registry: Registry, task: Any, node: Any, context: Any, label
     return Condition(f"{label} done?", check, context.record_failure)
 
 
+def _tasks(registry: Registry, tasks: list[Any], first: int, i: int, context: Any) -> py_trees.composites.Sequence:
+    """Each task's behaviour followed by the check of its postcondition."""
+    seq = py_trees.composites.Sequence("tasks", memory=True)
+    for j, task in enumerate(tasks, start=first):
+        label = f"{task.type}" if [t.type for t in tasks].count(task.type) == 1 else f"{task.type} ({j})"
+        node = _behaviour(registry, task, context, f"operations[{i}].tasks[{j}]")
+        node.name = label
+        seq.add_children([node, _postcondition(registry, task, node, context, label)])
+    return seq
+
+
+def _non_prehensile(registry: Registry, i: int, op: Any, context: Any) -> py_trees.behaviour.Behaviour:
+    """An operation without grasp or release (an open-hand push): the first task's object is
+    in its area and the hand is free before it starts; while it runs, the object must stay
+    supported by a surface and upright (:meth:`DecoderContext.supported`), not held."""
+    s = op.tasks[0].skill
+    hand, obj = s.hand, s.object
+    seq = py_trees.composites.Sequence(f"operation {i}: {op.name or obj}", memory=True)
+    pre = Condition(
+        f"precondition: {obj} in {s.location}, {hand} hand free",
+        lambda t=op.tasks[0]: context.grasp_precondition(t),
+        context.record_failure,
+    )
+    guard = ContactGuard(
+        f"{obj} supported, upright",
+        _tasks(registry, op.tasks, 0, i, context),
+        contact=lambda o=obj: context.supported(o),
+        dt=context.dt,
+        on_fail=context.record_failure,
+    )
+    seq.add_children([pre, guard])
+    return seq
+
+
 def build_tree(doc: TaskModelDocument, context: Any, registry: Registry | None = None) -> py_trees.behaviour.Behaviour:
     """Build the tree of a validated document for execution on ``context``."""
     registry = registry or get_registry()
     root = py_trees.composites.Sequence(doc.instruction or "task model", memory=True)
     for i, op in enumerate(doc.operations):
+        if not all(registry.tasks[t.type].prehensile for t in op.tasks):
+            root.add_child(_non_prehensile(registry, i, op, context))
+            continue
         grasp, *middle, release = op.tasks
         hand, obj = grasp.skill.hand, grasp.skill.object
         seq = py_trees.composites.Sequence(f"operation {i}: {op.name or obj}", memory=True)

@@ -41,6 +41,7 @@ class DecoderContext:
     * the world: :meth:`world` (cached per control cycle), :meth:`time`, ``environment``,
       :meth:`body_of`, :meth:`is_articulation`, :meth:`tilt_deg`;
     * the hands: ``active_hand``, :meth:`held_object`, :meth:`holding`, ``grasp_positions``;
+      a free object's support: :meth:`supported`;
     * planning and motion: :meth:`tool_pose` (at the commanded joints, where plans start),
       :meth:`measured_tool_pose`, :meth:`plan`, :meth:`execute` (a guard returning a reason
       stops the motion; that is a :class:`TaskFailure` unless the behaviour catches it),
@@ -316,6 +317,23 @@ class DecoderContext:
         if self.is_articulation(obj) and body in h.bodies:
             return Check(True, f"{obj}: {h.force_by_body.get(body, 0.0):.1f} N")
         return Check(False, f"{obj} is not in the {side} hand (touching {', '.join(sorted(h.bodies)) or 'nothing'})")
+
+    #: A free object counts as upright below this tilt [deg] (the contact guard of a push).
+    UPRIGHT_DEG = 20.0
+
+    def supported(self, obj: str) -> Check:
+        """``obj`` rests on a surface (it touches something else than a hand, with a normal
+        force) and stands upright: the guard of a non-prehensile operation."""
+        w = self.world()
+        if obj not in w.objects:
+            return Check(False, f"{obj} is not in the scene")
+        touching = {b: f for b, f in w.object_contacts.get(obj, {}).items() if f > 0.0}
+        tilt = math.degrees(w.objects[obj].tilt)
+        if not touching:
+            return Check(False, f"{obj} is supported by nothing (tilt {tilt:.0f}°)")
+        if tilt > self.UPRIGHT_DEG:
+            return Check(False, f"{obj} tipped: tilt {tilt:.0f}°")
+        return Check(True, f"{obj} on {', '.join(sorted(touching))}, tilt {tilt:.0f}°")
 
     # --- failures -------------------------------------------------------------------------
     def record_failure(self, node: str, reason: str) -> None:

@@ -38,8 +38,8 @@ def preflight(doc: TaskModelDocument, env: EnvironmentModel, source: str = "task
             loc = getattr(t.skill, "location", None)
             if loc is not None and loc not in areas:
                 problems.append((f"operations[{i}].tasks[{j}].skill.location", f"no area {loc!r} in scene {env.scene!r}; areas: {', '.join(sorted(areas))}"))
-            obj = getattr(t.skill, "object", None) if t.type == "grasp" else None
-            if obj is not None and obj not in things:
+            obj = getattr(t.skill, "object", None)  # a grasp's, or a non-prehensile task's
+            if isinstance(obj, str) and obj not in things:
                 problems.append((f"operations[{i}].tasks[{j}].skill.object", f"no object {obj!r} in scene {env.scene!r}; objects: {', '.join(sorted(things))}"))
     if doc.scene and doc.scene != env.scene:
         problems.append(("scene", f"the model was taught in scene {doc.scene!r}, not {env.scene!r}"))

@@ -6,6 +6,8 @@
   child it asks the world whether the hand still holds the object, and fails the subtree if
   contact has been lost for longer than a short debounce (finger contacts flicker for a few
   milliseconds while sliding; a dropped cup stays dropped).
+* :class:`ContactGuard` — the same watch over a non-prehensile operation, on a contact
+  condition instead of the grip: a pushed object stays supported by a surface and upright.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from py_trees.common import Status
 
 from lfo_bt.tasks import Check
 
-__all__ = ["Condition", "HoldingGuard"]
+__all__ = ["Condition", "HoldingGuard", "ContactGuard"]
 
 
 class Condition(py_trees.behaviour.Behaviour):
@@ -72,3 +74,20 @@ class HoldingGuard(py_trees.decorators.Decorator):
         child = self.decorated.status
         self.feedback_message = "" if verdict.ok else f"contact lost for {self._lost:.2f}s"
         return child
+
+
+class ContactGuard(HoldingGuard):
+    """Fail the decorated subtree when ``contact() -> Check`` stays false for ``debounce`` [s]:
+    the guard of a non-prehensile operation, whose object is never held (a push keeps it on
+    its surface, standing)."""
+
+    def __init__(
+        self,
+        name: str,
+        child: py_trees.behaviour.Behaviour,
+        contact: Callable[[], Check],
+        dt: float,
+        debounce: float = 0.15,
+        on_fail: Callable[[str, str], None] | None = None,
+    ):
+        super().__init__(name, child, holding=contact, dt=dt, debounce=debounce, on_fail=on_fail)

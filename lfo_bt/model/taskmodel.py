@@ -1,6 +1,8 @@
 """The task-model document: operations of chained tasks, each with its skill parameters.
 
-A GMR operation is ``grasp, task…, release`` (Fig. 2c), and consecutive tasks must chain:
+A GMR operation is ``grasp, task…, release`` (Fig. 2c); a non-prehensile operation (tasks
+whose plugin declares ``TaskSpec(prehensile=False)``, an open-hand push) has neither grasp
+nor release.  Consecutive tasks must chain:
 the end state of one is the start state of the next (PC-NC → NC-NC → NC-PC).  Which task
 types exist — and which skill model each carries — is not known here: task plugins declare
 it, and :func:`document_model` builds the concrete pydantic model (a discriminated union on
@@ -96,7 +98,7 @@ def _document_model_for(types: tuple[tuple[str, type[SkillParameters]], ...]) ->
         for t, model in types
     ]
     union: Any = Annotated[Union[tuple(task_models)], Field(discriminator="type")]  # noqa: UP007
-    op = create_model("Operation", __base__=Operation, tasks=(list[union], Field(min_length=2)))
+    op = create_model("Operation", __base__=Operation, tasks=(list[union], Field(min_length=1)))
     return create_model("TaskModelDocument", __base__=TaskModelDocument, operations=(list[op], Field(min_length=1)))
 
 
@@ -152,6 +154,10 @@ def chain_problems(doc: TaskModelDocument, registry: Registry) -> list[tuple[str
     for i, op in enumerate(doc.operations):
         where = f"operations[{i}].tasks"
         types = [t.type for t in op.tasks]
+        free = [j for j, t in enumerate(types) if t not in (GRASP, RELEASE) and not registry.tasks[t].prehensile]
+        if free:
+            problems += _non_prehensile_problems(where, types, free, registry)
+            continue
         if types[0] != GRASP:
             problems.append((f"{where}[0].type", f"an operation starts with 'grasp', not {types[0]!r}"))
         if types[-1] != RELEASE:
@@ -176,6 +182,26 @@ def chain_problems(doc: TaskModelDocument, registry: Registry) -> list[tuple[str
                     (f"{where}[{j}].type", f"{t} starts in {spec.start.value}, but the previous task {prev_type} ends in {prev_end.value}")
                 )
             prev_end, prev_type = spec.end, t
+    return problems
+
+
+def _non_prehensile_problems(where: str, types: list[str], free: list[int], registry: Registry) -> list[tuple[str, str]]:
+    """An operation holding a non-prehensile task: every task of it needs no grasp (no grasp,
+    no release, no task that needs a held object), and its tasks chain."""
+    problems: list[tuple[str, str]] = []
+    first = types[free[0]]
+    for j, t in enumerate(types):
+        if t in (GRASP, RELEASE):
+            problems.append((f"{where}[{j}].type", f"{t!r} in an operation of {first!r}, which needs no grasp: "
+                                                   f"a non-prehensile operation has no grasp and no release"))
+        elif registry.tasks[t].prehensile:
+            problems.append((f"{where}[{j}].type", f"{t} needs a held object and {first} needs no grasp: "
+                                                   "put them in separate operations"))
+    for j in range(1, len(types)):
+        a, b = registry.tasks.get(types[j - 1]), registry.tasks.get(types[j])
+        if j - 1 in free and j in free and a is not None and b is not None and a.end != b.start:
+            problems.append((f"{where}[{j}].type", f"{types[j]} starts in {getattr(b.start, 'value', b.start)}, but the previous "
+                                                   f"task {types[j - 1]} ends in {getattr(a.end, 'value', a.end)}"))
     return problems
 
 

@@ -23,6 +23,7 @@ from lfo_bt.errors import PlanningError, TaskFailure
 from lfo_bt.model.skills import SkillParameters, UnitVec3
 from lfo_bt.model.taskmodel import Task
 from lfo_bt.model.states import ContactState
+from lfo_bt.motion.ik import PALM_NORMAL
 from lfo_bt.motion.primitives import arc_poses, line_poses, rotation_about, waypoint_poses
 from lfo_bt.skills.articulation import ArticulationAim, articulation_feedback, drive_handle, held_articulation, slide_handle, turn_handle
 from lfo_bt.skills.contact import CONTACT_FORCE_N, SurfaceContact, move_until_contact, surface_force
@@ -53,6 +54,7 @@ __all__ = [
     "reach_and_grasp",
     "open_and_retreat",
     "HAND_TURN",
+    "PALM_NORMAL",
     # contact moves
     "SurfaceContact",
     "move_until_contact",
