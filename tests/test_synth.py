@@ -105,6 +105,5 @@ def test_synth_cli_writes_recording_and_truth(tmp_path, capsys):
     assert "sequence" not in json.dumps(rec["lfo_bt"])  # no ground truth leaks into the recording
     assert tr["sequence"] == ["grasp", "PR-PR", "PR-OP", "release"] and tr["noise"] == "high"
     assert "close-drawer" in capsys.readouterr().out
-    with pytest.raises(SystemExit) as e:  # argparse refuses an unknown operation, exit 2
-        main(["synth", "juggle-cups", "-o", str(out)])
-    assert e.value.code == 2
+    assert main(["synth", "juggle-cups", "-o", str(out)]) == 2  # an unknown operation: exit 2, naming the known ones
+    assert "juggle-cups" in capsys.readouterr().err

@@ -1,8 +1,10 @@
-"""``lfo-bt synth OPERATION --seed N -o demo.json [--truth truth.json] [--noise LEVEL]``.
+"""``lfo-bt synth OPERATION --seed N -o demo.json [--truth truth.json] [--noise LEVEL]``, ``lfo-bt synth --list``.
 
 Writes a synthetic demonstration (Azure Kinect body-tracking JSON, millimetres, camera
 frame) of a person performing OPERATION in the scene, and optionally its ground truth
 (task sequence, grasp/release frames, skill parameters, noise-free posture codes) apart.
+OPERATION is a built-in one or one an installed task plugin demonstrates (the
+``lfo_bt_synthetic_demonstrations`` hook); ``--list`` lists them all.
 """
 
 from __future__ import annotations
@@ -22,10 +24,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     p = subparsers.add_parser("synth", help="synthesize a demonstration with ground truth", description=__doc__,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("operation", choices=list(OPERATIONS), metavar="OPERATION",
-                   help=f"one of: {', '.join(OPERATIONS)}")
+    p.add_argument("operation", nargs="?", metavar="OPERATION",
+                   help=f"built in: {', '.join(OPERATIONS)}; plus any an installed plugin adds (--list)")
+    p.add_argument("--list", action="store_true", help="list every operation that can be synthesized, and who provides it")
     p.add_argument("--seed", type=int, default=0, help="random seed (person, timing, placement, noise)")
-    p.add_argument("-o", "--output", required=True, help="recording to write (Azure Kinect JSON)")
+    p.add_argument("-o", "--output", help="recording to write (Azure Kinect JSON; required with OPERATION)")
     p.add_argument("--truth", help="ground truth to write (JSON)")
     p.add_argument("--noise", default="nominal", choices=list(NOISE_LEVELS), help="body-tracker noise (default nominal)")
     p.add_argument("--scene", default="kitchen", help="scene name or environment.json path (default kitchen)")
@@ -34,15 +37,27 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from lfo_bt.synth import synthesize
     from lfo_bt.errors import BadInput
     from lfo_bt.scene import load_environment
+    from lfo_bt.synth import OPERATIONS, demonstrators, synthesize
 
-    env = load_environment(args.scene)
-    syn = synthesize(args.operation, env, seed=args.seed, noise=args.noise, duration_s=args.duration)
+    known = demonstrators()
+    if args.list:
+        for name, plan in known.items():
+            origin = "built in" if name in OPERATIONS else f"plugin {plan.__module__.split('.')[0]}"
+            print(f"{name:<24} {origin}")
+        return 0
+    if args.operation is None:
+        raise BadInput("lfo-bt synth", f"name an OPERATION (one of: {', '.join(known)}) or give --list")
+    if args.operation not in known:
+        raise BadInput("lfo-bt synth", f"unknown operation {args.operation!r}; known: {', '.join(known)}")
+    if not args.output:
+        raise BadInput("lfo-bt synth", "-o/--output is required: the recording to write")
     out = Path(args.output)
     if not out.parent.exists():
         raise BadInput(str(out), "the output folder does not exist")
+    env = load_environment(args.scene)
+    syn = synthesize(args.operation, env, seed=args.seed, noise=args.noise, duration_s=args.duration)
     rec = json.dumps(syn.recording, separators=(",", ":"))
     truth = json.dumps(syn.truth, indent=1) if args.truth else None
     atomic_write(out, rec)

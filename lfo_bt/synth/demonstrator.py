@@ -32,7 +32,8 @@ from lfo_bt.errors import BadInput
 from lfo_bt.model.demonstration import AZURE_KINECT_JOINTS
 from lfo_bt.model.environment import Area, Articulation, EnvironmentModel, ObjectInfo
 
-__all__ = ["OPERATIONS", "RATE_HZ", "Synthesis", "synthesize", "min_jerk"]
+__all__ = ["OPERATIONS", "RATE_HZ", "Synthesis", "synthesize", "min_jerk", "DemoPlan", "Move", "PlanBuilder",
+           "demonstrators", "scene_object", "surface_point", "side_for", "start_position"]
 
 RATE_HZ = 30.0
 _UP = np.array([0.0, 0.0, 1.0])
@@ -45,7 +46,7 @@ def min_jerk(tau: np.ndarray) -> np.ndarray:
 
 
 @dataclass
-class _Move:
+class Move:
     """One sub-movement: path(s) for s in [0, 1] as a displacement from its own start."""
 
     t0: float
@@ -58,13 +59,25 @@ class _Move:
 
 
 @dataclass
-class _Plan:
+class DemoPlan:
+    """What a person does in one operation, in the scene's geometry — all an operation's
+    demonstrator lays out; :func:`synthesize` adds the body, the timing of the reach, the
+    pauses and the retreat, the tracker noise, the camera and the object track.
+
+    ``start`` is where the palm centre is when the manipulation begins (the grasp, or the
+    first contact of a push); ``moves`` superpose into its path from there; the object
+    (``target``) moves with the palm, ``grip_offset`` from it, between the grasp pause and
+    the release pause (for a push: from contact to the end of contact).  ``sequence`` is the
+    true task sequence; ``boundaries`` the times (from the manipulation's start) where its
+    middle tasks change; ``skills(t, hand_path, task_frames)`` the true skill parameters.
+    """
+
     instruction: str
     hand: str
     target: str  # object or articulation name
     target_is_articulation: bool
     start: np.ndarray  # palm centre at the grasp [m]
-    moves: list[_Move]  # manipulation, between grasp pause and release pause
+    moves: list[Move]  # manipulation, between grasp pause and release pause
     sequence: list[str]
     boundaries: list[float]  # times [s, from manipulation start] where tasks change, len = tasks − 1
     skills: Callable[[np.ndarray, np.ndarray, list[int]], dict]  # (t, hand path, task frame bounds) → truth
@@ -88,7 +101,7 @@ class Synthesis:
 # --- scene lookups ---------------------------------------------------------------------------
 
 
-def _object(env: EnvironmentModel, word: str) -> ObjectInfo:
+def scene_object(env: EnvironmentModel, word: str) -> ObjectInfo:
     for o in env.objects:
         if word in o.name:
             return o
@@ -113,7 +126,7 @@ def _articulation(env: EnvironmentModel, word: str, kind: str) -> Articulation:
     raise BadInput(f"scene {env.scene}", f"no {kind} articulation like {word!r} in the scene")
 
 
-def _surface_point(area: Area, rng: np.random.Generator, height: float, spread: float = 0.25,
+def surface_point(area: Area, rng: np.random.Generator, height: float, spread: float = 0.25,
                    near: np.ndarray | None = None) -> np.ndarray:
     """A point ``height`` [m] above an area's floor, inside its inner footprint."""
     c, s = np.asarray(area.center), np.asarray(area.size)
@@ -121,12 +134,12 @@ def _surface_point(area: Area, rng: np.random.Generator, height: float, spread: 
     return np.array([xy[0], xy[1], c[2] - s[2] / 2 + height])
 
 
-def _side_for(p: np.ndarray, base: np.ndarray, yaw: float) -> str:
+def side_for(p: np.ndarray, base: np.ndarray, yaw: float) -> str:
     left = np.array([-math.sin(yaw), math.cos(yaw)])
     return "left" if float((p[:2] - base[:2]) @ left) > 0.05 else "right"
 
 
-def _start_xy(env: EnvironmentModel, name: str) -> np.ndarray | None:
+def start_position(env: EnvironmentModel, name: str) -> np.ndarray | None:
     """Where the scene puts a free object in this reset, if its environment model says."""
     obj = next((o for o in env.objects if o.name == name), None)
     return None if obj is None or obj.position is None else np.asarray(obj.position, float)
@@ -135,18 +148,18 @@ def _start_xy(env: EnvironmentModel, name: str) -> np.ndarray | None:
 # --- the operations ----------------------------------------------------------------------------
 
 
-def _pick_carry_place(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray, yaw: float) -> _Plan:
-    cup = _object(env, "cup")
+def _pick_carry_place(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray, yaw: float) -> DemoPlan:
+    cup = scene_object(env, "cup")
     src, dst = env.area(cup.area), _area(env, "shelf")
     grip_h = 0.045  # cup centre above the support [m]: mid-height of a mug
-    known = _start_xy(env, cup.name)
-    c0 = _surface_point(src, rng, grip_h, near=known) if known is not None else _surface_point(src, rng, grip_h)
-    c1 = _surface_point(dst, rng, grip_h, spread=0.15)
+    known = start_position(env, cup.name)
+    c0 = surface_point(src, rng, grip_h, near=known) if known is not None else surface_point(src, rng, grip_h)
+    c1 = surface_point(dst, rng, grip_h, spread=0.15)
     # a side grasp: the palm is on the cup's near side, toward the person
     toward = _unit(np.array([base[0] - c0[0], base[1] - c0[1], 0.0]))
     grip = -0.045 * toward
     start, end = c0 - grip, c1 - grip
-    hand = _side_for((c0 + c1) / 2, base, yaw)  # the hand on the side the cup travels through
+    hand = side_for((c0 + c1) / 2, base, yaw)  # the hand on the side the cup travels through
     lift = float(rng.uniform(0.07, 0.11))
     t_lift, t_carry, t_place = rng.uniform(0.45, 0.65), rng.uniform(1.0, 1.5), rng.uniform(0.5, 0.7)
     over = 0.25  # sub-movement overlap (fraction of the shorter one)
@@ -164,7 +177,7 @@ def _pick_carry_place(env: EnvironmentModel, rng: np.random.Generator, base: np.
 
     t1 = t_lift * (1 - over)
     t2 = t1 + t_carry - over * t_place
-    moves = [_Move(0.0, t_lift, lift_path), _Move(t1, t_carry, carry_path), _Move(t2, t_place, place_path)]
+    moves = [Move(0.0, t_lift, lift_path), Move(t1, t_carry, carry_path), Move(t2, t_place, place_path)]
 
     def truth(t, p, bounds):
         a, b, c, d = bounds
@@ -175,7 +188,7 @@ def _pick_carry_place(env: EnvironmentModel, rng: np.random.Generator, base: np.
             "NC-PC": {"axis": [0.0, 0.0, -1.0]},
         }
 
-    return _Plan(
+    return DemoPlan(
         instruction="Pick up the red cup and place it on the shelf.", hand=hand, target=cup.name,
         target_is_articulation=False, start=start, moves=moves, sequence=["grasp", "PC-NC", "NC-NC", "NC-PC", "release"],
         boundaries=[t_lift * 0.8, t2 + t_place * 0.2], skills=truth, grasp_location=src.name,
@@ -184,7 +197,7 @@ def _pick_carry_place(env: EnvironmentModel, rng: np.random.Generator, base: np.
     )
 
 
-def _revolute(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray, yaw: float, opening: bool) -> _Plan:
+def _revolute(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray, yaw: float, opening: bool) -> DemoPlan:
     art = _articulation(env, "fridge", "revolute")
     handle0 = np.asarray(env.area(art.handle_area).center, float)
     axis = np.asarray(art.axis, float)
@@ -228,15 +241,15 @@ def _revolute(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray,
 
     seq = ["grasp", "OR-RV", "RV-RV", "release"] if opening else ["grasp", "RV-RV", "RV-OR", "release"]
     word = "Open" if opening else "Close"
-    return _Plan(
-        instruction=f"{word} the fridge.", hand=_side_for(start, base, yaw), target=art.name,
-        target_is_articulation=True, start=start, moves=[_Move(0.0, dur, path)], sequence=seq,
+    return DemoPlan(
+        instruction=f"{word} the fridge.", hand=side_for(start, base, yaw), target=art.name,
+        target_is_articulation=True, start=start, moves=[Move(0.0, dur, path)], sequence=seq,
         boundaries=[dur * (0.3 if opening else 0.7)], skills=truth, grasp_location=art.handle_area,
         release_location=art.handle_area, attributes={}, grasp_type="power",
     )
 
 
-def _prismatic(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray, yaw: float, opening: bool) -> _Plan:
+def _prismatic(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray, yaw: float, opening: bool) -> DemoPlan:
     art = _articulation(env, "drawer", "prismatic")
     handle0 = np.asarray(env.area(art.handle_area).center, float)
     axis = _unit(np.asarray(art.axis, float))
@@ -264,22 +277,22 @@ def _prismatic(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray
 
     seq = ["grasp", "OP-PR", "PR-PR", "release"] if opening else ["grasp", "PR-PR", "PR-OP", "release"]
     word = "Open" if opening else "Close"
-    return _Plan(
-        instruction=f"{word} the drawer.", hand=_side_for(start, base, yaw), target=art.name,
-        target_is_articulation=True, start=start, moves=[_Move(0.0, dur, path)], sequence=seq,
+    return DemoPlan(
+        instruction=f"{word} the drawer.", hand=side_for(start, base, yaw), target=art.name,
+        target_is_articulation=True, start=start, moves=[Move(0.0, dur, path)], sequence=seq,
         boundaries=[dur * (0.3 if opening else 0.7)], skills=truth, grasp_location=art.handle_area,
         release_location=art.handle_area, attributes={}, grasp_type="hook", lean=0.15,
     )
 
 
-def _wipe(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray, yaw: float) -> _Plan:
+def _wipe(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray, yaw: float) -> DemoPlan:
     sponge = next((o for o in env.objects if any(w in o.name for w in ("sponge", "cloth", "rag", "towel"))), None)
     if sponge is None:
         raise BadInput(f"scene {env.scene}", "no sponge or cloth to wipe with")
     area = env.area(sponge.area)
     grip_h = 0.045  # palm on top of the sponge [m above the table]
-    known = _start_xy(env, sponge.name)
-    start = _surface_point(area, rng, grip_h, near=known) if known is not None else _surface_point(area, rng, grip_h)
+    known = start_position(env, sponge.name)
+    start = surface_point(area, rng, grip_h, near=known) if known is not None else surface_point(area, rng, grip_h)
     grip = np.array([0.0, 0.0, -0.028])
     strokes = int(rng.integers(3, 5))
     heading = float(rng.uniform(-0.5, 0.5)) + yaw + math.pi / 2  # strokes mostly side to side
@@ -299,15 +312,19 @@ def _wipe(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray, yaw
         return {"PC-PC": {"axis": [0.0, 0.0, -1.0], "normal": [0.0, 0.0, 1.0],
                           "plane_height": float(np.mean(p[bounds[0]:bounds[1] + 1, 2]))}}
 
-    return _Plan(
-        instruction="Wipe the table.", hand=_side_for(start, base, yaw), target=sponge.name,
-        target_is_articulation=False, start=start, moves=[_Move(0.0, dur, path)], sequence=["grasp", "PC-PC", "release"],
+    return DemoPlan(
+        instruction="Wipe the table.", hand=side_for(start, base, yaw), target=sponge.name,
+        target_is_articulation=False, start=start, moves=[Move(0.0, dur, path)], sequence=["grasp", "PC-PC", "release"],
         boundaries=[], skills=truth, grasp_location=area.name, release_location=area.name,
         attributes=dict(sponge.attributes), grasp_type="power", grip_offset=tuple(grip.tolist()),
     )
 
 
-OPERATIONS: dict[str, Callable[..., _Plan]] = {
+#: ``plan(env, rng, base, yaw) -> DemoPlan``: a demonstrator of one operation (``rng`` a
+#: numpy generator, ``base`` and ``yaw`` where the person stands).
+PlanBuilder = Callable[[EnvironmentModel, np.random.Generator, np.ndarray, float], DemoPlan]
+
+OPERATIONS: dict[str, PlanBuilder] = {
     "pick-carry-place-cup": _pick_carry_place,
     "open-fridge": lambda env, rng, b, y: _revolute(env, rng, b, y, True),
     "close-fridge": lambda env, rng, b, y: _revolute(env, rng, b, y, False),
@@ -359,21 +376,45 @@ def _camera(base: np.ndarray, yaw: float, rng: np.random.Generator) -> np.ndarra
 # --- synthesis -----------------------------------------------------------------------------------------
 
 
+def demonstrators(registry=None) -> dict[str, PlanBuilder]:
+    """Every operation that can be synthesized: the built-in :data:`OPERATIONS`, then those
+    task plugins register with the ``lfo_bt_synthetic_demonstrations`` hook (a plugin may
+    not replace a built-in one)."""
+    if registry is None:
+        from lfo_bt.plugins import get_registry
+
+        registry = get_registry()
+    out: dict[str, PlanBuilder] = dict(OPERATIONS)
+
+    def register(name: str, plan: PlanBuilder) -> None:
+        if not isinstance(name, str) or not name or not callable(plan):
+            raise TypeError(f"lfo_bt_synthetic_demonstrations: register(name, plan) wants a name and a callable, got {name!r}, {plan!r}")
+        if name in out:
+            raise ValueError(f"lfo_bt_synthetic_demonstrations: {name!r} is already a synthetic demonstration")
+        out[name] = plan
+
+    registry.pm.hook.lfo_bt_synthetic_demonstrations(register=register)
+    return out
+
+
 def synthesize(operation: str, env: EnvironmentModel, seed: int = 0, noise: str = "nominal",
-               duration_s: float | None = None) -> Synthesis:
+               duration_s: float | None = None, registry=None) -> Synthesis:
     """Synthesize one demonstration of ``operation`` in ``env``; deterministic in ``seed``.
 
-    ``duration_s`` lengthens the final rest so the clip lasts that long (speed benchmarks).
+    ``operation`` is a built-in one or one a task plugin registered (:func:`demonstrators`;
+    ``registry`` overrides the installed plugins).  ``duration_s`` lengthens the final rest
+    so the clip lasts that long (speed benchmarks).
     """
-    if operation not in OPERATIONS:
-        raise BadInput("lfo-bt synth", f"unknown operation {operation!r}; known: {', '.join(OPERATIONS)}")
+    known = OPERATIONS if operation in OPERATIONS else demonstrators(registry)
+    if operation not in known:
+        raise BadInput("lfo-bt synth", f"unknown operation {operation!r}; known: {', '.join(known)}")
     if noise not in NOISE_LEVELS:
         raise BadInput("lfo-bt synth", f"unknown noise level {noise!r}; known: {', '.join(NOISE_LEVELS)}")
     rng = np.random.default_rng(seed)
     body = Anthropometry(height=float(rng.uniform(1.58, 1.88)))
     base = np.asarray(env.robot.base_position, float)
     yaw = _yaw_of(env.robot.base_quaternion)
-    plan = OPERATIONS[operation](env, rng, base, yaw)
+    plan = known[operation](env, rng, base, yaw)
     dt = 1.0 / RATE_HZ
 
     # timeline [s]: rest, reach, grasp pause, manipulation, release pause, retreat, rest

@@ -39,12 +39,17 @@ from lfo_bt.skills import (
 BEHIND_M = 0.06  #: [m] the palm starts this far behind its contact with the object
 ABOVE_M = 0.08  #: [m] the point behind the object is reached from this much above it
 PUSH_HEIGHT_M = 0.048  #: [m] the palm centre's height above the surface (a side grasp's, on a cup): the thumb and lowest finger clear it
-OVERTRAVEL_M = 0.05  #: [m] the planned push goes this much past the target; the guard stops it
+OVERTRAVEL_M = 0.08  #: [m] the planned push goes this much past the target; the guard stops it
 STOP_LEAD_M = 0.004  #: [m] stop this short of the distance: the arm lags its targets and the hand coasts on
-PUSH_SPEED = 0.25  #: share of the planner's limits while pushing
+PUSH_SPEED = 0.4  #: share of the planner's limits while pushing
 BACK_OFF_M = 0.05  #: [m] after the push, back along −direction ...
 RISE_M = 0.06  #: ... then up
 PUSH_STEP_M = 0.005  #: [m] spacing of the push path's samples
+#: The idle hand is in the way when its palm is this close (horizontally) to the object's
+#: path and lower than this above the surface [m]: it is lifted by IDLE_LIFT_M first.
+IDLE_CLEARANCE_M = 0.16
+IDLE_HEIGHT_M = 0.25
+IDLE_LIFT_M = 0.12
 
 TARGET_TOLERANCE_M = 0.02  #: [m] the object must end this close to its target
 UPRIGHT_DEG = 15.0  #: [deg] and stand this upright
@@ -100,6 +105,7 @@ class PushBehaviour(TaskBehaviour):
         T_behind[:3, 3] -= BEHIND_M * d
         T_above = T_behind.copy()
         T_above[2, 3] += ABOVE_M
+        self._clear_idle_hand(side, start, target, surface_z)
         self.progress(f"behind {obj}")
         ctx.move(side, [T_above, T_behind], point, "to behind the object", task=self.task)
 
@@ -115,7 +121,10 @@ class PushBehaviour(TaskBehaviour):
         T_end = T_contact.copy()
         T_end[:3, 3] += (s.distance + OVERTRAVEL_M) * d
         self.progress(f"pushing {obj} {s.distance * 100:.0f} cm")
-        Q = ctx.plan(side, line_poses(ctx.tool_pose(side, point), T_end, PUSH_STEP_M)[1:], point, what="push", tolerance=0.004)
+        # the palm's spread axis stays up; its yaw is left to the IK (it stays near the exact
+        # yaw it reached behind the object, and gives a little where the wrist nears its limit)
+        Q = ctx.plan(side, line_poses(ctx.tool_pose(side, point), T_end, PUSH_STEP_M)[1:], point, what="push",
+                     orientation="upright", tolerance=0.004)
         try:
             ctx.execute(Q, "push", guard=moved_enough, speed=PUSH_SPEED, settle=0.0)
         except TaskFailure:
@@ -142,6 +151,27 @@ class PushBehaviour(TaskBehaviour):
                              "moved_m": round(float((after - start) @ d), 4),
                              "error_m": round(float(np.linalg.norm((after - target)[:2])), 4),
                              "retreat_displacement_m": round(self.outcome.retreat_displacement_m, 4)}
+
+
+    def _clear_idle_hand(self, side: str, start: np.ndarray, target: np.ndarray, surface_z: float) -> None:
+        """A push sweeps the surface beside the object: lift the other hand if it hangs over
+        the object's path (the robot's own idle hand is an obstacle like any other)."""
+        ctx = self.context
+        other = "left" if side == "right" else "right"
+        T = ctx.world().palms.get(other)
+        if T is None or ctx.held_object(other) is not None:
+            return
+        p = np.asarray(T[:3, 3], float)
+        a, b = start[:2], target[:2]
+        u = float(np.clip((p[:2] - a) @ (b - a) / max(float((b - a) @ (b - a)), 1e-9), 0.0, 1.0))
+        near = float(np.linalg.norm(p[:2] - (a + u * (b - a)))) < IDLE_CLEARANCE_M
+        if not near or p[2] - surface_z > IDLE_HEIGHT_M:
+            return
+        self.progress(f"{other} hand out of the way")
+        T_up = ctx.tool_pose(other, (0.0, 0.0, 0.0))
+        T_up[2, 3] += IDLE_LIFT_M
+        ctx.move(other, [T_up], (0.0, 0.0, 0.0), f"{other} hand out of the way", speed=0.7, tolerance=0.01)
+        ctx.notes.setdefault("push_cleared", []).append(other)
 
 
 def behaviour(task: Task, context: DecoderContext) -> PushBehaviour:
