@@ -60,6 +60,10 @@ def encode_demonstration(demo: Demonstration, environment: EnvironmentModel | No
     ctx = context(detected.sequence, detected.segments)
     codes = posture.codes(demo)
     found = SkillParameterFinder(registry, posture).find(detected.segments, ctx, codes)
+    if any(not registry.task(f.segment.task_type).prehensile for f in found[1:-1]):
+        # a non-prehensile operation (an open-hand push) has no grasp and no release: the
+        # detector's grasp and release pauses only bound the contact
+        found = found[1:-1]
     verbs = " ".join(v.lemma for v in detected.verbs)
     data = {
         "schema_version": "1.0",

@@ -28,7 +28,7 @@ from lfo_bt.motion.primitives import arc_poses, line_poses, rotation_about, wayp
 from lfo_bt.skills.articulation import ArticulationAim, articulation_feedback, drive_handle, held_articulation, slide_handle, turn_handle
 from lfo_bt.skills.contact import CONTACT_FORCE_N, SurfaceContact, move_until_contact, surface_force
 from lfo_bt.skills.force import ForceTrace, regulated_slide
-from lfo_bt.skills.grasping import HAND_TURN, GraspPlan, grasp_plan, grasp_point, handle_point, open_and_retreat, reach_and_grasp
+from lfo_bt.skills.grasping import HAND_TURN, Displacement, GraspPlan, where_is, grasp_plan, grasp_point, handle_point, open_and_retreat, reach_and_grasp
 from lfo_bt.tasks import TRANSITION_TRAVEL_M, Check, TaskPlugin, TaskSpec
 
 __all__ = [
@@ -55,6 +55,8 @@ __all__ = [
     "open_and_retreat",
     "HAND_TURN",
     "PALM_NORMAL",
+    "Displacement",
+    "where_is",
     # contact moves
     "SurfaceContact",
     "move_until_contact",

@@ -12,6 +12,7 @@ straight in (moving and rotating at once near an object swept the fingers throug
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from collections.abc import Callable
@@ -36,6 +37,8 @@ __all__ = [
     "reach_and_grasp",
     "open_and_retreat",
     "HAND_TURN",
+    "Displacement",
+    "where_is",
 ]
 
 Progress = Callable[[str], None]
@@ -47,14 +50,51 @@ MAX_REACH_YAW_RAD = 0.8  # [rad] hand yaw toward the target, from the shoulder
 
 
 @dataclass(frozen=True)
+class Displacement:
+    """How far a grasp or a release moved what the hand touched: a free object's position
+    [m, world] before and after, or an articulation's joint value [rad or m] (``before`` and
+    ``after`` then hold one number).  ``moved`` is the distance (a free object's, in 3-D) or
+    the joint value's change, in ``unit``."""
+
+    object: str
+    before: tuple[float, ...]
+    after: tuple[float, ...]
+    moved: float
+    unit: str  #: "m" | "rad"
+
+    def note(self) -> dict:
+        """The figures as they go into ``ctx.notes`` (and so into ``--report``)."""
+        return {"object": self.object, "moved": round(self.moved, 5), "unit": self.unit,
+                "before": [round(x, 5) for x in self.before], "after": [round(x, 5) for x in self.after]}
+
+
+def where_is(ctx: DecoderContext, obj: str) -> tuple[float, ...]:
+    """A free object's position [m], or an articulation's joint value [rad or m], now."""
+    w = ctx.world()
+    if ctx.is_articulation(obj):
+        return (float(w.articulations[obj].value),)
+    return tuple(float(x) for x in w.objects[obj].position)
+
+
+def _displacement(ctx: DecoderContext, obj: str, before: tuple[float, ...]) -> Displacement:
+    after = where_is(ctx, obj)
+    moved = float(np.linalg.norm(np.subtract(after, before)))
+    art = ctx.environment.articulation(obj) if ctx.is_articulation(obj) else None
+    unit = "m" if art is None or art.kind == "prismatic" else "rad"
+    return Displacement(obj, before, after, moved, unit)
+
+
+@dataclass(frozen=True)
 class GraspPlan:
-    """Where the tool point goes and how it gets there [world]."""
+    """Where the tool point goes and how it gets there [world]; after the grasp, how far
+    reaching and closing moved the object (``moved``)."""
 
     side: str
     body: str
     T_goal: np.ndarray  # 4×4 tool pose at the grasp
     p_palm_tool: tuple[float, float, float]
     approach: np.ndarray  # unit direction of the final straight motion
+    moved: Displacement | None = None
 
 
 #: Where a bar handle sits in the palm frame [m] (G1-NOTES; ``scenes.kitchen.scripted``).
@@ -168,9 +208,12 @@ def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None
 
 def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda m: None) -> GraspPlan:
     """Open, reach the pre-grasp pose (via a point above it when coming from below),
-    approach straight in, close until the object is pinched and the fingers stall."""
+    approach straight in, close until the object is pinched and the fingers stall.  How far
+    all that moved the object (its position, or a handle's joint value, from before the
+    reach to the closed grip) is the returned plan's ``moved`` and ``ctx.notes["grasp"]``."""
     s = task.skill
     side = s.hand
+    before = where_is(ctx, s.object) if (ctx.is_articulation(s.object) or s.object in ctx.world().objects) else None
     area = ctx.environment.area(s.location)
     plan = grasp_plan(ctx, side, s.object, surface_z=area.center[2] - area.size[2] / 2)
     prims = ctx.primitives
@@ -225,7 +268,11 @@ def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda
     ctx.active_hand = side
     ctx.grasp_positions[s.object] = np.asarray(ctx.world().objects[s.object].position if s.object in ctx.world().objects else plan.T_goal[:3, 3], float)
     progress(r.reason)
-    return plan
+    if before is None:
+        return plan
+    moved = _displacement(ctx, s.object, before)
+    ctx.notes.setdefault("grasp", []).append(moved.note())
+    return dataclasses.replace(plan, moved=moved)
 
 
 #: Off a released object: first this far along the palm normal, away from it [m] ...
@@ -238,9 +285,22 @@ RELEASE_TIMEOUT_S = 1.5  #: the fingers must have left the object within this [s
 RETREAT_SPEED = 0.7  #: share of the planner's limits while retreating
 
 
-def open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float = RELEASE_BACK_M, progress: Progress = lambda m: None) -> None:
-    """Open the hand until it touches ``obj`` no more, then back out along the palm's x
-    axis (the way it came in) and up a little, keeping the palm level."""
+def open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float = RELEASE_BACK_M, progress: Progress = lambda m: None) -> Displacement:
+    """Open the hand until it touches ``obj`` no more, then retreat the way that frees the
+    fingers: a free object first along −palm normal (off its side; the open fingertips never
+    sweep back across it) and up a little, then back along the fingers; a handle sideways
+    off the bar, then back.  Returns how far letting go moved ``obj`` (its position, or the
+    joint value, before opening vs after the retreat), also in ``ctx.notes["release"]``."""
+    before = where_is(ctx, obj)
+    try:
+        _open_and_retreat(ctx, side, obj, retreat, progress)
+    finally:
+        moved = _displacement(ctx, obj, before)
+        ctx.notes.setdefault("release", []).append(moved.note())
+    return moved
+
+
+def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, progress: Progress) -> None:
     body = ctx.body_of(obj)
     progress(f"letting go of {obj}")
     r = ctx.primitives.release(side, body, timeout=RELEASE_TIMEOUT_S)

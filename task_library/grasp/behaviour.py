@@ -3,12 +3,22 @@
 from __future__ import annotations
 
 
-from lfo_bt.skills import Check, DecoderContext, Task, TaskBehaviour, WorldState, reach_and_grasp
+from dataclasses import dataclass
+
+from lfo_bt.skills import Check, DecoderContext, Displacement, Task, TaskBehaviour, WorldState, reach_and_grasp
+
+
+@dataclass(frozen=True)
+class GraspOutcome:
+    """How far reaching and closing moved the object (from before the reach to the closed
+    grip): a resting free object must stay put, a handle's joint barely turn."""
+
+    moved: Displacement | None
 
 
 class GraspBehaviour(TaskBehaviour):
     def run(self) -> None:
-        reach_and_grasp(self.context, self.task, self.progress)
+        self.outcome = GraspOutcome(reach_and_grasp(self.context, self.task, self.progress).moved)
 
 
 def behaviour(task: Task, context: DecoderContext) -> GraspBehaviour:

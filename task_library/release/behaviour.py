@@ -2,22 +2,34 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from lfo_bt.skills import (
     Check,
     DecoderContext,
+    Displacement,
     Task,
     TaskBehaviour,
     TaskFailure,
     WorldState,
     open_and_retreat,
+    where_is,
 )
 
 UPRIGHT_DEG = 15.0  #: a free object counts as upright below this tilt
 AT_REST = 0.05  #: [m/s]
+
+
+@dataclass(frozen=True)
+class ReleaseOutcome:
+    """How far letting go moved the object: before opening vs after the retreat (and the
+    settling wait), a position [m] or a handle's joint value [rad or m]."""
+
+    moved: Displacement
 
 
 class ReleaseBehaviour(TaskBehaviour):
@@ -27,9 +39,14 @@ class ReleaseBehaviour(TaskBehaviour):
         obj = ctx.held_object(side)
         if obj is None:
             raise TaskFailure(f"nothing to release: the {side} hand holds nothing")
-        open_and_retreat(ctx, side, obj, progress=self.progress)
+        let_go = open_and_retreat(ctx, side, obj, progress=self.progress)
         self.progress("letting it settle")
         ctx.robot.wait(0.3)
+        # measured again once settled: what the release left, not a snapshot mid-wobble
+        after = where_is(ctx, obj)
+        moved = float(np.linalg.norm(np.subtract(after, let_go.before)))
+        self.outcome = ReleaseOutcome(dataclasses.replace(let_go, after=after, moved=moved))
+        ctx.notes["release"][-1] = self.outcome.moved.note()
 
 
 def behaviour(task: Task, context: DecoderContext) -> ReleaseBehaviour:
@@ -45,8 +62,9 @@ def postcondition(task: Task, world: WorldState, context: DecoderContext, outcom
     body = context.body_of(obj)
     if any(body in h.bodies for h in world.hands.values()):
         return Check(False, f"a hand still touches {obj}")
+    moved = f", moved {_fmt(outcome.moved)} by the release" if isinstance(outcome, ReleaseOutcome) else ""
     if context.is_articulation(obj):
-        return Check(True, f"let go of {obj}")
+        return Check(True, f"let go of {obj}{moved}")
     pose = world.objects[obj]
     p = pose.position
     if not context.environment.area(loc).contains(p):
@@ -56,4 +74,8 @@ def postcondition(task: Task, world: WorldState, context: DecoderContext, outcom
         return Check(False, f"{obj} tilted {tilt:.0f}°")
     if float(np.linalg.norm(pose.linear_velocity)) > AT_REST:
         return Check(False, f"{obj} still moving")
-    return Check(True, f"{obj} rests in {loc}, tilt {tilt:.0f}°")
+    return Check(True, f"{obj} rests in {loc}, tilt {tilt:.0f}°{moved}")
+
+
+def _fmt(d: Displacement) -> str:
+    return f"{math.degrees(d.moved):.2f}°" if d.unit == "rad" else f"{d.moved * 1000:.1f} mm"

@@ -22,10 +22,18 @@ MIN_POINTS = 3  #: fewer frames fit no line
 MIN_PUSH_M = 0.01  #: [m] a push moves its object at least this far
 
 
+REST_FRAMES = 10  #: the object's resting place is the median of its track over this many frames
+
+
 def _displacement(segment: Segment, context: EncoderContext) -> np.ndarray:
     tgt = context.target
     if tgt.positions is not None:
-        d = tgt.positions[context.release_frame] - tgt.positions[context.grasp_frame]
+        # only the push moves the object: where it rests after the release pause minus where it
+        # rested before the grasp pause (medians: the track's noise averages out)
+        g, r = context.grasp_frame, context.release_frame
+        before = np.median(tgt.positions[max(0, g - REST_FRAMES):g + 1], axis=0)
+        after = np.median(tgt.positions[r:r + REST_FRAMES + 1], axis=0)
+        d = after - before
     else:
         d = segment.p[-1] - segment.p[0]
     return np.array([d[0], d[1], 0.0])
