@@ -26,13 +26,16 @@ from pydantic import BaseModel
 from lfo_bt import hookimpl
 from lfo_bt.model.states import ContactState
 
-__all__ = ["TaskSpec", "Check", "TaskPlugin", "TRANSITION_TRAVEL_M"]
+__all__ = ["TaskSpec", "Check", "TaskPlugin", "TRANSITION_TRAVEL_M", "TARGET_KINDS"]
 
 #: A contact transition (PC-NC, NC-PC, OP-PR, PR-OP, OR-RV, RV-OR) spans this much hand travel
 #: [m]: the encoder cuts it from the neighbouring trajectory that long, and the decoder
 #: executes it that long.  Table I gives these tasks no position parameter, so the two
 #: sides share the convention here.
 TRANSITION_TRAVEL_M = 0.05
+
+#: The kinds of target a task may declare it acts on (``TaskSpec.applies_to``).
+TARGET_KINDS = ("free", "revolute", "prismatic")
 
 
 @dataclass(frozen=True)
@@ -51,6 +54,15 @@ class TaskSpec:
     verbs: dict[str, tuple[tuple[str, ...], ...]] = field(default_factory=dict)
     control: str = "position"  #: position | force | hybrid | grasp (Sec. III-C)
     summary: str = ""
+    #: What the task can act on — any of :data:`TARGET_KINDS` (``free``: a free object;
+    #: ``revolute``/``prismatic``: an articulation of that kind).  Empty: anything.  The task
+    #: detector drops a verb's candidate sequence whose tasks cannot act on the target the
+    #: instruction names, so "push the drawer" and "push the cup" need not compete.
+    applies_to: tuple[str, ...] = ()
+
+    def applies(self, target_kind: str | None) -> bool:
+        """Whether this task can act on a target of ``target_kind`` (unknown: yes)."""
+        return target_kind is None or not self.applies_to or target_kind in self.applies_to
 
 
 @dataclass(frozen=True)

@@ -12,10 +12,12 @@ import itertools
 import re
 from dataclasses import dataclass
 
+from lfo_bt.model.environment import EnvironmentModel
 from lfo_bt.model.states import GRASP, RELEASE
 from lfo_bt.plugins import Registry, get_registry
 
-__all__ = ["VerbMatch", "knowledge_base", "tokenize", "lemmatize", "find_verbs", "merge_sequences", "gmr_sequences"]
+__all__ = ["VerbMatch", "knowledge_base", "tokenize", "lemmatize", "find_verbs", "merge_sequences", "gmr_sequences",
+           "target_kind", "named_target"]
 
 Sequence_ = tuple[str, ...]
 
@@ -134,15 +136,56 @@ def _chains(seq: list[str], registry: Registry) -> bool:
     return True
 
 
-def gmr_sequences(matches: list[VerbMatch], registry: Registry | None = None) -> list[list[str]]:
+def target_kind(name: str | None, environment: EnvironmentModel | None) -> str | None:
+    """What a named target is, in the terms of ``TaskSpec.applies_to``: ``free`` for an
+    object, ``revolute``/``prismatic`` for an articulation; ``None`` when unknown."""
+    if name is None or environment is None:
+        return None
+    for a in environment.articulations:
+        if a.name == name:
+            return a.kind
+    return "free" if any(o.name == name for o in environment.objects) else None
+
+
+def named_target(text: str, environment: EnvironmentModel | None) -> str | None:
+    """The first object or articulation of ``environment`` the utterance names, by its name or
+    a word of it ("fridge" or "door" for ``fridge-door``; plurals too); ``None`` if none."""
+    if environment is None:
+        return None
+    words: dict[str, str] = {}
+    for thing in [*(a.name for a in environment.articulations), *(o.name for o in environment.objects)]:
+        for w in [thing, *thing.split("-")]:
+            words.setdefault(w.lower(), thing)
+    for word, _ in tokenize(text):
+        for c in (word.lower(), word.lower()[:-1] if word.lower().endswith("s") else None):
+            if c and c in words:
+                return words[c]
+    return None
+
+
+def _applicable(seq: Sequence_, registry: Registry, kind: str | None) -> bool:
+    return all(registry.tasks[t].applies(kind) for t in seq if t in registry.tasks)
+
+
+def gmr_sequences(matches: list[VerbMatch], registry: Registry | None = None, target: str | None = None) -> list[list[str]]:
     """Every GMR sequence the verbs allow (one candidate per verb), keeping those that chain.
 
-    One sequence for "Pick up a red cup and place it on the shelf."; two for "Open the
-    fridge." (prismatic or revolute) — the encoder's trajectory fit picks between them.
+    ``target`` is the kind of thing the instruction acts on (:func:`target_kind`): a verb's
+    candidates whose tasks cannot act on it are dropped first (``TaskSpec.applies_to``), so a
+    plugin's "push" for free objects does not compete with "push the drawer closed".  One
+    sequence for "Pick up a red cup and place it on the shelf."; two for "Open it." with no
+    known target (prismatic or revolute) — the encoder's trajectory fit picks between them.
     """
     registry = registry or get_registry()
     out: list[list[str]] = []
-    for combo in itertools.product(*(m.candidates for m in matches)):
+    per_verb = []
+    for m in matches:
+        fitting = [c for c in m.candidates if _applicable(c, registry, target)]
+        if fitting:  # a verb none of whose tasks can act on the target does not describe it
+            per_verb.append(fitting)
+    if not per_verb:
+        return []
+    for combo in itertools.product(*per_verb):
         seq = merge_sequences(list(combo))
         if seq not in out and all(t in registry.tasks for t in seq) and _chains(seq, registry):
             out.append(seq)

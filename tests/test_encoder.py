@@ -116,12 +116,36 @@ def test_wipe_plane(tmp_path, kitchen):
     assert 0.05 < np.ptp(uv[:, 0]) <= max(area.size[:2]) + 0.01  # real strokes, inside the area the person was asked to wipe
 
 
-def test_open_is_disambiguated_by_the_trajectory(tmp_path, kitchen):
+def test_open_is_disambiguated_by_what_is_opened(tmp_path, kitchen):
+    """The scene knows the fridge door turns and the drawer slides: one candidate each."""
     _, enc = encode(tmp_path, "open-fridge", 5, kitchen)
-    assert len(enc.detected.candidates) == 2
-    assert enc.detected.sequence[1:3] == ["OR-RV", "RV-RV"]
+    assert enc.detected.candidates == [["grasp", "OR-RV", "RV-RV", "release"]]
     _, enc = encode(tmp_path, "open-drawer", 5, kitchen)
-    assert enc.detected.sequence[1:3] == ["OP-PR", "PR-PR"]
+    assert enc.detected.candidates == [["grasp", "OP-PR", "PR-PR", "release"]]
+
+
+@pytest.mark.parametrize("op, expected", [("open-fridge", ["OR-RV", "RV-RV"]), ("open-drawer", ["OP-PR", "PR-PR"])])
+def test_open_of_an_unknown_target_is_disambiguated_by_the_trajectory(tmp_path, kitchen, op, expected):
+    """Without knowing the target's kind, both readings of "open" are scored on the one fit
+    scale, and the hand's path picks the right one."""
+    from lfo_bt.encoder.grasp import GraspDetector
+    from lfo_bt.encoder.segment import EncoderContext
+    from lfo_bt.encoder.tasks import TaskDetector
+    from lfo_bt.plugins import get_registry
+
+    syn, _ = encode(tmp_path, op, 5, kitchen)
+    demo = read_recording(tmp_path / f"{op}-5.json", kitchen)
+    events = GraspDetector(kitchen).detect(demo)
+
+    def context(seq, segs):
+        return EncoderContext(demo=demo, environment=kitchen, target=events.target, hand=events.hand,
+                              grasp_frame=events.grasp_frame, release_frame=events.release_frame,
+                              manipulation=(events.grasp_pause[1], events.release_pause[0]), sequence=tuple(seq))
+
+    detected = TaskDetector(get_registry(), environment=None).detect(demo, events, context)
+    assert len(detected.candidates) == 2
+    assert detected.sequence[1:3] == expected
+    assert max(detected.scores) > min(detected.scores) + 1.0  # not a coin toss
 
 
 def test_encode_cli_writes_a_valid_task_model(tmp_path, capsys):

@@ -8,7 +8,6 @@ checks as ``lfo-bt validate`` and writes it atomically; prints what it found.
 from __future__ import annotations
 
 import argparse
-import math
 
 __all__ = ["register", "run", "summary"]
 
@@ -23,28 +22,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _v(x) -> str:
-    return "(" + ", ".join(f"{c:+.2f}" for c in x) + ")"
-
-
 def _skill_line(task) -> str:
-    s = task.skill
-    t = task.type
-    if t == "grasp":
-        attrs = " ".join(s.attributes.values())
-        return f"{s.hand} hand, {s.grasp_type} grasp of the {(attrs + ' ') if attrs else ''}{s.object} at {s.location}"
-    if t == "release":
-        return f"at {s.location}"
-    if t == "NC-NC":
-        return f"{len(s.waypoints)} waypoints {_v(s.waypoints[0])} → {_v(s.waypoints[-1])} m"
-    if t == "PC-PC":
-        return f"plane normal {_v([-c for c in s.axis])}, {len(s.trajectory)}-point stroke, press {s.force:.0f} N"
-    if t == "PR-PR":
-        return f"line {_v(s.axis)}, {s.distance * 100:.1f} cm"
-    if t == "RV-RV":
-        return (f"hinge {_v(s.hinge_axis)} through {_v(s.center)} m, radius {s.radius * 100:.1f} cm, "
-                f"angle {math.degrees(s.angle):.0f}°")
-    return f"force axis {_v(s.axis)}, {s.force:.0f} N"
+    """The skill's summary fields, as its model declares them (:mod:`lfo_bt.model.display`)."""
+    from lfo_bt.model.display import describe
+
+    return ", ".join(f"{name} {value}" for name, value in describe(task.skill, summary=True))
 
 
 def summary(enc) -> str:

@@ -4,12 +4,12 @@ skill parameters (rounded, with units) and a summary of the demonstrated posture
 from __future__ import annotations
 
 import argparse
-import math
 from collections import Counter
 
 from rich.console import Console
 from rich.tree import Tree
 
+from lfo_bt.model.display import describe
 from lfo_bt.model.taskmodel import Task, load_task_model
 
 
@@ -19,32 +19,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _fmt(value: object) -> str:
-    if isinstance(value, float):
-        return f"{value:.3g}"
-    if isinstance(value, (tuple, list)):
-        if value and all(isinstance(v, (tuple, list)) for v in value):
-            return f"{len(value)} points"
-        return "(" + ", ".join(_fmt(v) for v in value) + ")"
-    if isinstance(value, dict):
-        return ", ".join(f"{k}={v}" for k, v in value.items()) or "-"
-    return str(value)
-
-
-_UNITS = {"force": " N", "radius": " m", "distance": " m"}
-
-
 def skill_lines(task: Task) -> list[str]:
-    """Key skill parameters of a task, one ``name = value unit`` each."""
-    parts = []
-    for name, value in task.skill.model_dump(exclude={"frame"}).items():
-        if name == "angle":
-            parts.append(f"angle = {math.degrees(value):.1f}°")
-        else:
-            parts.append(f"{name} = {_fmt(value)}{_UNITS.get(name, '')}")
-    if task.skill.frame != "world":
-        parts.append(f"frame = {task.skill.frame}")
-    return parts
+    """The displayed skill parameters of a task, one ``name = value unit`` each, as its skill
+    model declares them (:mod:`lfo_bt.model.display`)."""
+    return [f"{name} = {value}" for name, value in describe(task.skill)]
 
 
 def _posture_summary(task: Task) -> str | None:

@@ -6,12 +6,15 @@ from __future__ import annotations
 import argparse
 
 from lfo_bt.errors import BadInput
-from lfo_bt.verbs import find_verbs, gmr_sequences, tokenize
+from lfo_bt.scene import load_environment
+from lfo_bt.verbs import find_verbs, gmr_sequences, named_target, target_kind, tokenize
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("verbs", help="find task verbs in an instruction", description=__doc__)
     p.add_argument("text", nargs="+", help="the instruction, e.g. 'Pick up a red cup and place it on the shelf.'")
+    p.add_argument("--scene", default="kitchen", help="scene whose objects and articulations the instruction may name "
+                   "(default: kitchen); 'none' for no scene")
     p.set_defaults(func=run)
 
 
@@ -25,9 +28,15 @@ def run(args: argparse.Namespace) -> int:
     for m in matches:
         cands = " or ".join("-".join(_states(s)) for s in m.candidates)
         print(f"{m.word!r} ({m.lemma}) at {m.start}: {cands}")
-    seqs = gmr_sequences(matches)
+    env = None if args.scene == "none" else load_environment(args.scene)
+    target = named_target(text, env)
+    kind = target_kind(target, env)
+    if target is not None:
+        print(f"target: {target} ({kind})")
+    seqs = gmr_sequences(matches, target=kind)
     if not seqs:
-        raise BadInput("instruction", "the verbs' task sequences do not chain into one GMR operation")
+        raise BadInput("instruction", "the verbs' task sequences do not chain into one GMR operation"
+                       + (f" on {target} ({kind})" if target else ""))
     for s in seqs:
         print("GMR:", ", ".join(s))
     return 0

@@ -45,7 +45,7 @@ def encode_demonstration(demo: Demonstration, environment: EnvironmentModel | No
     """Encode one demonstration into a validated task-model document (one GMR operation)."""
     registry = registry or get_registry()
     posture = posture or PostureEncoder()
-    detector = TaskDetector(registry)
+    detector = TaskDetector(registry, environment)
     detector.verbs(demo)  # an instruction without a known verb is refused before any geometry
     events = GraspDetector(environment).detect(demo)
 

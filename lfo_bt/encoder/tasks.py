@@ -22,9 +22,10 @@ from lfo_bt.encoder.grasp import GraspEvents
 from lfo_bt.encoder.segment import EncoderContext, Segment
 from lfo_bt.errors import BadInput
 from lfo_bt.model.demonstration import Demonstration
+from lfo_bt.model.environment import EnvironmentModel
 from lfo_bt.model.states import GRASP, RELEASE
 from lfo_bt.plugins import Registry
-from lfo_bt.verbs import VerbMatch, find_verbs, gmr_sequences, tokenize
+from lfo_bt.verbs import VerbMatch, find_verbs, gmr_sequences, target_kind, tokenize
 from lfo_bt.tasks import TRANSITION_TRAVEL_M
 
 __all__ = ["TaskDetector", "DetectedTasks", "TRANSITION_M", "layout_segments", "transition_cuts", "transition_length"]
@@ -106,8 +107,9 @@ def layout_segments(sequence: list[str], events: GraspEvents, registry: Registry
 class TaskDetector:
     """Verbs → candidate sequences → the one the hand trajectory fits best."""
 
-    def __init__(self, registry: Registry):
+    def __init__(self, registry: Registry, environment: EnvironmentModel | None = None):
         self.registry = registry
+        self.environment = environment  #: tells what the target is (a free object, a door, a drawer)
 
     def verbs(self, demo: Demonstration) -> list[VerbMatch]:
         text = demo.instruction.text
@@ -126,7 +128,8 @@ class TaskDetector:
     def detect(self, demo: Demonstration, events: GraspEvents, make_context) -> DetectedTasks:
         """``make_context(sequence, segments)`` builds the :class:`EncoderContext` for fits."""
         verbs = self.verbs(demo)
-        candidates = gmr_sequences(verbs, self.registry)
+        kind = "free" if events.target.kind == "object" else target_kind(events.target.name, self.environment)
+        candidates = gmr_sequences(verbs, self.registry, target=kind)
         if not candidates:
             said = ", ".join(f"{v.lemma}: {' or '.join('-'.join(c) for c in v.candidates)}" for v in verbs)
             raise BadInput(demo.sensor.source, [("lfo_bt.instruction", f"the verbs do not chain into one grasp-"
@@ -137,10 +140,9 @@ class TaskDetector:
             segs = layout_segments(seq, events, self.registry)
             ctx: EncoderContext = make_context(seq, segs)
             total = 0.0
-            if len(candidates) > 1:
-                for seg in segs[1:-1]:
-                    score = self.registry.pm.hook.lfo_bt_fit_score(task_type=seg.task_type, segment=seg, context=ctx)
-                    total += float(score) if score is not None else 0.0
+            for seg in segs[1:-1]:  # every candidate is scored, on the one scale (lfo_bt.skills.encoding.fit_score)
+                score = self.registry.pm.hook.lfo_bt_fit_score(task_type=seg.task_type, segment=seg, context=ctx)
+                total += float(score) if score is not None else 0.0
             scores.append(total)
             laid.append(segs)
         best = int(np.argmax(scores))

@@ -58,7 +58,7 @@ def _unit(v: tuple[float, float, float]) -> tuple[float, float, float]:
 
 
 UnitVec3 = Annotated[Vec3, AfterValidator(_unit)]
-Force = Annotated[float, Field(ge=0.0, allow_inf_nan=False, description="force magnitude on the axis [N]")]
+Force = Annotated[float, Field(ge=0.0, allow_inf_nan=False, description="force magnitude on the axis [N]", json_schema_extra={"unit": "N"})]
 
 
 class SkillParameters(BaseModel):
@@ -66,7 +66,7 @@ class SkillParameters(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    frame: Frame = Field(default="world", description="frame of every point and vector below")
+    frame: Frame = Field(default="world", description="frame of every point and vector below", json_schema_extra={"summary": False})
 
 
 # --- Table II: grasp and release -----------------------------------------------------------
@@ -79,7 +79,7 @@ class GraspSkill(SkillParameters):
     """Table II, grasp: filled by the daemon. The grasp *position* is computed on site."""
 
     object: str = Field(min_length=1, description="target object name, as in the environment model")
-    attributes: dict[str, str] = Field(default_factory=dict, description="spoken attributes, e.g. {'color': 'red'}")
+    attributes: dict[str, str] = Field(default_factory=dict, description="spoken attributes, e.g. {'color': 'red'}", json_schema_extra={"summary": False})
     grasp_type: GraspType = "power"
     hand: Literal["right", "left"] = Field(description="manipulating hand (the demonstrator's own)")
     location: str = Field(min_length=1, description="grasp location: a semantic area of the environment model")
@@ -97,14 +97,14 @@ class ReleaseSkill(SkillParameters):
 class WaypointsSkill(SkillParameters):
     """NC-NC: the hand's path as spatially discretized waypoints [m]."""
 
-    waypoints: list[Vec3] = Field(min_length=2, description="hand positions along the path [m]")
+    waypoints: list[Vec3] = Field(min_length=2, description="hand positions along the path [m]", json_schema_extra={"unit": "m"})
 
 
 # --- Table I: force goal ---------------------------------------------------------------------
 
 
 class _AxisForceSkill(SkillParameters):
-    axis: UnitVec3 = Field(description="unit direction of the force the hand applies on the object")
+    axis: UnitVec3 = Field(description="unit direction of the force the hand applies on the object", json_schema_extra={"unit": "unit"})
     force: Force = DEFAULT_FORCE_N
 
 
@@ -122,10 +122,10 @@ class AttachingAxisSkill(_AxisForceSkill):
 class PlaneSkill(SkillParameters):
     """PC-PC: a trajectory in the maintained 2-D plane, pressed along the surface normal."""
 
-    origin: Vec3 = Field(description="plane origin, where the stroke starts [m]")
-    plane_axes: tuple[UnitVec3, UnitVec3] = Field(description="orthonormal in-plane axes (u, v)")
-    trajectory: list[Vec2] = Field(min_length=2, description="hand path in plane coordinates (u, v) [m]")
-    axis: UnitVec3 = Field(description="force direction: into the surface (−normal)")
+    origin: Vec3 = Field(description="plane origin, where the stroke starts [m]", json_schema_extra={"unit": "m"})
+    plane_axes: tuple[UnitVec3, UnitVec3] = Field(description="orthonormal in-plane axes (u, v)", json_schema_extra={"unit": "unit", "summary": False})
+    trajectory: list[Vec2] = Field(min_length=2, description="hand path in plane coordinates (u, v) [m]", json_schema_extra={"unit": "m"})
+    axis: UnitVec3 = Field(description="force direction: into the surface (−normal)", json_schema_extra={"unit": "unit"})
     force: Force = DEFAULT_FORCE_N
 
     @model_validator(mode="after")
@@ -139,18 +139,18 @@ class PlaneSkill(SkillParameters):
 class LineSkill(SkillParameters):
     """PR-PR: a 1-D distance along a line; force allowed only in the plane orthogonal to it."""
 
-    origin: Vec3 = Field(description="hand position at the start [m]")
-    axis: UnitVec3 = Field(description="line direction (normal of the force plane)")
-    distance: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = Field(description="travel along axis [m]")
+    origin: Vec3 = Field(description="hand position at the start [m]", json_schema_extra={"unit": "m", "summary": False})
+    axis: UnitVec3 = Field(description="line direction (normal of the force plane)", json_schema_extra={"unit": "unit"})
+    distance: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = Field(description="travel along axis [m]", json_schema_extra={"unit": "m"})
     force: Force = DEFAULT_FORCE_N
 
 
 class ArcSkill(SkillParameters):
     """RV-RV: an arc (angle, radius) about a hinge; force toward the rotation centre."""
 
-    center: Vec3 = Field(description="a point on the hinge axis, level with the hand [m]")
-    hinge_axis: UnitVec3 = Field(description="rotation axis; the angle is signed by the right-hand rule")
-    radius: Annotated[float, Field(gt=0.0, allow_inf_nan=False)] = Field(description="hand distance from the axis [m]")
-    angle: Finite = Field(description="rotation of the hand about hinge_axis [rad]")
-    axis: UnitVec3 = Field(description="direction from the hand to the rotation centre at the start")
+    center: Vec3 = Field(description="a point on the hinge axis, level with the hand [m]", json_schema_extra={"unit": "m"})
+    hinge_axis: UnitVec3 = Field(description="rotation axis; the angle is signed by the right-hand rule", json_schema_extra={"unit": "unit"})
+    radius: Annotated[float, Field(gt=0.0, allow_inf_nan=False)] = Field(description="hand distance from the axis [m]", json_schema_extra={"unit": "m"})
+    angle: Finite = Field(description="rotation of the hand about hinge_axis [rad]", json_schema_extra={"unit": "rad"})
+    axis: UnitVec3 = Field(description="direction from the hand to the rotation centre at the start", json_schema_extra={"unit": "unit", "summary": False})
     force: Force = DEFAULT_FORCE_N

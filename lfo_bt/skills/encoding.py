@@ -36,7 +36,8 @@ __all__ = [
     "REST_WINDOW_FRAMES",
 ]
 
-#: Scale of trajectory residuals in fit scores [m]: a residual this large costs 1.
+#: The tracking error σ the fit scale assumes [m]: a hand path 1 cm RMS off a task's model
+#: costs ½.
 RESIDUAL_SCALE_M = 0.01
 REST_WINDOW_FRAMES = 7  #: a resting hand's position is the median of this many frames
 
@@ -47,8 +48,13 @@ def vec3(v: Sequence[float] | np.ndarray) -> tuple[float, float, float]:
 
 
 def residual_score(rms_m: float) -> float:
-    """The fit-score scale every daemon uses: −(RMS residual / :data:`RESIDUAL_SCALE_M`)²."""
-    return -((rms_m / RESIDUAL_SCALE_M) ** 2)
+    """The one scale every daemon's ``fit`` is on, so the detector can arbitrate between tasks
+    of different plugins: the mean log-likelihood per point of the hand path under the task's
+    geometric model with Gaussian tracking error σ = :data:`RESIDUAL_SCALE_M`, relative to a
+    perfect fit, −½ (RMS residual / σ)².  0 is a perfect fit (and the score of a task whose
+    model says nothing about the path's shape: a contact transition); a model with more free
+    parameters subtracts its prior cost on the same scale (an arc over a line: 0.5)."""
+    return -0.5 * (rms_m / RESIDUAL_SCALE_M) ** 2
 
 
 def _rest(ctx: EncoderContext, frame: int) -> np.ndarray:

@@ -17,6 +17,7 @@ class NcNcTask(TaskPlugin):
         verbs=VERBS,
         control="position",
         summary=__doc__.split(": ", 1)[1],
+        applies_to=("free",),
     )
 
 

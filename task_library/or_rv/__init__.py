@@ -17,6 +17,7 @@ class OrRvTask(TaskPlugin):
         verbs=VERBS,
         control="force",
         summary=__doc__.split(": ", 1)[1],
+        applies_to=("revolute",),
     )
 
 

@@ -20,6 +20,7 @@ class PrOpTask(TaskPlugin):
         verbs=VERBS,
         control="force",
         summary=__doc__.split(": ", 1)[1],
+        applies_to=("prismatic",),
     )
 
 

@@ -17,6 +17,7 @@ class PrPrTask(TaskPlugin):
         verbs=VERBS,
         control="hybrid",
         summary=__doc__.split(": ", 1)[1],
+        applies_to=("prismatic",),
     )
 
 

@@ -17,6 +17,7 @@ class RvRvTask(TaskPlugin):
         verbs=VERBS,
         control="hybrid",
         summary=__doc__.split(": ", 1)[1],
+        applies_to=("revolute",),
     )
 
 

@@ -14,7 +14,7 @@ MIN_POINTS = 5  #: fewer points of manipulation fit no circle
 RADIUS_RANGE_M = (0.08, 1.5)  #: a plausible hinge radius [m]
 MIN_SWEEP_RAD = math.radians(15)  #: a smaller sweep is no evidence of a hinge
 #: What an arc's extra parameters (centre, radius) must buy back over a line, on the residual scale.
-ARC_COMPLEXITY = 1.0
+ARC_COMPLEXITY = 0.5
 
 
 __all__ = ["encode", "fit"]

@@ -25,9 +25,9 @@ __all__ = ["PourSkill", "PourTask", "plugin"]
 class PourSkill(SkillParameters):
     """Skill parameters of ``pour`` (world frame)."""
 
-    axis: UnitVec3 = Field(description="rotation axis of the hand, through the grasp point")
-    angle: Annotated[float, Field(gt=0, le=math.pi, allow_inf_nan=False)] = Field(description="tilt [rad]")
-    hold: Annotated[float, Field(ge=0, le=30, allow_inf_nan=False)] = Field(default=1.0, description="time tilted [s]")
+    axis: UnitVec3 = Field(description="rotation axis of the hand, through the grasp point", json_schema_extra={"unit": "unit"})
+    angle: Annotated[float, Field(gt=0, le=math.pi, allow_inf_nan=False)] = Field(description="tilt [rad]", json_schema_extra={"unit": "rad"})
+    hold: Annotated[float, Field(ge=0, le=30, allow_inf_nan=False)] = Field(default=1.0, description="time tilted [s]", json_schema_extra={"unit": "s"})
 
 
 class PourTask(TaskPlugin):
@@ -39,6 +39,7 @@ class PourTask(TaskPlugin):
         verbs={"pour": (("PC-NC", "pour", "NC-PC"),), "tilt": (("PC-NC", "pour", "NC-PC"),)},
         control="position",
         summary="rotate the held object about an axis and back",
+        applies_to=("free",),
     )
 
     def behaviour(self, task: Any, context: Any) -> Any:
