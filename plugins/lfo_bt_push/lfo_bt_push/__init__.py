@@ -56,6 +56,7 @@ class PushTask(TaskPlugin):
         control="position",
         summary="slide a free object along its surface with the open hand (no grasp)",
         prehensile=False,
+        applies_to=("free",),
     )
 
     @hookimpl
