@@ -20,8 +20,9 @@ from lfo_bt.tasks import Check
 ROOT = Path(__file__).resolve().parents[1]
 FORBIDDEN = {"task_library", "plugins", "scenes", "robots"}
 #: What a task plugin may import: the declaration (``lfo_bt.tasks``, light, loaded with the
-#: registry), the pure models, and the skills API (heavy: imported by daemons and behaviours).
-PUBLIC = ("tasks", "model", "skills")
+#: registry), the pure models, the skills API (heavy: imported by daemons and behaviours), and
+#: the synthetic demonstrator's plan API (a plugin's ``lfo_bt_synthetic_demonstrations``).
+PUBLIC = ("tasks", "model", "skills", "synth")
 
 
 def _imports(path: Path) -> list[tuple[int, str]]:
@@ -52,7 +53,8 @@ def test_the_import_check_would_catch_a_lazy_import(tmp_path):
 
 def test_task_plugins_build_on_the_public_api_only():
     bad = []
-    for path in sorted((ROOT / "task_library").rglob("*.py")) + sorted((ROOT / "plugins" / "lfo_bt_pour").rglob("*.py")):
+    plugins = [ROOT / "task_library", ROOT / "plugins" / "lfo_bt_pour", ROOT / "plugins" / "lfo_bt_push"]
+    for path in [p for d in plugins for p in sorted(d.rglob("*.py"))]:
         for line, module in _imports(path):
             top = module.split(".")
             if top[0] == "lfo_bt" and len(top) > 1 and top[1] not in PUBLIC:

@@ -18,6 +18,7 @@ from lfo_bt.encoder.segment import EncoderContext, Segment
 from lfo_bt.errors import BadInput
 
 __all__ = [
+    "BadInput",
     "Segment",
     "EncoderContext",
     "PlaneFit",

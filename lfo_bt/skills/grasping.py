@@ -107,13 +107,20 @@ HANDLE_APPROACH_M = 0.16  #: [m] straight approach to a handle along the fingers
 HANDLE_HEIGHT_M = (0.09, 0.52)  #: grasp a bar this far above its lower end [m], at most this share of its length
 
 
+#: Where the closed Dex3 hand holds a cup's centre, in the palm frame [m] (measured: the
+#: fingers pull a cup from :data:`GRASP_POINT_CUP` 3.1 cm along the fingers and 0.6 cm toward
+#: the palm as they close).  The hand reaches the cup with this point on its centre, so closing
+#: leaves a resting cup where it stands instead of dragging it into the palm.
+HELD_CUP_POINT: dict[str, tuple[float, float, float]] = {"right": (0.054, 0.0456, 0.0), "left": (0.054, -0.0456, 0.0)}
+
+
 def grasp_point(ctx: DecoderContext, side: str, obj: str) -> tuple[float, float, float]:
     """The palm-frame tool point that holds ``obj``: where it was grasped, else a handle's
-    bar or a cup-like body's centre."""
+    bar or where the closed hand holds a cup-like body's centre."""
     held = ctx.tool_points.get((side, obj))
     if held is not None:
         return held
-    return tuple(HANDLE_POINT[side] if ctx.is_articulation(obj) else GRASP_POINT_CUP[side])
+    return tuple(HANDLE_POINT[side] if ctx.is_articulation(obj) else HELD_CUP_POINT[side])
 
 
 def _shoulder_xy(ctx: DecoderContext, side: str) -> np.ndarray:

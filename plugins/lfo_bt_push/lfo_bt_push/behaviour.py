@@ -32,7 +32,6 @@ from lfo_bt.skills import (
     TaskBehaviour,
     TaskFailure,
     WorldState,
-    grasp_point,
     line_poses,
 )
 
@@ -45,6 +44,11 @@ PUSH_SPEED = 0.4  #: share of the planner's limits while pushing
 BACK_OFF_M = 0.05  #: [m] after the push, back along −direction ...
 RISE_M = 0.06  #: ... then up
 PUSH_STEP_M = 0.005  #: [m] spacing of the push path's samples
+#: Where the pushed object's centre is at contact, in the palm frame [m]: along the open
+#: fingers' middle, a cup's radius plus the palm's half thickness off its face (the y sign is
+#: the palm normal's).  Measured on the G1's Dex3: contact at 4.8 cm from the palm origin.
+CONTACT_ALONG_M = 0.085
+CONTACT_OFF_M = 0.05
 #: The idle hand is in the way when its palm is this close (horizontally) to the object's
 #: path and lower than this above the surface [m]: it is lifted by IDLE_LIFT_M first.
 IDLE_CLEARANCE_M = 0.16
@@ -96,7 +100,7 @@ class PushBehaviour(TaskBehaviour):
         surface_z = area.center[2] - area.size[2] / 2
         start = np.asarray(ctx.world().objects[obj].position, float)
         target = start + s.distance * d
-        point = grasp_point(ctx, side, obj)  # where the object's centre is when it touches the palm
+        point = (CONTACT_ALONG_M, CONTACT_OFF_M * float(PALM_NORMAL[side][1]), 0.0)  # the object's centre at contact
         ctx.active_hand = side
         ctx.command_hand(side, 0.0)
         at = np.array([start[0], start[1], surface_z + PUSH_HEIGHT_M])

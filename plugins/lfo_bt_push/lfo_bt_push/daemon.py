@@ -11,8 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lfo_bt.errors import BadInput
-from lfo_bt.skills.encoding import EncoderContext, Segment, area_near, fit_line, residual_score, unit, vec3
+from lfo_bt.skills.encoding import BadInput, EncoderContext, Segment, area_near, fit_line, residual_score, unit, vec3
 
 from lfo_bt_push import PushSkill
 
