@@ -79,6 +79,8 @@ class DecoderContext:
         self.last_released: str | None = None
         self.grasp_positions: dict[str, np.ndarray] = {}  #: object → where it was grasped [m]
         self.tool_points: dict[tuple[str, str], tuple[float, float, float]] = {}  #: (hand, object) → palm-frame point holding it
+        #: (hand, object) → the direction the hand came in to grasp it, palm frame (a release backs out the other way)
+        self.grasp_approaches: dict[tuple[str, str], tuple[float, float, float]] = {}
         self.failures: list[tuple[str, str]] = []
         self.planned: list[tuple[str, float, float]] = []  #: (what, toppra duration, executed duration) [s]
         self.notes: dict[str, Any] = {}  #: per-run measurements tasks leave for the report

@@ -23,7 +23,7 @@ import numpy as np
 from lfo_bt.errors import PlanningError, TaskFailure
 from lfo_bt.motion.ik import GRASP_POINT_BAR, GRASP_POINT_CUP, PALM_NORMAL, HandTarget, PostureTarget
 from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, SEGMENT_POINT_FRAMES
-from lfo_bt.motion.primitives import rotation_about
+from lfo_bt.motion.primitives import line_poses, rotation_about
 
 if TYPE_CHECKING:
     from lfo_bt.decoder.context import DecoderContext
@@ -272,6 +272,8 @@ def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda
         raise TaskFailure(r.reason)
     ctx.held[side] = s.object
     ctx.tool_points[(side, s.object)] = plan.p_palm_tool
+    R = ctx.tool_pose(side, (0.0, 0.0, 0.0))[:3, :3]
+    ctx.grasp_approaches[(side, s.object)] = tuple(float(x) for x in R.T @ plan.approach)
     ctx.active_hand = side
     ctx.grasp_positions[s.object] = np.asarray(ctx.world().objects[s.object].position if s.object in ctx.world().objects else plan.T_goal[:3, 3], float)
     progress(r.reason)
@@ -289,6 +291,12 @@ RELEASE_BACK_M = 0.10  #: then back along the fingers [m]
 HANDLE_BACK_M = 0.05  #: off a handle: back along the fingers after the sideways step [m]
 HANDLE_STRAIGHT_BACK_M = 0.06  #: off a handle, the last way out: straight back [m]
 RELEASE_TIMEOUT_S = 1.5  #: the fingers must have left the object within this [s]
+#: A free object is let go while the hand backs out this far the way it came in [m], the
+#: fingers opening in step with the hand's measured travel: a closed Dex3 hand holds a cup
+#: in the wedge between thumb and palm, and opening in place squeezed it 1.1 cm out along
+#: the fingers (the release dragged what it let go of).
+OPEN_BACK_M = 0.03
+OPEN_SPEED = 0.15  #: share of the planner's limits while opening and backing out
 RETREAT_SPEED = 0.7  #: share of the planner's limits while retreating
 
 
@@ -307,9 +315,34 @@ def open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float = 
     return moved
 
 
+def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
+    """Open the hand while it backs out :data:`OPEN_BACK_M` opposite to the way it came in
+    to grasp ``obj``, the closure tied to the measured travel (blocked arm: the hand stays
+    closed, and the plain release after this opens it)."""
+    approach = ctx.grasp_approaches.get((side, obj))
+    if approach is None or abs(approach[2]) > 0.5:  # a flat object taken from above: lifting off would carry it
+        return
+    c0 = ctx.world().hands[side].closure
+    T0 = ctx.tool_pose(side, (0.0, 0.0, 0.0))
+    back = -(T0[:3, :3] @ np.asarray(approach, float))
+    T1 = T0.copy()
+    T1[:3, 3] += OPEN_BACK_M * back
+    start = np.asarray(ctx.world().palms[side][:3, 3], float)
+
+    def opening(w) -> None:
+        travel = float((np.asarray(w.palms[side][:3, 3]) - start) @ back)
+        ctx.command_hand(side, c0 * float(np.clip(1.0 - travel / OPEN_BACK_M, 0.0, 1.0)))
+        return None
+
+    Q = ctx.plan(side, line_poses(T0, T1, 0.002)[1:], (0.0, 0.0, 0.0), what="open, backing out", tolerance=0.002)
+    ctx.execute(Q, "open, backing out", guard=opening, speed=OPEN_SPEED, settle=0.1)
+
+
 def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, progress: Progress) -> None:
     body = ctx.body_of(obj)
     progress(f"letting go of {obj}")
+    if not ctx.is_articulation(obj):
+        _open_backing_out(ctx, side, obj)
     r = ctx.primitives.release(side, body, timeout=RELEASE_TIMEOUT_S)
     if not r and ctx.world().hands[side].thumb_and_finger(body):
         raise TaskFailure(r.reason)
