@@ -146,27 +146,39 @@ def test_an_open_hand_pushes_the_cup_10_cm(registry):
 
 @pytest.mark.sim
 def test_synth_encode_show_run_round_trip_through_the_installed_plugin(tmp_path, registry):
+    """The CLI verbs see the installed plugin (``synth`` its demonstrator, ``encode`` its daemon,
+    ``show`` its units); the encoded model then runs in MuJoCo elsewhere than it was shown."""
+    from lfo_bt.decoder import execute
+
     env = _installed(tmp_path)
 
     def lfo(*args: str) -> subprocess.CompletedProcess:
         return subprocess.run([sys.executable, "-m", "lfo_bt", *args], capture_output=True, text=True, timeout=600, env=env)
 
-    demo, model, report = tmp_path / "d.json", tmp_path / "t.json", tmp_path / "r.json"
-    listed = lfo("synth", "--list")
-    assert "push-cup" in listed.stdout and "lfo_bt_push" in listed.stdout, listed.stderr
-    assert lfo("synth", "push-cup", "--seed", "3", "-o", str(demo)).returncode == 0
+    demo, model = tmp_path / "d.json", tmp_path / "t.json"
+    syn = lfo("synth", "push-cup", "--seed", "3", "-o", str(demo))
+    assert syn.returncode == 0 and "→ push" in syn.stdout, syn.stderr
     enc = lfo("encode", str(demo), "-o", str(model))
     assert enc.returncode == 0, enc.stderr
     assert "distance" in enc.stdout and " m" in enc.stdout  # the summary shows the skill with its units
+    shown = lfo("show", str(model))
+    assert shown.returncode == 0 and "distance = " in shown.stdout and " m" in shown.stdout, shown.stderr
     doc = load_task_model(model, registry)
     assert [t.type for t in doc.operations[0].tasks] == ["push"]
     skill = doc.operations[0].tasks[0].skill
     assert (skill.object, skill.hand) == ("cup", "right") and 0.07 < skill.distance < 0.15
-    shown = lfo("show", str(model))
-    assert shown.returncode == 0 and "distance = " in shown.stdout and " m" in shown.stdout, shown.stderr
-    r = lfo("run", str(model), "--randomize", "--seed", "4", "--report", str(report), "--display", "quiet")
-    rep = json.loads(report.read_text())
-    assert r.returncode == 0, rep.get("reason")
-    cup = rep["world"]["objects"]["cup"]
-    assert np.linalg.norm((np.asarray(cup["position"]) - _target(registry, 4, skill))[:2]) < 0.02
+    target = _target(registry, 4, skill)
+    ex = execute(doc, registry.backend("mujoco")("kitchen", seed=4, randomize=True), display="quiet", registry=registry)
+    assert ex.result.outcome == "success", ex.result.reason
+    cup = ex.report["world"]["objects"]["cup"]
+    assert np.linalg.norm((np.asarray(cup["position"]) - target)[:2]) < 0.02
     assert cup["tilt_deg"] < 15
+
+
+def test_synth_lists_what_it_can_demonstrate_and_refuses_the_rest(capsys):
+    from lfo_bt.cli import main
+
+    assert main(["synth", "--list"]) == 0
+    out = capsys.readouterr().out
+    assert "pick-carry-place-cup" in out and "built in" in out
+    assert main(["synth"]) == 2 and "--list" in capsys.readouterr().err

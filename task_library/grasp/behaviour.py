@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-
+import math
 from dataclasses import dataclass
 
 from lfo_bt.skills import Check, DecoderContext, Displacement, Task, TaskBehaviour, WorldState, reach_and_grasp
@@ -26,5 +26,11 @@ def behaviour(task: Task, context: DecoderContext) -> GraspBehaviour:
 
 
 def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
-    """The object is held: pinched by the thumb and an opposing finger."""
-    return context.holding(task.skill.hand, task.skill.object)
+    """The object is held: pinched by the thumb and an opposing finger.  The reason also
+    says how far the grasp moved it (``outcome``; the figures are in ``notes["grasp"]``)."""
+    held = context.holding(task.skill.hand, task.skill.object)
+    if not isinstance(outcome, GraspOutcome) or outcome.moved is None:
+        return held
+    m = outcome.moved
+    moved = f"{math.degrees(m.moved):.1f}°" if m.unit == "rad" else f"{m.moved * 1000:.0f} mm"
+    return Check(held.ok, f"{held.reason}; the grasp moved it {moved}")
