@@ -28,6 +28,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--video", metavar="FILE", help="render the run offscreen to an MP4")
     p.add_argument("--force", type=float, metavar="N", help="override every task's force magnitude [N]")
     p.add_argument("--viewer", action="store_true", help="watch in the MuJoCo viewer (needs a display), at real time")
+    p.add_argument("--posture-weight", type=float, default=0.1, metavar="W",
+                   help="weight of the demonstrated arm posture in the IK (0: ignore it; default 0.1)")
     p.add_argument("--max-time", type=float, default=120.0, metavar="S", help="give up after S seconds of robot time")
     p.add_argument("--display", choices=["auto", "live", "lines", "quiet"], default="auto", help="tree display (auto: live on a TTY)")
     p.set_defaults(func=run)
@@ -37,6 +39,8 @@ def run(args: argparse.Namespace) -> int:
     doc = load_task_model(args.file)
     if args.force is not None and not (0.0 <= args.force <= 200.0):
         raise BadInput("--force", f"{args.force} N is outside 0..200 N")
+    if not (0.0 <= args.posture_weight <= 10.0):
+        raise BadInput("--posture-weight", f"{args.posture_weight} is outside 0..10")
     if args.viewer and not os.environ.get("DISPLAY") and sys.platform.startswith("linux"):
         raise BadInput("--viewer", "no display (DISPLAY is not set); use --video FILE to render offscreen")
     for flag in ("report", "video"):
@@ -56,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
         if args.video:
             backend.start_recording(args.video)
         ex = execute(doc, backend, force=args.force, display=args.display, max_time=args.max_time,
-                     realtime=args.viewer, source=args.file)
+                     realtime=args.viewer, source=args.file, posture_weight=args.posture_weight)
         if args.video:
             backend.stop_recording()
     finally:

@@ -62,6 +62,10 @@ class TaskBehaviour(py_trees.behaviour.Behaviour):
         self.outcome = None
         self._ls = LockStep(self.run, self.name)
         self.context.running = self._ls
+        watch = getattr(self.context, "posture_watch", None)
+        if watch is not None:  # the manipulating arm: the grasp's hand, then the one holding
+            side = getattr(self.task.skill, "hand", None) or self.context.active_hand
+            watch.begin(self.name, self.task, side)
 
     def update(self) -> Status:
         """One tick: the script runs one control period.  RUNNING while it has more to do;
@@ -72,6 +76,9 @@ class TaskBehaviour(py_trees.behaviour.Behaviour):
         if not done:
             return Status.RUNNING
         self.context.running = None
+        watch = getattr(self.context, "posture_watch", None)
+        if watch is not None:
+            watch.end()
         err = self._ls.error
         if err is None:
             return Status.SUCCESS

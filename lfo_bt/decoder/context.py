@@ -20,9 +20,10 @@ from lfo_bt.backend import Backend, WorldState
 from lfo_bt.errors import PlanningError, TaskFailure
 from lfo_bt.model.posture import PostureSequence
 from lfo_bt.motion.ik import PostureTarget
-from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, limits_arrays
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, limits_arrays, load_kinematics
 from lfo_bt.motion.online import stop_trajectory
 from lfo_bt.decoder.bridge import LockStep, SteppedBackend
+from lfo_bt.decoder.posture_watch import PostureWatch
 from lfo_bt.motion.ik import HandTarget
 from lfo_bt.motion.primitives import Guard, PrimitiveResult, Primitives
 from lfo_bt.tasks import Check
@@ -69,6 +70,10 @@ class DecoderContext:
         self.acceleration_scale = acceleration_scale
         self.posture_weight = posture_weight  #: scale of the demonstrated posture's IK weight
         self.on_cycle = on_cycle  #: called after every control period (a disturbance in a test, a viewer's sync)
+        #: how closely the manipulating arm takes the demonstrated posture (``report.posture``);
+        #: its own kinematics instance, so measuring never disturbs the planner's
+        self.posture_watch = PostureWatch(load_kinematics(with_collisions=False))
+        self.posture_targeted: dict[str, bool] = {}  #: node label → the planner was given the demonstrated posture
         self.running: LockStep | None = None  #: the behaviour script being stepped now
         #: the backend as scripts see it: ``step()`` waits for the tree's next tick
         self.robot = SteppedBackend(backend, lambda: self.running, self.world, self.command_joints, self.command_hand)
@@ -108,6 +113,7 @@ class DecoderContext:
         k = int(np.argmax(over))
         if over[k] > self.max_limit_violation:
             self.max_limit_violation, self.worst_joint = float(over[k]), CONTROLLED_JOINTS[k]
+        self.posture_watch.sample(self.world())
         if self.on_cycle is not None:
             self.on_cycle(self)
 
@@ -241,6 +247,8 @@ class DecoderContext:
             postures = self.posture_targets(task.posture, side, len(path), task.t_end) if task is not None else []
         try:
             Q = self.plan(side, path, p_palm_tool, postures, what=what, **plan_kw)
+            if postures and self.running is not None:
+                self.posture_targeted[self.running.name] = True
         except PlanningError as exc:
             if not postures:
                 raise

@@ -22,6 +22,7 @@ from lfo_bt.decoder.monitor import TreeMonitor
 from lfo_bt.decoder.report import build_report
 from lfo_bt.decoder.runner import RunResult, run_tree
 from lfo_bt.errors import BadInput
+from lfo_bt.model.display import describe
 from lfo_bt.model.environment import EnvironmentModel
 from lfo_bt.model.taskmodel import TaskModelDocument
 
@@ -79,13 +80,14 @@ def execute(
     source: str = "task model",
     stream: Any = None,
     registry: Any = None,
+    posture_weight: float = 0.1,
 ) -> Execution:
     """Run ``doc`` on a freshly reset ``backend``; never raises for a robot failure.
 
     ``on_cycle(context)`` is called after every control period (a viewer's sync, a test's
     disturbance); ``registry`` overrides the installed plugins (tests)."""
     preflight(doc, backend.environment, source)
-    context = DecoderContext(backend, force_override=force, on_cycle=on_cycle)
+    context = DecoderContext(backend, force_override=force, on_cycle=on_cycle, posture_weight=posture_weight)
     root = build_tree(doc, context, registry)
     root.setup_with_descendants()
     monitor = TreeMonitor(root)
@@ -107,4 +109,9 @@ def execute(
             "final_joint_speed_max": float(np.max(np.abs([backend.world().joint_velocities[n] for n in CONTROLLED_JOINTS]))),
         },
     )
+    report["posture"] = context.posture_watch.report(context.posture_targeted)
+    report["tasks"] = [  # what each task was asked to do, in its skill model's own units
+        {"operation": i, "type": t.type, "skill": dict(describe(t.skill))}
+        for i, op in enumerate(doc.operations) for t in op.tasks
+    ]
     return Execution(result, report, context, monitor)
