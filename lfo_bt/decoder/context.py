@@ -247,7 +247,7 @@ class DecoderContext:
             postures = self.posture_targets(task.posture, side, len(path), task.t_end) if task is not None else []
         try:
             Q = self.plan(side, path, p_palm_tool, postures, what=what, **plan_kw)
-            if postures and self.running is not None:
+            if postures and self.running is not None and self.posture_weight > 0:
                 self.posture_targeted[self.running.name] = True
         except PlanningError as exc:
             if not postures:
