@@ -23,6 +23,7 @@ Example (see ``docs/testing-plugins.md``)::
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Any
@@ -31,7 +32,7 @@ import py_trees
 from py_trees.common import Status
 
 from lfo_bt.decoder.context import DecoderContext
-from lfo_bt.model.taskmodel import Task
+from lfo_bt.model.taskmodel import Task, load_task_model
 from lfo_bt.plugins import Registry, get_registry, make_plugin_manager
 from lfo_bt.tasks import Check
 from lfo_bt.testing.fake_backend import FakeBackend
@@ -47,6 +48,7 @@ __all__ = [
     "run_task",
     "run_tasks",
     "registry_with",
+    "example_tasks",
 ]
 
 #: Robot time after which :func:`tick` gives up on a behaviour still RUNNING [s].
@@ -126,6 +128,12 @@ def registry_with(*plugins: Any) -> Registry:
     reg = get_registry()
     missing = [p for p in plugins if not reg.pm.is_registered(p) and getattr(getattr(p, "spec", None), "type", None) not in reg.tasks]
     return make_plugin_manager(extra=missing) if missing else reg
+
+
+def example_tasks(path: str | os.PathLike[str], operation: int = 0, registry: Registry | None = None) -> list[Task]:
+    """The tasks of one operation of a task-model file (validated like ``lfo-bt run`` does):
+    realistic skill parameters and postures to test a plugin with."""
+    return list(load_task_model(path, registry).operations[operation].tasks)
 
 
 def make_task(type: str, registry: Registry | None = None, posture: Any = None, **skill: Any) -> Task:

@@ -54,7 +54,8 @@ rest height: its bottom is ``rest`` below its centre whatever its tilt.
 **Test hooks** (never called by a task; they are the disturbances a test scripts):
 :meth:`FakeBackend.lock` an articulation (it stops following the hand), :meth:`miss_next_grasp`
 (the next closing hand finds nothing), :meth:`remove_object`, :meth:`move_object` (someone
-moved it), :meth:`knock_out` (at a time, the object leaves the hand and falls).
+moved it), :meth:`remove_surface` (the table is gone), :meth:`knock_out` (at a time, the
+object leaves the hand and falls).  :meth:`holding` says what a hand grips, for assertions.
 
 :meth:`FakeBackend.render` draws a small top-down PNG (areas, objects, palms, handles);
 recording is a no-op (:meth:`stop_recording` returns None).
@@ -107,7 +108,7 @@ GRIP_FORCE_N = 10.0  #: [N] grip force at full commanded closure
 SURFACE_STIFFNESS_N_PER_M = 2000.0  #: [N/m] a surface's push on an object pressed into it (5 N at 2.5 mm)
 #: [m] an object whose bottom is at most this far below a surface is on it (pressed); deeper,
 #: the surface is taken to be above it (it was moved under a shelf, not onto it)
-SURFACE_CAPTURE_M = 0.03
+SURFACE_CAPTURE_M = 0.05
 OBJECT_MASS_KG = 0.2  #: [kg] every free object's mass (its weight is what it presses a surface with at rest)
 HANDLE_SLIP_M = 0.06  #: [m] the hand slips off a handle it has left by this much
 SETTLE_UPRIGHT_RAD = 0.5  #: an object landing tilted less than this settles upright
@@ -293,7 +294,7 @@ class FakeBackend:
 
                 self._nominal = get_scene(self._scene_name).environment(seed=seed, randomize=randomize)
         env = self._nominal
-        self.surfaces = self._custom_surfaces if self._custom_surfaces is not None else default_surfaces(env)
+        self.surfaces: list[Surface] = list(self._custom_surfaces) if self._custom_surfaces is not None else default_surfaces(env)
         self._t = 0.0
         self._q = {n: min(max(0.0, self._lower[n]), self._upper[n]) for n in self._joint_names}
         self._dq = {n: 0.0 for n in self._joint_names}
@@ -448,6 +449,12 @@ class FakeBackend:
                 self._grip[s] = None
         obj.position = np.asarray(position, float).copy()
         obj.velocity = np.zeros(3)
+
+    def remove_surface(self, name: str) -> None:
+        """Take a surface away (the table is gone): what rested on it falls to the next one below."""
+        if not any(s.name == name for s in self.surfaces):
+            raise KeyError(f"no surface {name!r}; surfaces: {', '.join(s.name for s in self.surfaces)}")
+        self.surfaces = [s for s in self.surfaces if s.name != name]
 
     def knock_out(self, side: HandSide, at_s: float) -> None:
         """At robot time ``at_s`` [s], whatever the ``side`` hand holds leaves it (and falls)."""
