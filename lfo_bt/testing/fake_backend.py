@@ -56,6 +56,8 @@ rest height: its bottom is ``rest`` below its centre whatever its tilt.
 (the next closing hand finds nothing), :meth:`remove_object`, :meth:`move_object` (someone
 moved it), :meth:`remove_surface` (the table is gone), :meth:`knock_out` (at a time, the
 object leaves the hand and falls).  :meth:`holding` says what a hand grips, for assertions.
+A hook changes the world at once; a :class:`lfo_bt.decoder.context.DecoderContext`, which
+reads the world once per control period, sees it from its next period on.
 
 :meth:`FakeBackend.render` draws a small top-down PNG (areas, objects, palms, handles);
 recording is a no-op (:meth:`stop_recording` returns None).

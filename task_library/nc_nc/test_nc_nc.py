@@ -1,0 +1,49 @@
+"""NC-NC (carry), tick by tick on the fake backend: the demonstrated waypoints, re-anchored at
+the object, carried upright; the postcondition measures the end against the last waypoint."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from py_trees.common import Status
+
+from lfo_bt.testing import example_tasks, fake_context, make_task, run_task, run_tasks
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "pick-carry-place-cup.json"
+
+
+def _lifted(**backend_options):
+    grasp, lift, carry, *_ = example_tasks(EXAMPLE)
+    backend, ctx = fake_context("kitchen", **backend_options)
+    assert all(r.succeeded for r in run_tasks(ctx, [grasp, lift]))
+    return backend, ctx, carry
+
+
+def test_carry_takes_the_cup_along_the_waypoints_to_their_end():
+    backend, ctx, carry = _lifted()
+    touched = []
+    run = run_task(ctx, carry, on_tick=lambda i, c: touched.append(bool(c.world().object_contacts["cup"])))
+    assert run.log.runs_then(Status.SUCCESS, at_least=100), run.reason
+    assert run.check.ok, run.check.reason
+    cup = backend.world().objects["cup"]
+    end = np.asarray(carry.skill.waypoints[-1])
+    np.testing.assert_allclose(run.outcome.goal, end, atol=1e-9)  # the shift fades out: it ends where it was shown
+    assert np.linalg.norm(cup.position - end) < 0.01
+    assert np.degrees(cup.tilt) < 5  # upright all the way
+    assert not any(touched)  # never down on the table on the way
+
+
+def test_carry_starts_where_the_cup_is_and_still_ends_where_it_was_shown():
+    backend, ctx, carry = _lifted(object_positions={"cup": (0.30, 0.05, 0.785)})  # 3 cm off the demonstration's start
+    run = run_task(ctx, carry)
+    assert run.succeeded and run.check.ok, run.reason
+    assert np.linalg.norm(backend.world().objects["cup"].position - np.asarray(carry.skill.waypoints[-1])) < 0.01
+
+
+def test_a_waypoint_out_of_reach_fails_with_no_motion():
+    backend, ctx, carry = _lifted()
+    far = make_task("NC-NC", waypoints=[[0.27, 0.02, 0.93], [1.20, 0.02, 0.93]])
+    run = run_task(ctx, far)
+    assert run.log.final == Status.FAILURE and "carry cup: no motion" in run.reason
+    assert not run.check.ok
