@@ -20,8 +20,9 @@ from lfo_bt.tasks import Check
 ROOT = Path(__file__).resolve().parents[1]
 FORBIDDEN = {"task_library", "plugins", "scenes", "robots"}
 #: What a task plugin may import: the declaration (``lfo_bt.tasks``, light, loaded with the
-#: registry), the pure models, and the skills API (heavy: imported by daemons and behaviours).
-PUBLIC = ("tasks", "model", "skills")
+#: registry), the pure models, the skills API (heavy: imported by daemons and behaviours), and
+#: the fake backend and test doubles its tests run on (``lfo_bt.testing``).
+PUBLIC = ("tasks", "model", "skills", "testing")
 
 
 def _imports(path: Path) -> list[tuple[int, str]]:

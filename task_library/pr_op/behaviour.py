@@ -30,4 +30,6 @@ def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> C
     if name not in world.articulations:
         return Check(False, "no drawer held")
     a = world.articulations[name]
+    if a.kind != "prismatic":
+        return Check(False, f"{name} is not a drawer ({a.kind})")
     return Check(a.value - a.range[0] <= CLOSED_M, f"{name} at {a.value * 100:.1f} cm")

@@ -33,4 +33,6 @@ def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> C
     if name not in world.articulations:
         return Check(False, "no door held")
     a = world.articulations[name]
+    if a.kind != "revolute":
+        return Check(False, f"{name} is not a door ({a.kind})")
     return Check(a.value - a.range[0] <= CLOSED_RAD, f"{name} at {math.degrees(a.value):.1f}°")
