@@ -4,6 +4,7 @@ task model runs on it end to end — without physics, in about a second."""
 from __future__ import annotations
 
 import io
+import json
 import math
 
 import numpy as np
@@ -12,6 +13,7 @@ from PIL import Image
 
 from conftest import EXAMPLES
 from lfo_bt.backend import Backend
+from lfo_bt.cli import main
 from lfo_bt.decoder import execute
 from lfo_bt.model.environment import EnvironmentModel
 from lfo_bt.model.taskmodel import load_task_model
@@ -244,3 +246,11 @@ def test_a_cup_knocked_from_the_hand_fails_the_holding_guard():
     assert knocked and ex.result.outcome == "failure"
     assert "holding cup: lost" in ex.result.reason
     assert ex.report["world"]["objects"]["cup"]["position"][2] == pytest.approx(0.785, abs=1e-6)  # back on the table
+
+
+def test_lfo_bt_run_takes_the_fake_backend(tmp_path):
+    report = tmp_path / "r.json"
+    rc = main(["run", str(EXAMPLES / "open-drawer.json"), "--backend", "fake", "--display", "quiet", "--report", str(report)])
+    assert rc == 0
+    r = json.loads(report.read_text())
+    assert r["outcome"] == "success" and r["world"]["articulations"]["drawer"]["value"] > 0.18

@@ -60,7 +60,9 @@ A hook changes the world at once; a :class:`lfo_bt.decoder.context.DecoderContex
 reads the world once per control period, sees it from its next period on.
 
 :meth:`FakeBackend.render` draws a small top-down PNG (areas, objects, palms, handles);
-recording is a no-op (:meth:`stop_recording` returns None).
+recording is a no-op (:meth:`stop_recording` returns None).  Registered as backend ``fake``
+(entry point ``fake = "lfo_bt.testing.fake_backend"``): ``lfo-bt run FILE --backend fake``
+runs a task model on it in a second or two.
 """
 
 from __future__ import annotations
@@ -74,6 +76,7 @@ from typing import Literal
 
 import numpy as np
 
+from lfo_bt import hookimpl
 from lfo_bt.backend import ArticulationState, HandContact, HandSide, ObjectPose, WorldState, hand_closure
 from lfo_bt.model.environment import Articulation, EnvironmentModel, ObjectInfo
 from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, HAND_JOINTS, PALM_FRAME, SIDES, joint_limits, load_kinematics, pose_matrix
@@ -94,6 +97,7 @@ __all__ = [
     "SETTLE_UPRIGHT_RAD",
     "FINGER_RANGE_SHARE",
     "GRAVITY_M_S2",
+    "lfo_bt_register_backends",
 ]
 
 GRAVITY_M_S2 = 9.81
@@ -698,3 +702,9 @@ class FakeBackend:
             else:
                 out[o.name][s.name] = self.object_mass_kg * GRAVITY_M_S2
         return out
+
+
+@hookimpl
+def lfo_bt_register_backends(register) -> None:
+    """Offer the fake as backend ``fake`` (``lfo-bt run FILE --backend fake``)."""
+    register("fake", FakeBackend)
