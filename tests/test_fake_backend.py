@@ -20,7 +20,7 @@ from lfo_bt.model.taskmodel import load_task_model
 from lfo_bt.motion.ik import GRASP_POINT_BAR, GRASP_POINT_CUP
 from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, HAND_JOINTS, load_kinematics, pose_matrix
 from lfo_bt.testing import FakeBackend
-from lfo_bt.testing.fake_backend import CONTACT_CLOSURE, GRIP_FORCE_N, HANDLE_SLIP_M, OBJECT_MASS_KG, SURFACE_STIFFNESS_N_PER_M
+from lfo_bt.testing.fake_backend import GRIP_FORCE_N, HANDLE_SLIP_M, OBJECT_MASS_KG, SURFACE_STIFFNESS_N_PER_M
 
 REST_M = 0.045  #: the bench cup's centre above its pad [m]
 MOUNT = (0.0, 0.0, 0.793)

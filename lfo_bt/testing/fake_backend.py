@@ -78,7 +78,7 @@ import numpy as np
 
 from lfo_bt import hookimpl
 from lfo_bt.backend import ArticulationState, HandContact, HandSide, ObjectPose, WorldState, hand_closure
-from lfo_bt.model.environment import Articulation, EnvironmentModel, ObjectInfo
+from lfo_bt.model.environment import Articulation, EnvironmentModel
 from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, HAND_JOINTS, PALM_FRAME, SIDES, joint_limits, load_kinematics, pose_matrix
 
 __all__ = [
@@ -394,7 +394,7 @@ class FakeBackend:
             (c0, r0), (c1, r1) = px(c[:2] - s[:2] / 2), px(c[:2] + s[:2] / 2)
             draw.rectangle([min(c0, c1), min(r0, r1), max(c0, c1), max(r0, r1)], outline=(150, 150, 150))
         for j in self._joints.values():
-            c, r = px(self._bar(j, j.value)[len(self._bar(j, j.value)) // 2])
+            c, r = px(self._bar(j, j.value)[_HANDLE_SAMPLES // 2])
             draw.rectangle([c - 3, r - 3, c + 3, r + 3], fill=(90, 90, 200))
         for o in self._objects.values():
             if o.present:
