@@ -254,3 +254,35 @@ def test_lfo_bt_run_takes_the_fake_backend(tmp_path):
     assert rc == 0
     r = json.loads(report.read_text())
     assert r["outcome"] == "success" and r["world"]["articulations"]["drawer"]["value"] > 0.18
+
+
+def test_the_pinch_zone_holds_every_grasp_point_of_the_skills():
+    from lfo_bt.skills.grasping import FLAT_ALONG_M, FLAT_NORMAL_OFFSET_M
+    from lfo_bt.testing.fake_backend import PINCH_ZONE_M
+
+    for side, sign in (("right", 1.0), ("left", -1.0)):
+        flat = (FLAT_ALONG_M, sign * FLAT_NORMAL_OFFSET_M, 0.0)
+        for p in (GRASP_POINT_CUP[side], GRASP_POINT_BAR[side], flat):
+            x, y, z = p
+            (x0, x1), (y0, y1), (z0, z1) = PINCH_ZONE_M
+            assert x0 <= x <= x1 and y0 <= sign * y <= y1 and z0 <= z <= z1, (side, p)
+
+
+def test_tick_drives_py_trees_own_doubles_and_gives_up_on_a_runaway(bench):
+    import py_trees
+    from py_trees.common import Status
+
+    from lfo_bt.decoder.context import DecoderContext
+    from lfo_bt.testing import tick
+
+    ctx = DecoderContext(FakeBackend(bench))
+    t0 = ctx.time()
+    log = tick(py_trees.behaviours.TickCounter("three", 3, Status.SUCCESS), ctx)
+    assert log.statuses == [Status.RUNNING] * 3 + [Status.SUCCESS] and log.runs_then(Status.SUCCESS, at_least=3)
+    assert log.times[-1] - t0 == pytest.approx(4 * ctx.dt)  # one control period per tick
+    queue = py_trees.behaviours.StatusQueue("q", [Status.RUNNING, Status.FAILURE], eventually=None)
+    assert tick(queue, ctx).statuses == [Status.RUNNING, Status.FAILURE]
+    forever = py_trees.behaviours.Running("forever")
+    log = tick(forever, ctx, max_time_s=0.1)
+    assert log.final == Status.INVALID and forever.status == Status.INVALID
+    assert log.running_ticks == pytest.approx(0.1 / ctx.dt, abs=2) and not log.runs_then(Status.SUCCESS)

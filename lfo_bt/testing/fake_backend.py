@@ -84,6 +84,7 @@ from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, HAND_JOINTS, PALM_FRAME,
 __all__ = [
     "FakeBackend",
     "Surface",
+    "default_surfaces",
     "JOINT_LAG_S",
     "PINCH_ZONE_M",
     "GRASP_TOLERANCE_M",
@@ -464,6 +465,8 @@ class FakeBackend:
 
     def knock_out(self, side: HandSide, at_s: float) -> None:
         """At robot time ``at_s`` [s], whatever the ``side`` hand holds leaves it (and falls)."""
+        if side not in SIDES:
+            raise ValueError(f"side must be 'left' or 'right', not {side!r}")
         self._knocks.append((float(at_s), side))
 
     def holding(self, side: HandSide) -> str | None:
