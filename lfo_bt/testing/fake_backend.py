@@ -48,7 +48,8 @@ What it does **not** model: collisions of the robot with anything (an open hand 
 through objects, the arm through furniture; an open hand never touches anything), objects
 sliding or tipping in the hand, object–object contact, friction, the drawer carrying what
 lies in it, sideways contact with furniture (an object moved into a shelf's side passes
-through), torque limits, and time between control periods.  The object is a point with a
+through it, or — less than :data:`SURFACE_CAPTURE_M` below its top — is lifted onto it),
+torque limits, and time between control periods.  The object is a point with a
 rest height: its bottom is ``rest`` below its centre whatever its tilt.
 
 **Test hooks** (never called by a task; they are the disturbances a test scripts):
