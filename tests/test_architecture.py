@@ -21,8 +21,9 @@ ROOT = Path(__file__).resolve().parents[1]
 FORBIDDEN = {"task_library", "plugins", "scenes", "robots"}
 #: What a task plugin may import: the declaration (``lfo_bt.tasks``, light, loaded with the
 #: registry), the pure models, the skills API (heavy: imported by daemons and behaviours), and
-#: the synthetic demonstrator's plan API (a plugin's ``lfo_bt_synthetic_demonstrations``).
-PUBLIC = ("tasks", "model", "skills", "synth")
+#: the fake backend and test doubles its tests run on (``lfo_bt.testing``), and the synthetic
+#: demonstrator's plan API (a plugin's ``lfo_bt_synthetic_demonstrations``).
+PUBLIC = ("tasks", "model", "skills", "testing", "synth")
 
 
 def _imports(path: Path) -> list[tuple[int, str]]:
