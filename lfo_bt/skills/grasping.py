@@ -317,28 +317,20 @@ def open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float = 
 
 def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
     """Open the hand while it backs out :data:`OPEN_BACK_M` the way that frees the fingers —
-    off a free object opposite to the way the hand came in to grasp it, off a handle sideways
-    (−palm normal: backing along the fingers drags a drawer with the thumb) — the closure
+    off a free object opposite to the way the hand came in to grasp it, off a drawer's handle
+    sideways (−palm normal: backing along the fingers drags a drawer with the thumb) — the closure
     tied to the measured travel (a blocked arm keeps the hand closed; the plain release
     after this opens it)."""
     c0 = ctx.world().hands[side].closure
     T0 = ctx.tool_pose(side, (0.0, 0.0, 0.0))
     if ctx.is_articulation(obj):
-        back = -(T0[:3, :3] @ np.asarray(PALM_NORMAL[side], float))
-        # off a door's bar: minus the arc's tangent here, so backing off exerts nothing on the
-        # hinge (measured on open-fridge seed 1: 28 mm of handle travel instead of 41 mm; still
-        # more than it should be, see benchmarks/bench_release.py).  Off a
-        # drawer's bar straight along −normal (0.3 mm of drawer travel; projecting its rail
-        # out made it 13 mm)
-        art = ctx.environment.articulation(obj)
-        a = np.asarray(art.axis, float) / np.linalg.norm(art.axis)
-        along = np.cross(a, T0[:3, 3] - np.asarray(art.anchor, float)) if art.kind == "revolute" else np.zeros(3)
-        if np.linalg.norm(along) > 1e-6:
-            along = along / np.linalg.norm(along)
-            back = back - float(back @ along) * along
-        if np.linalg.norm(back) < 0.3:  # the palm faces along the joint's motion: no sideways way off
+        if ctx.environment.articulation(obj).kind != "prismatic":
+            # a door's bar: opening while backing off sideways (with or without the arc's
+            # tangent projected out) moved the door more on some seeds and left the hand on
+            # the bar on one (benchmarks/bench_release.py): doors keep the plain release
             return
-        back = back / np.linalg.norm(back)
+        # off a drawer's bar straight along −normal: 0.3 mm of drawer travel instead of 7.3 mm
+        back = -(T0[:3, :3] @ np.asarray(PALM_NORMAL[side], float))
     else:
         approach = ctx.grasp_approaches.get((side, obj))
         if approach is None or abs(approach[2]) > 0.5:  # a flat object taken from above: lifting off would carry it
