@@ -1,0 +1,83 @@
+"""Cyclone DDS plumbing: one participant on a chosen interface and domain, and the QoS we use.
+
+Why a module: the backend, the emulator, the e-stop verb, the benchmark and the tests must
+all configure DDS the same way.  ``network="lo"`` restricts Cyclone to loopback (no
+multicast, the only peer is 127.0.0.1) so test runs never leave the machine; any other name
+is the interface that reaches the robot (e.g. ``enp3s0`` on the 192.168.123.x network).
+A domain id per run keeps parallel runs apart (Unitree's robot uses domain 0).
+
+QoS: command and state streams are *reliable* on the writer side (a reliable writer matches
+readers of either kind — the robot's included) with keep-last history, and *best effort* on
+the reader side: a late sample of a 500 Hz stream is worth nothing, only the newest one is.
+The environment model is reliable and transient-local, so a backend that starts after the
+emulator still receives it.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Any
+
+from cyclonedds.core import Policy, Qos
+from cyclonedds.domain import Domain, DomainParticipant
+from cyclonedds.pub import DataWriter
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+from cyclonedds.util import duration
+
+__all__ = ["dds_config_xml", "DdsLink", "STREAM_WRITER_QOS", "STREAM_READER_QOS", "LATCHED_QOS"]
+
+STREAM_WRITER_QOS = Qos(Policy.Reliability.Reliable(duration(milliseconds=5)), Policy.History.KeepLast(1))
+STREAM_READER_QOS = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(64))
+LATCHED_QOS = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.Durability.TransientLocal, Policy.History.KeepLast(1))
+
+
+def dds_config_xml(network: str) -> str:
+    """A Cyclone DDS configuration bound to interface ``network`` (``lo``: loopback only)."""
+    if not network or any(c in network for c in "<>&\"'"):
+        raise ValueError(f"bad network interface name {network!r}")
+    if network == "lo":
+        discovery = "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>60</MaxAutoParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers>"
+        multicast = "<AllowMulticast>false</AllowMulticast>"
+    else:
+        discovery, multicast = "", ""
+    return (
+        "<CycloneDDS><Domain id=\"any\"><General>"
+        f"<Interfaces><NetworkInterface name=\"{network}\"/></Interfaces>{multicast}"
+        "</General>"
+        f"<Discovery>{discovery}</Discovery>"
+        "</Domain></CycloneDDS>"
+    )
+
+
+def interface_exists(network: str) -> bool:
+    """Whether the machine has a network interface called ``network`` (Linux)."""
+    return os.path.exists(f"/sys/class/net/{network}") or not os.path.isdir("/sys/class/net")
+
+
+@dataclass
+class DdsLink:
+    """A participant on ``domain`` bound to ``network``, with cached topics."""
+
+    network: str
+    domain: int
+    participant: DomainParticipant = field(init=False)
+    _topics: dict[str, Topic] = field(default_factory=dict, init=False)
+
+    def __post_init__(self) -> None:
+        if not (0 <= self.domain <= 232):
+            raise ValueError(f"DDS domain id {self.domain} is outside 0..232")
+        self._domain = Domain(self.domain, dds_config_xml(self.network))
+        self.participant = DomainParticipant(self.domain)
+
+    def topic(self, name: str, data_type: Any) -> Topic:
+        if name not in self._topics:
+            self._topics[name] = Topic(self.participant, name, data_type)
+        return self._topics[name]
+
+    def writer(self, name: str, data_type: Any, qos: Qos = STREAM_WRITER_QOS) -> DataWriter:
+        return DataWriter(self.participant, self.topic(name, data_type), qos=qos)
+
+    def reader(self, name: str, data_type: Any, qos: Qos = STREAM_READER_QOS) -> DataReader:
+        return DataReader(self.participant, self.topic(name, data_type), qos=qos)
