@@ -28,6 +28,7 @@ from typing import Literal, Protocol, runtime_checkable
 
 import numpy as np
 
+from lfo_bt.errors import TaskFailure
 from lfo_bt.model.environment import EnvironmentModel
 
 __all__ = [
@@ -39,6 +40,7 @@ __all__ = [
     "WorldState",
     "Backend",
     "hand_closure",
+    "RobotFault",
 ]
 
 HandSide = Literal["left", "right"]
@@ -57,6 +59,16 @@ def hand_closure(closure: float | str) -> float:
     if not math.isfinite(c):
         raise ValueError(f"hand closure must be finite, got {closure!r}")
     return min(max(c, 0.0), 1.0)
+
+
+class RobotFault(TaskFailure):
+    """The robot can no longer be commanded: its state went stale, a message failed its CRC,
+    or a soft e-stop braked it.  Raised by :meth:`Backend.step` / ``advance`` of a hardware
+    backend, which has already stopped the robot its own way; the caller must not try a stop
+    of its own (it would command a robot it cannot see).  Why in the protocol: a simulator
+    never fails between two steps, a robot does, and the control loop has to tell the two
+    kinds of failure apart.  :meth:`Backend.world` keeps answering with the last state known.
+    """
 
 
 @dataclass(frozen=True)
@@ -203,3 +215,8 @@ class Backend(Protocol):
     def close(self) -> None:
         """Release renderers and files."""
         ...
+
+    # Optional (a hardware backend): ``report() -> dict`` — what the run report should say
+    # about the link and the safety layer (clipped commands, lost packets, the stop); the
+    # decoder puts it under ``report["backend"]``.  ``step``/``advance`` may raise
+    # :class:`RobotFault`.

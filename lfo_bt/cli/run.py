@@ -1,4 +1,5 @@
-"""``lfo-bt run FILE``: execute a task model as a behaviour tree on the robot (MuJoCo).
+"""``lfo-bt run FILE``: execute a task model as a behaviour tree on the robot (MuJoCo, or a
+hardware backend such as ``g1-dds``).
 
 Shows the tree live (each node's status, elapsed robot time and feedback) on a terminal,
 or one line per status change when stdout is not a TTY.  Exit 0 when every task
@@ -12,7 +13,7 @@ import argparse
 import os
 import sys
 
-from lfo_bt.errors import BadInput
+from lfo_bt.errors import BadInput, TaskFailure
 from lfo_bt.model.taskmodel import load_task_model
 from lfo_bt.plugins import get_registry
 
@@ -30,7 +31,37 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--viewer", action="store_true", help="watch in the MuJoCo viewer (needs a display), at real time")
     p.add_argument("--max-time", type=float, default=120.0, metavar="S", help="give up after S seconds of robot time")
     p.add_argument("--display", choices=["auto", "live", "lines", "quiet"], default="auto", help="tree display (auto: live on a TTY)")
+    hw = p.add_argument_group("hardware backends (e.g. --backend g1-dds; see docs/hardware.md)")
+    hw.add_argument("--network", metavar="IFACE", help="network interface that reaches the robot (lo: an emulator on this machine)")
+    hw.add_argument("--domain", type=int, metavar="N", help="DDS domain id (the robot's is 0)")
+    hw.add_argument("--dry-run", action="store_true", help="print every command instead of sending it")
+    hw.add_argument("--backend-option", action="append", default=[], metavar="KEY=VALUE",
+                    help="any other backend option, e.g. watchdog_ms=50 or weight_ramp_s=2 (repeatable)")
     p.set_defaults(func=run)
+
+
+def backend_options(args: argparse.Namespace) -> dict:
+    """The options given for the backend; only those given, so a backend that takes none
+    (mujoco) is called as before.  Values are parsed as JSON when they can be (numbers,
+    booleans), else kept as strings."""
+    import json
+
+    opts: dict = {}
+    if args.network is not None:
+        opts["network"] = args.network
+    if args.domain is not None:
+        opts["domain"] = args.domain
+    if args.dry_run:
+        opts["dry_run"] = True
+    for item in args.backend_option:
+        key, sep, value = item.partition("=")
+        if not sep or not key.isidentifier():
+            raise BadInput("--backend-option", f"{item!r} is not KEY=VALUE")
+        try:
+            opts[key] = json.loads(value)
+        except ValueError:
+            opts[key] = value
+    return opts
 
 
 def run(args: argparse.Namespace) -> int:
@@ -44,7 +75,16 @@ def run(args: argparse.Namespace) -> int:
         if path and not os.path.isdir(os.path.dirname(os.path.abspath(path))):
             raise BadInput(f"--{flag}", f"directory of {path!r} does not exist")
     factory = get_registry().backend(args.backend)
-    backend = factory(args.scene, seed=args.seed, randomize=args.randomize)
+    opts = backend_options(args)
+    try:
+        backend = factory(args.scene, seed=args.seed, randomize=args.randomize, **opts)
+    except TypeError as exc:
+        if not opts:
+            raise
+        raise BadInput("--backend", f"backend {args.backend!r} does not take {', '.join(sorted(opts))}: {exc}") from None
+    except TaskFailure as exc:  # a robot that cannot start (no state, far from the start pose)
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
     from lfo_bt.decoder import execute
     from lfo_bt.decoder.report import write_report
 

@@ -115,4 +115,7 @@ def execute(
             "final_joint_speed_max": float(np.max(np.abs([backend.world().joint_velocities[n] for n in CONTROLLED_JOINTS]))),
         },
     )
+    backend_report = getattr(backend, "report", None)
+    if callable(backend_report):  # a hardware backend's link and safety figures
+        report["backend"] = backend_report()
     return Execution(result, report, context, monitor)

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import py_trees
 from py_trees.common import Status
 
+from lfo_bt.backend import RobotFault
 from lfo_bt.decoder.monitor import TreeMonitor
 
 __all__ = ["RunResult", "run_tree"]
@@ -50,6 +51,7 @@ def run_tree(
     cycles = 0
     ticks: list[float] = []
     reason = ""
+    fault = False  # the backend stopped the robot itself (RobotFault): no stop of ours
     next_deadline = time.perf_counter()
     while True:
         a = time.perf_counter()
@@ -65,7 +67,19 @@ def run_tree(
             context.safe_stop()
             raise
         ticks.append(time.perf_counter() - a)
-        context.step()
+        try:
+            context.step()
+        except RobotFault as exc:
+            fault, reason = True, str(exc)
+            tip = root.tip() or root
+            t = context.time() - t_start
+            chain = [tip]
+            while chain[-1].parent is not None:
+                chain.append(chain[-1].parent)
+            root.stop(Status.INVALID)
+            for node in chain:
+                monitor.mark_failed(node, t, reason)
+            break
         cycles += 1
         t = context.time() - t_start
         monitor.record(t)
@@ -89,7 +103,11 @@ def run_tree(
     ok = root.status == Status.SUCCESS
     if not ok:
         reason = reason or context.failure_reason() or (root.tip() or root).feedback_message or "the tree failed"
-        context.safe_stop()
+        if not fault:
+            try:
+                context.safe_stop()
+            except RobotFault as exc:  # the robot failed during our stop: it stopped itself
+                reason = f"{reason}; then {exc}"
     return RunResult(
         outcome="success" if ok else "failure",
         reason="" if ok else reason,

@@ -315,5 +315,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     return run_from_args(build_parser().parse_args(argv))
 
 
+
+
+class _Cli:
+    """What ``lfo-bt emulate g1`` finds through the ``lfo_bt.emulators`` entry point."""
+
+    help = "the Unitree G1 with Dex3 hands, on unitree_hg DDS topics (MuJoCo, real time)"
+    add_arguments = staticmethod(add_arguments)
+
+    @staticmethod
+    def run(args: argparse.Namespace) -> int:
+        import os
+
+        os.environ.setdefault("MUJOCO_GL", "egl")
+        return run_from_args(args)
+
+
+cli = _Cli()
+
+
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())

@@ -188,11 +188,3 @@ class GroundTruthSource:
 
     def close(self) -> None:
         pass
-
-
-hookimpl = pluggy.HookimplMarker("lfo_bt")
-
-
-@hookimpl
-def lfo_bt_register_perception_sources(register) -> None:
-    register("ground-truth", lambda link, **opts: GroundTruthSource(link, **opts))

@@ -1,0 +1,45 @@
+"""``lfo-bt emulate ROBOT``: run a robot emulator — a separate process that speaks the
+robot's side of its protocol — for a hardware backend to talk to.
+
+Emulators are plugins in the entry-point group ``lfo_bt.emulators`` (``g1``: the Unitree G1
+on its DDS topics, ``plugins.g1_dds.emulator``).  Example::
+
+    lfo-bt emulate g1 --scene kitchen --network lo --domain 17 &
+    lfo-bt run task_library/examples/pick-carry-place-cup.json --backend g1-dds --network lo --domain 17
+
+It runs until interrupted (SIGINT/SIGTERM) or for ``--duration`` seconds of robot time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.metadata as md
+import sys
+
+from lfo_bt.errors import UnknownPlugin
+
+GROUP = "lfo_bt.emulators"
+
+
+def _emulators() -> dict[str, md.EntryPoint]:
+    return {ep.name: ep for ep in md.entry_points(group=GROUP)}
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("emulate", help="run a robot emulator (e.g. the G1 over DDS)", description=__doc__,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    robots = p.add_subparsers(dest="robot", metavar="ROBOT")
+    for name, ep in sorted(_emulators().items()):
+        try:
+            cli = ep.load()
+        except Exception as exc:  # a broken plugin must not take the verb down
+            print(f"warning: emulator {name!r} failed to load: {exc}", file=sys.stderr)
+            continue
+        rp = robots.add_parser(name, help=getattr(cli, "help", ""))
+        cli.add_arguments(rp)
+        rp.set_defaults(func=cli.run)
+    p.set_defaults(func=lambda args: _unknown(args))
+
+
+def _unknown(args: argparse.Namespace) -> int:
+    raise UnknownPlugin("emulator", getattr(args, "robot", None) or "(none given)", list(_emulators()))
