@@ -26,8 +26,10 @@ a task stops at its first guard that needs the world to change).
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
+import os
 import signal
 import sys
 import threading
@@ -72,6 +74,31 @@ TOPIC_ESTOP = "rt/lfo_bt/estop"
 _REST_SPEED = 0.05  # [rad/s] every controlled joint slower than this: braked
 
 
+def _set_realtime(priority: int) -> bool:
+    """Round-robin real-time scheduling for the calling thread (Linux, root); False if refused."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(priority))
+        return True
+    except (AttributeError, PermissionError, OSError) as exc:
+        log.warning("realtime_priority %d refused (%s): normal scheduling", priority, exc)
+        return False
+
+
+@contextlib.contextmanager
+def _realtime(priority: int):
+    """Threads started inside inherit real-time scheduling; the caller gets its own back."""
+    if not priority or not hasattr(os, "sched_getscheduler"):
+        yield
+        return
+    policy, param = os.sched_getscheduler(0), os.sched_getparam(0)
+    ok = _set_realtime(priority)
+    try:
+        yield
+    finally:
+        if ok:
+            os.sched_setscheduler(0, policy, param)
+
+
 class RobotNotReady(RobotFault):
     """The robot cannot be started: no state, or far from the start pose."""
 
@@ -85,7 +112,8 @@ class G1DdsBackend:
                  network: str = "lo", domain: int = 0, dry_run: bool = False, mode: str = "arm_sdk",
                  perception: str = "ground-truth", control_rate: float = 125.0, watchdog_ms: float = 50.0,
                  start_tolerance_rad: float = 0.1, weight_ramp_s: float = 1.0, connect_timeout_s: float = 5.0,
-                 max_command_rate_hz: float = 500.0, handle_sigint: bool = True, dry_run_stream: TextIO | None = None):
+                 max_command_rate_hz: float = 500.0, handle_sigint: bool = True, dry_run_stream: TextIO | None = None,
+                 realtime_priority: int = 0):
         if seed is not None or randomize:
             raise BadInput("--seed/--randomize", "the g1-dds backend runs in the robot's world; give the seed to `lfo-bt emulate`")
         if mode not in ("arm_sdk", "lowcmd"):
@@ -115,8 +143,12 @@ class G1DdsBackend:
         self.rate = RateLimiter(max_command_rate_hz)
         self._lock = threading.RLock()
         self._new_state = threading.Condition(self._lock)
-        # the link
-        self.link = DdsLink(network, self.domain)
+        # the link; with realtime_priority, Cyclone's receive threads (created with the
+        # participant, inheriting the creator's policy) and our receiver run round-robin
+        # real-time, so a loaded machine cannot hold the robot's state back past the watchdog
+        self.realtime_priority = int(realtime_priority)
+        with _realtime(self.realtime_priority):
+            self.link = DdsLink(network, self.domain)
         self._cmd_topic = TOPIC_ARM_SDK if mode == "arm_sdk" else TOPIC_LOWCMD
         self._state_reader = self.link.reader(TOPIC_LOWSTATE, LowState_)
         self._estop_reader = self.link.reader(TOPIC_ESTOP, EStop_)
@@ -139,6 +171,8 @@ class G1DdsBackend:
         self.crc_refused = 0
         self._last_tick: int | None = None
         self._ages_ms: list[float] = []
+        self._stale_since: float | None = None  # [s] first poll that found the state stale
+        self._last_poll = 0.0
         self._q = np.zeros(len(self._names))
         self._dq = np.zeros(len(self._names))
         self._target = np.zeros(len(self._names))  # desired, position-clipped [rad]
@@ -169,6 +203,8 @@ class G1DdsBackend:
 
     # --- receiving ----------------------------------------------------------------------------
     def _receive_loop(self) -> None:
+        if self.realtime_priority:
+            _set_realtime(self.realtime_priority)
         while self._running:
             try:
                 self._poll()
@@ -176,11 +212,16 @@ class G1DdsBackend:
                 log.exception("receiver failed")
                 self._trip(f"receiver failed: {type(exc).__name__}: {exc}")
                 return
-            time.sleep(0.001)
+            time.sleep(0.002)
 
     def _poll(self) -> None:
-        samples = self._state_reader.take(64)
+        # `now` before the take: every sample received by then is in `samples`, so a receiver
+        # held up between the two cannot see a fresh robot as stale.  `after` is an upper bound
+        # of each sample's arrival: the clock offset (their clock to ours, plus the latency) is
+        # the smallest (after - source time) seen, which never undershoots the true one.
         now = time.time()
+        samples = self._state_reader.take(64)
+        after = time.time()
         with self._lock:
             for s in samples:
                 if crc_of_c_layout(s.c_struct()) != s.crc:
@@ -188,7 +229,7 @@ class G1DdsBackend:
                     self._trip(f"CRC mismatch on {TOPIC_LOWSTATE} (tick {s.tick} ms): state refused")
                     return
                 src = s.sample_info.source_timestamp * 1e-9
-                self._offset_s = min(self._offset_s, now - src)
+                self._offset_s = min(self._offset_s, after - src)
                 if self._last_tick is not None:
                     gap = s.tick - self._last_tick
                     if gap <= 0:
@@ -207,9 +248,14 @@ class G1DdsBackend:
                 self._new_state.notify_all()
             if self._state is not None and self._fault is None:
                 age = now - self._state_wall
-                if age > self.watchdog_s:
+                # Trip on two stale polls in a row, the second soon after the first.  One is not
+                # proof: after our own process was held up (a long C call holding the GIL),
+                # this thread may run before Cyclone has delivered what arrived meanwhile.
+                if age > self.watchdog_s and self._stale_since is not None and now - self._last_poll < 0.02:
                     self._trip(f"robot state stale: {age * 1000:.0f} ms since the last {TOPIC_LOWSTATE} (watchdog {self.watchdog_s * 1000:.0f} ms)")
                     return
+                self._stale_since = now if age > self.watchdog_s else None
+            self._last_poll = now
         for side, reader in self._hand_readers.items():
             hs = reader.take(16)
             if hs:
@@ -282,7 +328,9 @@ class G1DdsBackend:
             now = time.monotonic()
             if not (final or brake) and not self.rate.allow(now):
                 return False
-            dt = now - self._sent_wall
+            # the velocity bound is per control period: back-to-back sends (a late cycle) are
+            # not a speed-up, the robot follows each target for a period at least
+            dt = max(now - self._sent_wall, 1.0 / self.control_rate)
             if brake or final:
                 q = np.array(target, float)  # the stop is never rate- or velocity-limited
                 tau = np.zeros_like(q)
@@ -494,6 +542,7 @@ class G1DdsBackend:
             "stop": None if self._fault is None else {"reason": self._fault},
             "estop": None if e is None else {"source": e["source"], "braked_s": e["braked_s"]},
             "perception": self.perception.name,
+            "realtime_priority": self.realtime_priority,
         }
 
     def close(self) -> None:

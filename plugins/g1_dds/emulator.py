@@ -41,6 +41,7 @@ from __future__ import annotations
 import argparse
 import logging
 import math
+import os
 import signal
 import sys
 import time
@@ -135,6 +136,7 @@ class G1Emulator:
         self.refused_crc = 0
         self.applied = 0
         self.overruns = 0
+        self.longest_step_s = 0.0
         self._stop = False
 
     @staticmethod
@@ -239,11 +241,13 @@ class G1Emulator:
 
     # --- the loop -----------------------------------------------------------------------------
     def step(self) -> None:
+        t = time.perf_counter()
         if self._take_commands():
             self._apply()
         self.sim.advance(1)
         self.steps += 1
         self._publish_state()
+        self.longest_step_s = max(self.longest_step_s, time.perf_counter() - t)
 
     def run(self, duration_s: float | None = None, ready: callable = None) -> None:
         """Step in real time until stopped (SIGINT/SIGTERM) or ``duration_s`` of robot time."""
@@ -260,6 +264,7 @@ class G1Emulator:
                 time.sleep(pause)
             elif pause < -self.dt:
                 self.overruns += 1
+                time.sleep(0.0002)  # at real-time priority a late loop must still yield the core
                 nxt = time.perf_counter()  # late: do not burst to catch up
 
     def stop(self, *_: object) -> None:
@@ -284,6 +289,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mode", choices=["locomotion", "debug"], default="locomotion",
                    help="locomotion: obey rt/arm_sdk (default); debug: obey rt/lowcmd")
     p.add_argument("--duration", type=float, default=None, metavar="S", help="stop after S seconds of robot time")
+    p.add_argument("--priority", type=int, default=0, metavar="N",
+                   help="run at real-time (round-robin) priority N, 1-99 (needs root; else warns and runs normally): "
+                        "the robot's controller has a real-time computer of its own, the emulator shares one with the client")
 
 
 def run_from_args(args: argparse.Namespace) -> int:
@@ -294,6 +302,13 @@ def run_from_args(args: argparse.Namespace) -> int:
         raise BadInput("--network", f"no network interface {args.network!r} on this machine")
     if not (0 <= args.domain <= 232):
         raise BadInput("--domain", f"{args.domain} is outside 0..232")
+    if args.priority:
+        if not (1 <= args.priority <= 99):
+            raise BadInput("--priority", f"{args.priority} is outside 1..99")
+        try:  # before DDS starts: Cyclone's own threads inherit the policy
+            os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(args.priority))
+        except (PermissionError, AttributeError, OSError) as exc:
+            print(f"warning: --priority {args.priority}: {exc}; running at normal priority", file=sys.stderr)
     emu = G1Emulator(args.scene, args.network, args.domain, args.seed, args.randomize, args.mode)
     signal.signal(signal.SIGINT, emu.stop)
     signal.signal(signal.SIGTERM, emu.stop)
@@ -306,7 +321,7 @@ def run_from_args(args: argparse.Namespace) -> int:
         emu.run(args.duration, ready)
     finally:
         print(f"g1 emulator stopped at t={emu.sim.data.time:.3f} s: {emu.applied} commands applied, "
-              f"{emu.refused_crc} refused (CRC), {emu.overruns} overruns", flush=True)
+              f"{emu.refused_crc} refused (CRC), {emu.overruns} overruns, longest step {emu.longest_step_s * 1000:.1f} ms", flush=True)
         emu.close()
     return 0
 

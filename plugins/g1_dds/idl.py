@@ -261,3 +261,90 @@ def _install_fast_codec(cls, cdr: _struct.Struct, c_layout: _struct.Struct, valu
 
 _install_fast_codec(LowCmd_, _CMD_CDR, _CMD_C, _cmd_values, _cmd_from_values)
 _install_fast_codec(LowState_, _STATE_CDR, _STATE_C, _state_values, _state_from_values)
+
+
+# Dex3 messages: sequences, so the layout depends on the element counts (cached per count).
+_HAND_CMD_CDR: dict[int, _struct.Struct] = {}
+_HAND_STATE_CDR: dict[tuple[int, int], _struct.Struct] = {}
+
+
+def _hand_cmd_struct(n: int) -> _struct.Struct:
+    if n not in _HAND_CMD_CDR:
+        _HAND_CMD_CDR[n] = _struct.Struct("<I" + "B3x5fI" * n + "4I")
+    return _HAND_CMD_CDR[n]
+
+
+def _hand_state_struct(n: int, p: int) -> _struct.Struct:
+    if (n, p) not in _HAND_STATE_CDR:
+        _HAND_STATE_CDR[(n, p)] = _struct.Struct("<I" + "B3x4f2hf7I" * n + "I" + "12f12f2I" * p + "13fh2x4f2I2I")
+    return _HAND_STATE_CDR[(n, p)]
+
+
+def _hand_cmd_serialize(self, buffer=None, endianness=None, use_version_2=None) -> bytes:
+    if buffer is not None or endianness is not None or use_version_2:
+        return _generic_hand_cmd_serialize(self, buffer=buffer, endianness=endianness, use_version_2=use_version_2)
+    v: list = [len(self.motor_cmd)]
+    for c in self.motor_cmd:
+        v += (c.mode, c.q, c.dq, c.tau, c.kp, c.kd, c.reserve)
+    v += self.reserve
+    return _CDR_LE_HEADERS[0] + _hand_cmd_struct(len(self.motor_cmd)).pack(*v)
+
+
+def _hand_cmd_deserialize(klass, data: bytes, has_header: bool = True, use_version_2=None):
+    data = bytes(data)
+    if has_header and data[:4] in _CDR_LE_HEADERS and len(data) >= 8:
+        n = int.from_bytes(data[4:8], "little")
+        st = _hand_cmd_struct(n)
+        if n <= 64 and len(data) >= 4 + st.size:
+            v = st.unpack_from(data, 4)
+            motors = [MotorCmd_(*v[1 + 7 * i : 8 + 7 * i]) for i in range(n)]
+            return HandCmd_(motors, list(v[1 + 7 * n : 5 + 7 * n]))
+    return _generic_hand_cmd_deserialize(klass, data, has_header=has_header, use_version_2=use_version_2)
+
+
+def _hand_state_serialize(self, buffer=None, endianness=None, use_version_2=None) -> bytes:
+    if buffer is not None or endianness is not None or use_version_2:
+        return _generic_hand_state_serialize(self, buffer=buffer, endianness=endianness, use_version_2=use_version_2)
+    v: list = [len(self.motor_state)]
+    for s in self.motor_state:
+        v += (s.mode, s.q, s.dq, s.ddq, s.tau_est, *s.temperature, s.vol, *s.sensor, s.motorstate, *s.reserve)
+    v.append(len(self.press_sensor_state))
+    for p in self.press_sensor_state:
+        v += (*p.pressure, *p.temperature, p.lost, p.reserve)
+    i = self.imu_state
+    v += (*i.quaternion, *i.gyroscope, *i.accelerometer, *i.rpy, i.temperature, self.power_v, self.power_a, self.system_v, self.device_v, *self.error, *self.reserve)
+    return _CDR_LE_HEADERS[0] + _hand_state_struct(len(self.motor_state), len(self.press_sensor_state)).pack(*v)
+
+
+def _hand_state_deserialize(klass, data: bytes, has_header: bool = True, use_version_2=None):
+    data = bytes(data)
+    if has_header and data[:4] in _CDR_LE_HEADERS and len(data) >= 8:
+        n = int.from_bytes(data[4:8], "little")
+        at = 8 + 56 * n
+        if n <= 64 and len(data) >= at + 4:
+            p = int.from_bytes(data[at : at + 4], "little")
+            st = _hand_state_struct(n, p)
+            if p <= 64 and len(data) >= 4 + st.size:
+                v = st.unpack_from(data, 4)
+                motors = []
+                for k in range(1, 1 + 15 * n, 15):
+                    motors.append(MotorState_(v[k], v[k + 1], v[k + 2], v[k + 3], v[k + 4], [v[k + 5], v[k + 6]], v[k + 7], [v[k + 8], v[k + 9]], v[k + 10], list(v[k + 11 : k + 15])))
+                k = 2 + 15 * n
+                press = []
+                for _ in range(p):
+                    press.append(PressSensorState_(list(v[k : k + 12]), list(v[k + 12 : k + 24]), v[k + 24], v[k + 25]))
+                    k += 26
+                imu = IMUState_(list(v[k : k + 4]), list(v[k + 4 : k + 7]), list(v[k + 7 : k + 10]), list(v[k + 10 : k + 13]), v[k + 13])
+                k += 14
+                return HandState_(motors, press, imu, v[k], v[k + 1], v[k + 2], v[k + 3], [v[k + 4], v[k + 5]], [v[k + 6], v[k + 7]])
+    return _generic_hand_state_deserialize(klass, data, has_header=has_header, use_version_2=use_version_2)
+
+
+_generic_hand_cmd_serialize = HandCmd_.serialize
+_generic_hand_cmd_deserialize = HandCmd_.deserialize.__func__
+_generic_hand_state_serialize = HandState_.serialize
+_generic_hand_state_deserialize = HandState_.deserialize.__func__
+HandCmd_.serialize = _hand_cmd_serialize
+HandCmd_.deserialize = classmethod(_hand_cmd_deserialize)
+HandState_.serialize = _hand_state_serialize
+HandState_.deserialize = classmethod(_hand_state_deserialize)
