@@ -26,7 +26,6 @@ a task stops at its first guard that needs the world to change).
 
 from __future__ import annotations
 
-import contextlib
 import logging
 import math
 import os
@@ -64,39 +63,16 @@ from plugins.g1_dds.idl_truth import EStop_
 from plugins.g1_dds.joints import ALL_COMMANDED, HAND_ORDER, SLOT_OF, dex3_mode, gains
 from plugins.g1_dds.perception import PerceptionFault, perception_sources
 from plugins.g1_dds.safety import CommandLimiter, RateLimiter
-from plugins.g1_dds.transport import DdsLink, interface_exists
+from plugins.g1_dds.transport import DdsLink, interface_exists, set_realtime
 
 __all__ = ["G1DdsBackend", "RobotNotReady", "TOPIC_ESTOP", "make_backend"]
 
 log = logging.getLogger("lfo_bt.g1_dds")
 
 TOPIC_ESTOP = "rt/lfo_bt/estop"
-_REST_SPEED = 0.05  # [rad/s] every controlled joint slower than this: braked
-
-
-def _set_realtime(priority: int) -> bool:
-    """Round-robin real-time scheduling for the calling thread (Linux, root); False if refused."""
-    try:
-        os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(priority))
-        return True
-    except (AttributeError, PermissionError, OSError) as exc:
-        log.warning("realtime_priority %d refused (%s): normal scheduling", priority, exc)
-        return False
-
-
-@contextlib.contextmanager
-def _realtime(priority: int):
-    """Threads started inside inherit real-time scheduling; the caller gets its own back."""
-    if not priority or not hasattr(os, "sched_getscheduler"):
-        yield
-        return
-    policy, param = os.sched_getscheduler(0), os.sched_getparam(0)
-    ok = _set_realtime(priority)
-    try:
-        yield
-    finally:
-        if ok:
-            os.sched_setscheduler(0, policy, param)
+_REST_SPEED = 0.1  # [rad/s] every waist and arm joint slower than this: braked
+BRAKE_S = 0.05  # [s] the soft e-stop's braking curve: any speed to rest in this time
+BRAKE_DAMPING = 3.0  # × kd while braking and holding after: the arm's rebound dies out fast
 
 
 class RobotNotReady(RobotFault):
@@ -147,8 +123,7 @@ class G1DdsBackend:
         # participant, inheriting the creator's policy) and our receiver run round-robin
         # real-time, so a loaded machine cannot hold the robot's state back past the watchdog
         self.realtime_priority = int(realtime_priority)
-        with _realtime(self.realtime_priority):
-            self.link = DdsLink(network, self.domain)
+        self.link = DdsLink(network, self.domain, realtime_priority=self.realtime_priority)
         self._cmd_topic = TOPIC_ARM_SDK if mode == "arm_sdk" else TOPIC_LOWCMD
         self._state_reader = self.link.reader(TOPIC_LOWSTATE, LowState_)
         self._estop_reader = self.link.reader(TOPIC_ESTOP, EStop_)
@@ -186,6 +161,7 @@ class G1DdsBackend:
         self.commands_suppressed = 0  # asked for after the stop
         self._fault: str | None = None
         self._stop_wall: float | None = None
+        self.stop_seq: int | None = None  #: sequence number (LowCmd_.reserve[0]) of the last command, the stop
         self._estop: dict[str, Any] | None = None
         self._t0_tick = 0
         self._due_tick: float = 0.0
@@ -204,7 +180,7 @@ class G1DdsBackend:
     # --- receiving ----------------------------------------------------------------------------
     def _receive_loop(self) -> None:
         if self.realtime_priority:
-            _set_realtime(self.realtime_priority)
+            set_realtime(self.realtime_priority)
         while self._running:
             try:
                 self._poll()
@@ -220,7 +196,7 @@ class G1DdsBackend:
         # of each sample's arrival: the clock offset (their clock to ours, plus the latency) is
         # the smallest (after - source time) seen, which never undershoots the true one.
         now = time.time()
-        samples = self._state_reader.take(64)
+        samples = [m for m in self._state_reader.take(64) if isinstance(m, LowState_)]  # not a writer's goodbye
         after = time.time()
         with self._lock:
             for s in samples:
@@ -257,14 +233,14 @@ class G1DdsBackend:
                 self._stale_since = now if age > self.watchdog_s else None
             self._last_poll = now
         for side, reader in self._hand_readers.items():
-            hs = reader.take(16)
+            hs = [m for m in reader.take(16) if isinstance(m, HandState_)]
             if hs:
                 newest = hs[-1].motor_state
                 with self._lock:
                     for k, i in enumerate(self._hand_idx[side][: len(newest)]):
                         self._q[i], self._dq[i] = newest[k].q, newest[k].dq
                     self.hand_states_received[side] += len(hs)
-        for m in self._estop_reader.take(8):
+        for m in [m for m in self._estop_reader.take(8) if isinstance(m, EStop_)]:
             if zlib.crc32(m.reason.encode()) & 0xFFFFFFFF != m.crc:
                 log.warning("e-stop message with a bad CRC ignored")
                 continue
@@ -283,18 +259,34 @@ class G1DdsBackend:
                 self._publish(self._sent.copy(), final=True)
             self._fault = reason
             self._stop_wall = time.monotonic()
+            self.stop_seq = self._seq
             self._new_state.notify_all()
 
     def estop(self, source: str = "SIGINT") -> None:
-        """Soft e-stop: brake now (hold the measured pose at zero velocity) until at rest."""
+        """Soft e-stop: brake now, every joint from its measured speed to rest in
+        :data:`BRAKE_S` at constant deceleration (position and velocity commanded, so the
+        motor law tracks the braking curve), then hold where it stopped."""
         with self._lock:
             if self._estop is not None or self._fault is not None:
                 return
             tick = self._state.tick if self._state is not None else 0
-            self._estop = {"source": source, "requested_tick_ms": int(tick), "braked_s": None, "hold": self._q.copy()}
+            v0 = self._dq.copy()
+            v0[[i for idx in self._hand_idx.values() for i in idx]] = 0.0  # the hands hold their targets
+            q0 = self._q.copy()
+            hands = [i for idx in self._hand_idx.values() for i in idx]
+            q0[hands] = self._sent[hands]
+            self._estop = {"source": source, "requested_tick_ms": int(tick), "braked_s": None, "q0": q0, "v0": v0,
+                           "t0": time.monotonic()}
             log.warning("soft e-stop (%s): braking", source)
-            self._target = self._estop["hold"].copy()
-            self._publish(self._estop["hold"], brake=True)
+            self._brake_command()
+
+    def _brake_command(self) -> None:
+        e = self._estop
+        t = min(time.monotonic() - e["t0"], BRAKE_S)
+        a = e["v0"] / BRAKE_S
+        q = e["q0"] + e["v0"] * t - 0.5 * a * t * t
+        self._target = q.copy()
+        self._publish(q, brake=True, dq=e["v0"] - a * t)
 
     def _brake_tick(self) -> None:
         with self._lock:
@@ -302,14 +294,14 @@ class G1DdsBackend:
             if e is None or self._state is None:
                 return
             t = (self._state.tick - e["requested_tick_ms"]) / 1000.0
-            if np.all(np.abs(self._dq[self._ctrl]) < _REST_SPEED) and t > 0:
+            if t > BRAKE_S and np.all(np.abs(self._dq[self._ctrl]) < _REST_SPEED):
                 e["braked_s"] = t
                 self._trip(f"soft e-stop ({e['source']}): braked in {t * 1000:.0f} ms")
             elif t > 1.0:
                 e["braked_s"] = t
                 self._trip(f"soft e-stop ({e['source']}): not at rest after {t:.1f} s")
-            elif time.monotonic() - self._sent_wall >= 1.0 / self.control_rate:
-                self._publish(e["hold"], brake=True)
+            else:
+                self._brake_command()
 
     def _on_sigint(self, signum, frame) -> None:  # noqa: ARG002
         if self._estop is not None or self._fault is not None:
@@ -319,7 +311,7 @@ class G1DdsBackend:
         self.estop("SIGINT")
 
     # --- sending ------------------------------------------------------------------------------
-    def _publish(self, target: np.ndarray, final: bool = False, brake: bool = False) -> bool:
+    def _publish(self, target: np.ndarray, final: bool = False, brake: bool = False, dq: np.ndarray | None = None) -> bool:
         """Limit and send one body command and both hand commands; False if not sent."""
         with self._lock:
             if self._fault is not None:
@@ -341,9 +333,10 @@ class G1DdsBackend:
             msg.mode_machine = self._mode_machine
             self._seq += 1
             msg.reserve[0] = self._seq & 0xFFFFFFFF
+            kd_scale = BRAKE_DAMPING if brake else 1.0
             for slot, i in self._slots:
                 g = self._gains[i]
-                msg.motor_cmd[slot] = MotorCmd_(1, float(q[i]), 0.0, float(tau[i]), g.kp, g.kd, 0)
+                msg.motor_cmd[slot] = MotorCmd_(1, float(q[i]), 0.0 if dq is None else float(dq[i]), float(tau[i]), g.kp, g.kd * kd_scale, 0)
             if self.mode == "arm_sdk":
                 msg.motor_cmd[ARM_SDK_WEIGHT_SLOT].q = float(self._weight)
             msg.crc = crc_of_c_layout(msg.c_struct())
@@ -539,7 +532,7 @@ class G1DdsBackend:
             "state_age_ms": {"p50": float(np.percentile(ages, 50)), "p99": float(np.percentile(ages, 99)), "max": float(ages.max())},
             "watchdog_ms": self.watchdog_s * 1000.0,
             "limits": self.limiter.report(),
-            "stop": None if self._fault is None else {"reason": self._fault},
+            "stop": None if self._fault is None else {"reason": self._fault, "last_command_seq": self.stop_seq},
             "estop": None if e is None else {"source": e["source"], "braked_s": e["braked_s"]},
             "perception": self.perception.name,
             "realtime_priority": self.realtime_priority,

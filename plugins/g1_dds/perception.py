@@ -171,7 +171,7 @@ class GroundTruthSource:
     def environment(self, timeout_s: float) -> EnvironmentModel:
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
-            for m in self._env.take(4):
+            for m in [m for m in self._env.take(4) if isinstance(m, Environment_)]:
                 if payload_crc(m.payload) != m.crc:
                     raise PerceptionFault(f"CRC mismatch on {TOPIC_ENVIRONMENT}: environment model refused")
                 return EnvironmentModel.model_validate_json(m.payload)
@@ -179,7 +179,7 @@ class GroundTruthSource:
         raise TimeoutError(f"no environment model on {TOPIC_ENVIRONMENT} within {timeout_s:.1f} s")
 
     def latest(self) -> SceneState | None:
-        msgs = self._truth.take(64)
+        msgs = [m for m in self._truth.take(64) if isinstance(m, GroundTruth_)]  # not a writer's goodbye
         for m in msgs:  # every message is checked, the newest is kept
             state = decode_scene_state(m, self._closures())
             if self._latest is None or state.tick_ms >= self._latest.tick_ms:

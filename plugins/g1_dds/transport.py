@@ -15,6 +15,8 @@ emulator still receives it.
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import os
 from dataclasses import dataclass, field
 from typing import Any
@@ -26,7 +28,9 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
-__all__ = ["dds_config_xml", "DdsLink", "STREAM_WRITER_QOS", "STREAM_READER_QOS", "LATCHED_QOS"]
+log = logging.getLogger("lfo_bt.g1_dds")
+
+__all__ = ["dds_config_xml", "DdsLink", "realtime", "set_realtime", "STREAM_WRITER_QOS", "STREAM_READER_QOS", "LATCHED_QOS"]
 
 STREAM_WRITER_QOS = Qos(Policy.Reliability.Reliable(duration(milliseconds=5)), Policy.History.KeepLast(1))
 STREAM_READER_QOS = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(64))
@@ -56,19 +60,64 @@ def interface_exists(network: str) -> bool:
     return os.path.exists(f"/sys/class/net/{network}") or not os.path.isdir("/sys/class/net")
 
 
+_DOMAINS: dict[int, tuple[str, Domain]] = {}
+
+
+def set_realtime(priority: int) -> bool:
+    """Round-robin real-time scheduling for the calling thread (Linux, root); False if refused."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(priority))
+        return True
+    except (AttributeError, PermissionError, OSError) as exc:
+        log.warning("real-time priority %d refused (%s): normal scheduling", priority, exc)
+        return False
+
+
+@contextlib.contextmanager
+def realtime(priority: int):
+    """Threads started inside inherit real-time scheduling; the caller gets its own back."""
+    if not priority or not hasattr(os, "sched_getscheduler"):
+        yield
+        return
+    policy, param = os.sched_getscheduler(0), os.sched_getparam(0)
+    ok = set_realtime(priority)
+    try:
+        yield
+    finally:
+        if ok:
+            os.sched_setscheduler(0, policy, param)
+
+
+def _domain(domain: int, network: str, realtime_priority: int = 0) -> Domain:
+    """One configured Domain per id and process (Cyclone allows no second one): shared by
+    every link in the process, which must then agree on the interface.  Its receive threads
+    start with it: with ``realtime_priority`` they run round-robin real-time."""
+    if domain in _DOMAINS:
+        have, d = _DOMAINS[domain]
+        if have != network:
+            raise ValueError(f"DDS domain {domain} is already configured on {have!r} in this process, not {network!r}")
+        return d
+    with realtime(realtime_priority):
+        d = Domain(domain, dds_config_xml(network))
+        DomainParticipant(domain)  # the first participant starts the domain's threads
+    _DOMAINS[domain] = (network, d)
+    return d
+
+
 @dataclass
 class DdsLink:
     """A participant on ``domain`` bound to ``network``, with cached topics."""
 
     network: str
     domain: int
+    realtime_priority: int = 0  #: for the domain's receive threads, if this link creates the domain
     participant: DomainParticipant = field(init=False)
     _topics: dict[str, Topic] = field(default_factory=dict, init=False)
 
     def __post_init__(self) -> None:
         if not (0 <= self.domain <= 232):
             raise ValueError(f"DDS domain id {self.domain} is outside 0..232")
-        self._domain = Domain(self.domain, dds_config_xml(self.network))
+        self._domain = _domain(self.domain, self.network, self.realtime_priority)
         self.participant = DomainParticipant(self.domain)
 
     def topic(self, name: str, data_type: Any) -> Topic:

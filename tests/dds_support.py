@@ -1,0 +1,80 @@
+"""Launching the G1 emulator for the DDS tests: one process per test module, on loopback,
+in a DDS domain of its own per test run (so parallel runs never hear each other), killed in
+teardown whatever happens.
+
+Real-time priorities: when the tests run as root (CI does), the emulator runs round-robin
+real-time (``--priority``) and the client's DDS threads too (``realtime_priority``) — on a
+2-core machine shared with other jobs, a normal-priority Python process misses 50 ms of
+robot state now and then, and the watchdog is right to stop it.  As another user they run
+normally, and a loaded machine may then trip the watchdog.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+AS_ROOT = hasattr(os, "geteuid") and os.geteuid() == 0
+CLIENT_PRIORITY = 10 if AS_ROOT else 0
+_next = itertools.count()
+
+
+def fresh_domain() -> int:
+    """A DDS domain id for this test run: from the process id, distinct per call (1..230)."""
+    return 1 + (os.getpid() * 13 + next(_next) * 37) % 230
+
+
+class Emulator:
+    """``lfo-bt emulate g1`` as a child process, ready when it says so."""
+
+    def __init__(self, domain: int, *extra: str, timeout_s: float = 60.0):
+        self.domain = domain
+        cmd = [sys.executable, "-m", "lfo_bt", "emulate", "g1", "--scene", "kitchen", "--network", "lo", "--domain", str(domain), *extra]
+        if AS_ROOT:
+            cmd += ["--priority", "20"]
+        env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
+        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT, env=env)
+        self.lines: list[str] = []
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            line = self.proc.stdout.readline()
+            if not line:
+                break
+            self.lines.append(line)
+            if "g1 emulator ready" in line:
+                return
+        self.kill()
+        raise RuntimeError("emulator did not start:\n" + "".join(self.lines))
+
+    def kill(self, sig: int = signal.SIGKILL) -> None:
+        if self.proc.poll() is None:
+            self.proc.send_signal(sig)
+            try:
+                self.proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(timeout=10)
+        if self.proc.stdout:
+            self.proc.stdout.close()
+
+
+@pytest.fixture(scope="module")
+def emulator():
+    pytest.importorskip("cyclonedds")
+    emu = Emulator(fresh_domain(), "--seed", "3", "--randomize")
+    try:
+        yield emu
+    finally:
+        emu.kill(signal.SIGTERM)
+
+
+def backend_options(emu: Emulator, **extra) -> dict:
+    return {"network": "lo", "domain": emu.domain, "realtime_priority": CLIENT_PRIORITY, **extra}
