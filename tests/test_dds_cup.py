@@ -1,0 +1,52 @@
+"""The cup example over DDS: ``lfo-bt run --backend g1-dds`` against the G1 emulator.
+
+The same task model, the same tree and the same world-state checks as the direct MuJoCo run
+(``test_run_e2e.py``), with the same scene seed: only the robot is on the other side of the
+DDS link, in another process, in real time (the run takes about as long as the task's robot time).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from conftest import EXAMPLES
+from dds_support import CLIENT_PRIORITY, ROOT, emulator  # noqa: F401  (the fixture)
+
+pytestmark = pytest.mark.sim
+
+
+def inside(p, area) -> bool:
+    return all(abs(a - c) <= s / 2 for a, c, s in zip(p, area["center"], area["size"]))
+
+
+def test_cup_ends_on_the_shelf_upright_and_released_over_dds(tmp_path, emulator):  # noqa: F811
+    report = tmp_path / "report.json"
+    p = subprocess.run(
+        [sys.executable, "-m", "lfo_bt", "run", str(EXAMPLES / "pick-carry-place-cup.json"), "--report", str(report),
+         "--backend", "g1-dds", "--network", "lo", "--domain", str(emulator.domain), "--display", "lines",
+         "--backend-option", f"realtime_priority={CLIENT_PRIORITY}"],
+        capture_output=True, text=True, timeout=300, cwd=ROOT,
+    )
+    assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
+    r = json.loads(report.read_text())
+    cup = r["world"]["objects"]["cup"]
+    assert inside(cup["position"], r["world"]["areas"]["shelf-top"])
+    w, x, y, z = cup["quaternion"]
+    assert math.degrees(math.acos(1 - 2 * (x * x + y * y))) < 15
+    assert not any("cup" in h["contacts"] for h in r["world"]["hands"].values())
+    assert r["outcome"] == "success" and r["reason"] == ""
+    assert r["safety"]["max_limit_violation_rad"] < 0.02
+    assert "grasp INVALID -> RUNNING" in p.stdout and p.stdout.rstrip().endswith("SUCCESS")
+    names = {n["name"]: n for n in r["nodes"]}
+    assert names["NC-NC"]["status"] == "SUCCESS" and names["NC-NC"]["elapsed"] > 0
+    # it went over the link: robot time is the emulator's clock, and the report says how the link did
+    b = r["backend"]
+    assert b["name"] == "g1-dds" and b["stop"] is None and b["state_crc_refused"] == 0
+    assert b["commands_sent"] >= r["timing"]["cycles"] and b["states_received"] > 3 * b["commands_sent"]
+    assert b["state_age_ms"]["max"] < b["watchdog_ms"]
+    assert 0.8 < r["timing"]["realtime_factor"] < 1.2
