@@ -28,7 +28,9 @@ What it listens to and publishes (topics in :mod:`.idl`):
 Emulator-only diagnostics ride in ``LowState_.reserve`` (unused on the robot): ``reserve[0]``
 is the sequence number (``LowCmd_.reserve[0]``) of the last command applied, ``reserve[1]``
 the number of commands refused for a bad CRC, ``reserve[2]`` physics overruns (steps that
-started late by more than one period).
+started late by more than one period), ``reserve[3]`` how long the last applied command took
+from being written to being applied [µs] (transport plus the wait for the next physics step;
+meaningful on one machine, where both clocks are the same).
 
 The physics runs in real time: the emulator's clock is the robot's, ``LowState_.tick`` [ms].
 Before any command arrives the robot holds its start pose.  Gravity compensation stays on the
@@ -133,6 +135,7 @@ class G1Emulator:
         self.hand_state = {s: new_hand_state() for s in ("left", "right")}
         self.steps = 0
         self.last_seq = 0
+        self.last_cmd_delay_us = 0  # written to applied, of the last command [µs] (same clock on loopback)
         self.refused_crc = 0
         self.applied = 0
         self.overruns = 0
@@ -160,6 +163,7 @@ class G1Emulator:
                 continue
             self._apply_body(msg)
             self.last_seq = int(msg.reserve[0])
+            self.last_cmd_delay_us = max(0, int((time.time() - msg.sample_info.source_timestamp * 1e-9) * 1e6))
             self.applied += 1
             changed = True
         for side, reader in self._hand_readers.items():
@@ -226,7 +230,7 @@ class G1Emulator:
             s: MotorState_ = ms[slot]
             s.mode, s.q, s.dq, s.ddq, s.tau_est = 1, float(q[i]), float(dq[i]), float(ddq[i]), float(tau[i])
         st.tick = self.tick_ms() & 0xFFFFFFFF
-        st.reserve = [self.last_seq & 0xFFFFFFFF, self.refused_crc & 0xFFFFFFFF, self.overruns & 0xFFFFFFFF, 0]
+        st.reserve = [self.last_seq & 0xFFFFFFFF, self.refused_crc & 0xFFFFFFFF, self.overruns & 0xFFFFFFFF, self.last_cmd_delay_us & 0xFFFFFFFF]
         st.crc = crc_of_c_layout(st.c_struct())
         self._state_writer.write(st)
         if self.steps % self._hand_every == 0:
