@@ -169,7 +169,11 @@ class G1DdsBackend:
         self._world_key: tuple | None = None
         self._prev_sigint = None
         self._handle_sigint = handle_sigint
-        self.environment = self.perception.environment(connect_timeout_s)
+        try:
+            self.environment = self.perception.environment(connect_timeout_s)
+        except TimeoutError as exc:
+            raise RobotNotReady(f"{exc} (domain {self.domain}, network {network}): is `lfo-bt emulate g1 --domain {self.domain}` "
+                                f"running, or a perception source other than {perception!r} meant?") from None
         T = pose_matrix(self.environment.robot.base_position, self.environment.robot.base_quaternion)
         self.kin.set_T_world_base(T)
         self._running = True
