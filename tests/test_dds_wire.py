@@ -103,3 +103,11 @@ def test_limits_clip_position_velocity_and_torque_and_count_it():
     rep = lim.report()
     assert "left_elbow_joint" in rep["velocity_limited"] and "right_hand_index_0_joint" in rep["torque_limited"]
     assert not np.any(tau)
+
+
+def test_commands_are_rate_limited():
+    from plugins.g1_dds.safety import RateLimiter
+
+    r = RateLimiter(500.0)
+    sent = [r.allow(t) for t in (0.0, 0.001, 0.0019, 0.002, 0.0021, 0.0041)]
+    assert sent == [True, False, False, True, False, True] and r.refused == 3

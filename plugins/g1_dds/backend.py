@@ -389,6 +389,12 @@ class G1DdsBackend:
         if seed is not None or randomize:
             raise BadInput("reset", "a real robot's world cannot be reset or randomized")
         self._wait_state(self.connect_timeout_s)
+        deadline = time.monotonic() + self.connect_timeout_s
+        while self.perception.latest() is None:  # guards need the scene from the first tick on
+            if time.monotonic() > deadline:
+                raise RobotNotReady(f"no scene state from perception source {self.perception.name!r} within "
+                                    f"{self.connect_timeout_s:.0f} s")
+            time.sleep(0.01)
         with self._lock:
             q = self._q.copy()
         start = np.clip(0.0, self.limiter.lower, self.limiter.upper)  # the scenes' start pose
