@@ -211,3 +211,17 @@ def test_dry_run_prints_the_commands_and_sends_none(emulator, probe):  # noqa: F
     assert len(lines) >= 40 and all(line.startswith("dry-run #") and " rt/arm_sdk " in line for line in lines)
     assert "left_elbow_joint=+0.1000" in lines[-1]
     assert probe.spy.take(64) == [] and abs(probe.q(ELBOW)) < 0.02  # nothing reached the robot
+
+
+def test_the_emulated_arm_feels_gravity_and_the_feedforward_holds_it(emulator, probe):  # noqa: F811
+    park(probe)
+    sag = {}
+    for ff in (False, True):
+        b = make(emulator, gravity_feedforward=ff)
+        try:
+            w = b.wait(1.0)  # hold the start pose
+            sag[ff] = max(abs(w.joint_positions[j]) for j in ("left_elbow_joint", "left_wrist_pitch_joint", "waist_pitch_joint"))
+        finally:
+            b.close()
+    assert sag[False] > 0.01 and sag[True] < 0.003, sag  # without feed-forward the position servo sags
+    park(probe)

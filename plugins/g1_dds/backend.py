@@ -45,6 +45,7 @@ from lfo_bt.errors import BadInput
 from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, PALM_FRAME, load_kinematics, pose_matrix
 
 from plugins.g1_dds.crc import crc_of_c_layout
+from plugins.g1_dds.gravity import GravityModel
 from plugins.g1_dds.idl import (
     ARM_SDK_WEIGHT_SLOT,
     TOPIC_ARM_SDK,
@@ -89,7 +90,7 @@ class G1DdsBackend:
                  perception: str = "ground-truth", control_rate: float = 125.0, watchdog_ms: float = 50.0,
                  start_tolerance_rad: float = 0.1, weight_ramp_s: float = 1.0, connect_timeout_s: float = 5.0,
                  max_command_rate_hz: float = 500.0, handle_sigint: bool = True, dry_run_stream: TextIO | None = None,
-                 realtime_priority: int = 0):
+                 realtime_priority: int = 0, gravity_feedforward: bool = True):
         if seed is not None or randomize:
             raise BadInput("--seed/--randomize", "the g1-dds backend runs in the robot's world; give the seed to `lfo-bt emulate`")
         if mode not in ("arm_sdk", "lowcmd"):
@@ -116,6 +117,7 @@ class G1DdsBackend:
         self._hand_idx = {s: [self._idx[n] for n in HAND_ORDER[s]] for s in ("left", "right")}
         self._gains = [gains(n) for n in self._names]
         self.limiter = CommandLimiter(self._names)
+        self.gravity = GravityModel(self._names) if gravity_feedforward else None
         self.rate = RateLimiter(max_command_rate_hz)
         self._lock = threading.RLock()
         self._new_state = threading.Condition(self._lock)
@@ -327,11 +329,12 @@ class G1DdsBackend:
             # the velocity bound is per control period: back-to-back sends (a late cycle) are
             # not a speed-up, the robot follows each target for a period at least
             dt = max(now - self._sent_wall, 1.0 / self.control_rate)
+            g = self.gravity.torques(self._q) if self.gravity is not None else None  # at the measured pose
             if brake or final:
                 q = np.array(target, float)  # the stop is never rate- or velocity-limited
-                tau = np.zeros_like(q)
+                tau = np.zeros_like(q) if g is None else np.clip(g, -self.limiter.tau_max, self.limiter.tau_max)
             else:
-                q, tau = self.limiter.limit(target, self._sent, dt, self._q, self._dq)
+                q, tau = self.limiter.limit(target, self._sent, dt, self._q, self._dq, tau_ff=g)
             self._sent, self._sent_wall = q, now
             msg = LowCmd_()
             msg.mode_machine = self._mode_machine
@@ -546,6 +549,7 @@ class G1DdsBackend:
             "estop": None if e is None else {"source": e["source"], "braked_s": e["braked_s"]},
             "perception": self.perception.name,
             "realtime_priority": self.realtime_priority,
+            "gravity_feedforward": self.gravity is not None,
         }
 
     def close(self) -> None:

@@ -33,9 +33,11 @@ from being written to being applied [µs] (transport plus the wait for the next 
 meaningful on one machine, where both clocks are the same).
 
 The physics runs in real time: the emulator's clock is the robot's, ``LowState_.tick`` [ms].
-Before any command arrives the robot holds its start pose.  Gravity compensation stays on the
-robot's bodies as in the MuJoCo scene: a client does not send gravity feed-forward (see
-docs/hardware.md for what that means on a real G1).
+Before any command arrives the robot holds its start pose.  Gravity (``--gravity physics``,
+the default): the robot's bodies feel their weight, as a real G1's do, so a client must send
+gravity feed-forward (the g1-dds backend does); the emulated firmware compensates gravity for
+its own share of each joint (the locomotion controller's 1 − w, an uncommanded hand).
+``--gravity compensated`` keeps the MuJoCo scene's gravity compensation instead.
 """
 
 from __future__ import annotations
@@ -90,11 +92,14 @@ class G1Emulator:
 
     def __init__(self, scene: str = "kitchen", network: str = "lo", domain: int = 0, seed: int | None = None,
                  randomize: bool = False, mode: str = "locomotion", state_rate_hz: float = 500.0,
-                 truth_rate_hz: float = 125.0, hand_rate_hz: float = 100.0):
+                 truth_rate_hz: float = 125.0, hand_rate_hz: float = 100.0, gravity: str = "physics"):
         from plugins.mujoco_backend import MujocoBackend
 
         if mode not in ("locomotion", "debug"):
             raise ValueError(f"mode must be 'locomotion' or 'debug', not {mode!r}")
+        if gravity not in ("physics", "compensated"):
+            raise ValueError(f"gravity must be 'physics' or 'compensated', not {gravity!r}")
+        self.gravity = gravity
         self.mode = mode
         self.dt = 1.0 / state_rate_hz
         self.sim = MujocoBackend(scene, seed=seed, randomize=randomize, timestep=self.dt, control_rate=state_rate_hz)
@@ -117,6 +122,11 @@ class G1Emulator:
         self.cmd = {"q": self.home_q.copy(), "dq": np.zeros(len(names)), "tau": np.zeros(len(names)), "kp": self.home_kp.copy(), "kd": self.home_kd.copy()}
         m.actuator_gainprm[self._act, 0] = 0.0
         m.actuator_ctrllimited[self._act] = 0
+        # who holds each joint against gravity: the emulated robot firmware (its locomotion
+        # controller for waist and arms, the hand's for fingers) until a client commands it
+        self.own_share = np.ones(len(names))
+        if gravity == "physics":
+            m.body_gravcomp[:] = 0.0  # the robot feels its weight, as a real one does
         self._apply()
         self.link = DdsLink(network, domain)
         self._cmd_reader = self.link.reader(TOPIC_ARM_SDK if mode == "locomotion" else TOPIC_LOWCMD, LowCmd_)
@@ -148,9 +158,14 @@ class G1Emulator:
 
     # --- commands ---------------------------------------------------------------------------
     def _apply(self) -> None:
-        """Write the motor law into the actuators' affine bias (read by every physics step)."""
+        """Write the motor law into the actuators' affine bias (read by every physics step).
+        With real gravity, the robot's own controllers add gravity compensation for their
+        share of each joint (MuJoCo's bias force at the current state)."""
         m, c = self.sim.model, self.cmd
-        m.actuator_biasprm[self._act, 0] = c["kp"] * c["q"] + c["kd"] * c["dq"] + c["tau"]
+        tau = c["tau"]
+        if self.gravity == "physics":
+            tau = tau + self.own_share * self.sim.data.qfrc_bias[self._vadr]
+        m.actuator_biasprm[self._act, 0] = c["kp"] * c["q"] + c["kd"] * c["dq"] + tau
         m.actuator_biasprm[self._act, 1] = -c["kp"]
         m.actuator_biasprm[self._act, 2] = -c["kd"]
 
@@ -185,6 +200,7 @@ class G1Emulator:
                 c["tau"][i] = w * mc.tau
                 c["kp"][i] = w * mc.kp + (1 - w) * self.home_kp[i]
                 c["kd"][i] = w * mc.kd + (1 - w) * self.home_kd[i]
+                self.own_share[i] = 1 - w
         else:
             for slot, i in self._body:
                 mc = msg.motor_cmd[slot]
@@ -193,6 +209,7 @@ class G1Emulator:
                 c["tau"][i] = mc.tau if on else 0.0
                 c["kp"][i] = mc.kp if on else 0.0
                 c["kd"][i] = mc.kd if on else 0.0
+                self.own_share[i] = 0.0
         self._finite_or_limp()
 
     def _apply_hand(self, side: str, msg: HandCmd_) -> None:
@@ -206,6 +223,7 @@ class G1Emulator:
             c["tau"][i] = mc.tau if on else 0.0
             c["kp"][i] = mc.kp if on else 0.0
             c["kd"][i] = mc.kd if on else 0.0
+            self.own_share[i] = 0.0
         self._finite_or_limp()
 
     def _finite_or_limp(self) -> None:
@@ -246,7 +264,7 @@ class G1Emulator:
     # --- the loop -----------------------------------------------------------------------------
     def step(self) -> None:
         t = time.perf_counter()
-        if self._take_commands():
+        if self._take_commands() or self.gravity == "physics":  # gravity compensation follows the pose
             self._apply()
         self.sim.advance(1)
         self.steps += 1
@@ -292,6 +310,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--randomize", action="store_true", help="randomize object start poses and furniture offsets")
     p.add_argument("--mode", choices=["locomotion", "debug"], default="locomotion",
                    help="locomotion: obey rt/arm_sdk (default); debug: obey rt/lowcmd")
+    p.add_argument("--gravity", choices=["physics", "compensated"], default="physics",
+                   help="physics (default): the robot feels its weight, a client sends gravity feed-forward as on a real "
+                        "G1; compensated: MuJoCo's gravity compensation on the robot, as in the MuJoCo backend")
     p.add_argument("--duration", type=float, default=None, metavar="S", help="stop after S seconds of robot time")
     p.add_argument("--priority", type=int, default=0, metavar="N",
                    help="run at real-time (round-robin) priority N, 1-99 (needs root; else warns and runs normally): "
@@ -313,7 +334,7 @@ def run_from_args(args: argparse.Namespace) -> int:
             os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(args.priority))
         except (PermissionError, AttributeError, OSError) as exc:
             print(f"warning: --priority {args.priority}: {exc}; running at normal priority", file=sys.stderr)
-    emu = G1Emulator(args.scene, args.network, args.domain, args.seed, args.randomize, args.mode)
+    emu = G1Emulator(args.scene, args.network, args.domain, args.seed, args.randomize, args.mode, gravity=args.gravity)
     signal.signal(signal.SIGINT, emu.stop)
     signal.signal(signal.SIGTERM, emu.stop)
 
