@@ -23,12 +23,14 @@ pytest.importorskip("cyclonedds")
 from lfo_bt.backend import RobotFault  # noqa: E402
 from plugins.g1_dds.backend import G1DdsBackend, RobotNotReady  # noqa: E402
 from plugins.g1_dds.crc import crc_of_c_layout  # noqa: E402
+from plugins.g1_dds.gravity import GravityModel  # noqa: E402
 from plugins.g1_dds.idl import TOPIC_ARM_SDK, TOPIC_LOWSTATE, LowCmd_, LowState_, MotorCmd_  # noqa: E402
 from plugins.g1_dds.joints import SLOT_OF, gains  # noqa: E402
 from plugins.g1_dds.transport import DdsLink  # noqa: E402
 
 ELBOW = "left_elbow_joint"
 SHOULDER = "left_shoulder_pitch_joint"
+WRIST = "left_wrist_roll_joint"  # turning the hand in place: at its stop it hits nothing
 
 
 class Probe:
@@ -41,6 +43,8 @@ class Probe:
         self.raw = self.link.writer(TOPIC_ARM_SDK, LowCmd_)
         self.rogue_state = self.link.writer(TOPIC_LOWSTATE, LowState_)
         self._last: LowState_ | None = None
+        self.body = [j for j, s in SLOT_OF.items() if s >= 12]
+        self.gravity = GravityModel(self.body)
 
     def latest(self, timeout_s: float = 2.0) -> LowState_:
         deadline = time.monotonic() + timeout_s
@@ -56,15 +60,18 @@ class Probe:
         return float(self.latest().motor_state[SLOT_OF[joint]].q)
 
     def hold(self, targets: dict[str, float], seconds: float, good_crc: bool = True, seq: int = 0) -> None:
-        """Raw arm-SDK commands at 100 Hz: every waist/arm motor at its current position, but ``targets``."""
+        """Raw arm-SDK commands at 100 Hz (with gravity feed-forward): every waist/arm motor at
+        its current position, but ``targets``."""
         st = self.latest()
         end = time.monotonic() + seconds
         while time.monotonic() < end:
+            now = self.latest()
+            tau = self.gravity.torques(np.array([now.motor_state[SLOT_OF[j]].q for j in self.body]))
             m = LowCmd_()
-            for joint, slot in SLOT_OF.items():
-                if slot >= 12:
-                    g = gains(joint)
-                    m.motor_cmd[slot] = MotorCmd_(1, targets.get(joint, float(st.motor_state[slot].q)), 0.0, 0.0, g.kp, g.kd, 0)
+            for k, joint in enumerate(self.body):
+                slot = SLOT_OF[joint]
+                g = gains(joint)
+                m.motor_cmd[slot] = MotorCmd_(1, targets.get(joint, float(st.motor_state[slot].q)), 0.0, float(tau[k]), g.kp, g.kd, 0)
             m.motor_cmd[29].q = 1.0
             m.reserve[0] = seq
             m.crc = crc_of_c_layout(m.c_struct()) + (0 if good_crc else 1)
@@ -128,16 +135,16 @@ def test_a_command_over_a_joint_limit_is_clipped_and_reported_then_the_start_pos
     park(probe)
     b = make(emulator)
     try:
-        upper = b.limiter.upper[b._idx[ELBOW]]
-        b.set_joint_targets({ELBOW: upper + 0.9})
+        upper = b.limiter.upper[b._idx[WRIST]]
+        b.set_joint_targets({WRIST: upper + 0.9})
         w = b.wait(2.0)
-        assert upper - 0.1 < w.joint_positions[ELBOW] <= upper + 0.01
-        clip = b.report()["limits"]["position_clipped"][ELBOW]
+        assert upper - 0.1 < w.joint_positions[WRIST] <= upper + 0.01
+        clip = b.report()["limits"]["position_clipped"][WRIST]
         assert clip["commands"] == 1 and clip["max_excess_rad"] == pytest.approx(0.9, abs=1e-6)
     finally:
         b.close()
     # the robot is now far from the start pose: a new run refuses to start
-    with pytest.raises(RobotNotReady, match=r"far from the start pose: left_elbow_joint"):
+    with pytest.raises(RobotNotReady, match=r"far from the start pose: left_wrist_roll_joint"):
         make(emulator)
     park(probe)
 
@@ -219,6 +226,7 @@ def test_the_emulated_arm_feels_gravity_and_the_feedforward_holds_it(emulator, p
     for ff in (False, True):
         b = make(emulator, gravity_feedforward=ff)
         try:
+            b.set_joint_targets({j: 0.0 for j in probe.body})
             w = b.wait(1.0)  # hold the start pose
             sag[ff] = max(abs(w.joint_positions[j]) for j in ("left_elbow_joint", "left_wrist_pitch_joint", "waist_pitch_joint"))
         finally:
