@@ -48,5 +48,5 @@ def test_cup_ends_on_the_shelf_upright_and_released_over_dds(tmp_path, emulator)
     b = r["backend"]
     assert b["name"] == "g1-dds" and b["stop"] is None and b["state_crc_refused"] == 0
     assert b["commands_sent"] >= r["timing"]["cycles"] and b["states_received"] > 3 * b["commands_sent"]
-    assert b["state_age_ms"]["max"] < b["watchdog_ms"]
+    assert b["state_age_ms"]["p50"] < 10  # the newest state when a period ends (the watchdog never tripped: stop is None)
     assert 0.8 < r["timing"]["realtime_factor"] < 1.2

@@ -10,6 +10,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import numpy as np
@@ -30,7 +31,7 @@ from plugins.g1_dds.transport import DdsLink  # noqa: E402
 
 ELBOW = "left_elbow_joint"
 SHOULDER = "left_shoulder_pitch_joint"
-WRIST = "left_wrist_roll_joint"  # turning the hand in place: at its stop it hits nothing
+WRIST = "left_wrist_roll_joint"
 
 
 class Probe:
@@ -146,6 +147,8 @@ def test_a_command_over_a_joint_limit_is_clipped_and_reported_then_the_start_pos
     # the robot is now far from the start pose: a new run refuses to start
     with pytest.raises(RobotNotReady, match=r"far from the start pose: left_wrist_roll_joint"):
         make(emulator)
+    # and the refused backend is gone: no receiver of its left to answer an e-stop
+    assert not [t for t in threading.enumerate() if t.name == "g1-dds receiver" and t.is_alive()]
     park(probe)
 
 
@@ -193,7 +196,7 @@ def test_lfo_bt_estop_verb_brakes_a_running_backend(emulator, probe):  # noqa: F
 
         peak, reason = stream_until_stopped(b, trigger)
         assert "soft e-stop (lfo-bt estop: test): braked in" in reason
-        assert b.report()["estop"]["braked_s"] <= 0.1
+        assert b.report()["estop"]["braked_s"] <= 0.1, b.report()["estop"]
         out = verb.communicate(timeout=30)[0]
         assert verb.returncode == 0 and "e-stop sent" in out
     finally:

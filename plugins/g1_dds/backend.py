@@ -181,7 +181,11 @@ class G1DdsBackend:
         self._running = True
         self._receiver = threading.Thread(target=self._receive_loop, name="g1-dds receiver", daemon=True)
         self._receiver.start()
-        self.reset()
+        try:
+            self.reset()
+        except BaseException:
+            self.close()  # a backend that did not start must not linger (its receiver would answer e-stops)
+            raise
 
     # --- receiving ----------------------------------------------------------------------------
     def _receive_loop(self) -> None:
@@ -275,6 +279,9 @@ class G1DdsBackend:
         with self._lock:
             if self._estop is not None or self._fault is not None:
                 return
+            if self.commands_sent == 0:  # never took control: nothing of ours to brake
+                self._fault = f"soft e-stop ({source}) before the first command"
+                return
             tick = self._state.tick if self._state is not None else 0
             v0 = self._dq.copy()
             v0[[i for idx in self._hand_idx.values() for i in idx]] = 0.0  # the hands hold their targets
@@ -292,6 +299,10 @@ class G1DdsBackend:
         a = e["v0"] / BRAKE_S
         q = e["q0"] + e["v0"] * t - 0.5 * a * t * t
         self._target = q.copy()
+        now = time.monotonic()
+        e["max_gap_s"] = max(e.get("max_gap_s", 0.0), now - e.get("last_s", now))
+        e["last_s"] = now
+        e["commands"] = e.get("commands", 0) + 1
         self._publish(q, brake=True, dq=e["v0"] - a * t)
 
     def _brake_tick(self) -> None:
@@ -307,6 +318,8 @@ class G1DdsBackend:
                 e["braked_s"] = t
                 self._trip(f"soft e-stop ({e['source']}): not at rest after {t:.1f} s")
             else:
+                k = int(np.argmax(np.abs(self._dq[self._ctrl])))
+                e["last_moving"] = (CONTROLLED_JOINTS[k], round(float(self._dq[self._ctrl][k]), 3), int(t * 1000))
                 self._brake_command()
 
     def _on_sigint(self, signum, frame) -> None:  # noqa: ARG002
@@ -489,9 +502,9 @@ class G1DdsBackend:
         period_ms = 1000.0 / self.control_rate
         for _ in range(int(n)):
             self._raise_if_faulted()
-            if self._estop is None:
-                self._publish(self._target)
             with self._lock:
+                if self._estop is None:  # decided under the lock: an e-stop from the receiver cannot slip in between
+                    self._publish(self._target)
                 now_tick = self._state.tick
                 due = self._due_tick + period_ms
                 if now_tick >= due + period_ms:
@@ -546,7 +559,9 @@ class G1DdsBackend:
             "watchdog_ms": self.watchdog_s * 1000.0,
             "limits": self.limiter.report(),
             "stop": None if self._fault is None else {"reason": self._fault, "last_command_seq": self.stop_seq},
-            "estop": None if e is None else {"source": e["source"], "braked_s": e["braked_s"]},
+            "estop": None if e is None else {"source": e["source"], "braked_s": e["braked_s"], "brake_commands": e.get("commands", 0),
+                                             "brake_command_max_gap_ms": round(1000 * e.get("max_gap_s", 0.0), 1),
+                                             "last_moving": e.get("last_moving")},
             "perception": self.perception.name,
             "realtime_priority": self.realtime_priority,
             "gravity_feedforward": self.gravity is not None,
