@@ -60,11 +60,12 @@ class Probe:
     def q(self, joint: str) -> float:
         return float(self.latest().motor_state[SLOT_OF[joint]].q)
 
-    def hold(self, targets: dict[str, float], seconds: float, good_crc: bool = True, seq: int = 0) -> None:
+    def hold(self, targets: dict[str, float], seconds: float, good_crc: bool = True, seq: int = 0) -> int:
         """Raw arm-SDK commands at 100 Hz (with gravity feed-forward): every waist/arm motor at
         its current position, but ``targets``."""
         st = self.latest()
         end = time.monotonic() + seconds
+        n = 0
         while time.monotonic() < end:
             now = self.latest()
             tau = self.gravity.torques(np.array([now.motor_state[SLOT_OF[j]].q for j in self.body]))
@@ -77,7 +78,9 @@ class Probe:
             m.reserve[0] = seq
             m.crc = crc_of_c_layout(m.c_struct()) + (0 if good_crc else 1)
             self.raw.write(m)
+            n += 1
             time.sleep(0.01)
+        return n
 
 
 @pytest.fixture(scope="module")
@@ -97,11 +100,13 @@ def make(emu, **kw) -> G1DdsBackend:
 
 def test_a_command_with_a_bad_crc_is_refused(emulator, probe):  # noqa: F811
     park(probe)
-    refused0 = probe.latest().reserve[1]
-    probe.hold({ELBOW: 0.5}, 0.4, good_crc=False, seq=901)
+    before = probe.latest()
+    sent = probe.hold({ELBOW: 0.5}, 0.4, good_crc=False, seq=901)
+    time.sleep(0.05)
     st = probe.latest()
-    assert abs(st.motor_state[SLOT_OF[ELBOW]].q) < 0.02  # not applied
-    assert st.reserve[1] - refused0 >= 20 and st.reserve[0] != 901
+    q0, q1 = before.motor_state[SLOT_OF[ELBOW]].q, st.motor_state[SLOT_OF[ELBOW]].q
+    assert abs(q1 - q0) < 0.02  # not applied
+    assert st.reserve[1] - before.reserve[1] == sent and sent > 0 and st.reserve[0] != 901  # every one refused
     probe.hold({ELBOW: 0.5}, 0.6, good_crc=True, seq=902)
     st = probe.latest()
     assert st.motor_state[SLOT_OF[ELBOW]].q > 0.4 and st.reserve[0] == 902  # the same command, with its CRC, is
