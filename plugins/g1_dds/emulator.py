@@ -51,7 +51,6 @@ import sys
 import time
 from collections.abc import Sequence
 
-import mujoco
 import numpy as np
 
 from plugins.g1_dds.crc import crc_of_c_layout
