@@ -1,0 +1,60 @@
+"""``lfo-bt eval``: success rates of task models, or of the one-shot loop, on randomized scenes.
+
+  lfo-bt eval MODEL.json… --trials N
+  lfo-bt eval --one-shot OPERATION… --demos N --trials M
+
+Runs on Ray: a local instance with --workers K (default: the cores), or a cluster with
+--address ray://HOST:PORT.  Shows a progress bar, then per model/operation the successes with
+a Wilson 95 % interval, robot time and real-time factor, and the failure reasons by failing
+node.  Writes trials.jsonl, summary.json, summary.csv and PNGs to --out (atomically);
+--resume finishes an interrupted evaluation without repeating a trial.  Exit 0 when every
+planned trial has a result (whatever the success rate), 2 for bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("eval", help="success rates on randomized scenes (Ray)", description=__doc__,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("models", nargs="*", metavar="MODEL", help="task-model JSON files to evaluate")
+    p.add_argument("--one-shot", nargs="+", metavar="OPERATION", default=[],
+                   help="evaluate the one-shot loop (synth → encode → run) for these operations")
+    p.add_argument("--demos", type=int, default=None, metavar="N", help="demonstrations per operation (--one-shot; default 1)")
+    p.add_argument("--trials", type=int, default=1, metavar="M", help="randomized scenes per model (default 1)")
+    p.add_argument("--seed", type=int, default=0, help="root seed: every demonstration and scene seed derives from it (default 0)")
+    p.add_argument("--scene", default="kitchen", help="scene (default kitchen)")
+    p.add_argument("--backend", default="mujoco", help="backend plugin (default mujoco)")
+    p.add_argument("--workers", type=int, default=None, metavar="K", help="Ray workers (default: the cores, or the cluster's CPUs)")
+    p.add_argument("--address", default=None, metavar="ray://HOST:PORT", help="run on a Ray cluster instead of a local instance")
+    p.add_argument("--timeout", type=float, default=300.0, metavar="S", help="wall-clock limit per trial [s] (default 300)")
+    p.add_argument("--max-time", type=float, default=120.0, metavar="S", help="robot-time limit per run [s] (default 120)")
+    p.add_argument("--out", default="eval-out", metavar="DIR", help="output folder (default eval-out)")
+    p.add_argument("--resume", action="store_true", help="finish the evaluation in --out, skipping finished trials")
+    p.add_argument("--video-failures", action="store_true", help="render an MP4 of each failed trial (a re-run of its seeds)")
+    p.add_argument("--display", choices=["auto", "live", "lines", "quiet"], default="auto", help="progress display (auto: bar on a TTY)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from lfo_bt.errors import BadInput
+    from lfo_bt.eval import EvalConfig, evaluate
+
+    if args.demos is not None and not args.one_shot:
+        raise BadInput("--demos", "only means something with --one-shot")
+    if args.models and args.one_shot:
+        raise BadInput("lfo-bt eval", "give task-model files or --one-shot OPERATION…, not both")
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    cfg = EvalConfig(
+        models=list(args.models), operations=list(args.one_shot), demos=args.demos or 1, trials=args.trials, seed=args.seed,
+        scene=args.scene, backend=args.backend, max_time_s=args.max_time, timeout_s=args.timeout, workers=args.workers,
+        address=args.address, out=args.out, resume=args.resume, video_failures=args.video_failures,
+    )
+    live = {"auto": None, "live": True, "lines": False, "quiet": False}[args.display]
+    evaluate(cfg, live=live, quiet=args.display == "quiet")
+    return 0
