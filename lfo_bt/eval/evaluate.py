@@ -72,7 +72,7 @@ def _articulation_kinds(env: Any) -> dict[str, str]:
 def plan(cfg: EvalConfig) -> Plan:
     """Check the configuration and lay out every trial; raises :class:`BadInput`."""
     from lfo_bt.decoder.execute import preflight
-    from lfo_bt.model.environment import load_environment
+    from lfo_bt.eval.core import load_environment
     from lfo_bt.model.taskmodel import load_task_model
     from lfo_bt.plugins import get_registry
 
@@ -105,7 +105,7 @@ def plan(cfg: EvalConfig) -> Plan:
         specs = model_trials(models, cfg.trials, cfg.seed, cfg.scene, cfg.max_time_s)
         run_cfg = {"mode": "models", **base, "models": [{"group": g, "path": p, "sha256": hashlib.sha256(t.encode()).hexdigest()} for g, p, t, _ in models]}
         return Plan(cfg, False, run_cfg, trials=specs, order=[s.id for s in specs], criteria={g: describe(c) for g, _, _, c in models})
-    from lfo_bt.eval.demonstrator import OPERATIONS
+    from lfo_bt.eval.core import OPERATIONS
 
     unknown = [op for op in cfg.operations if op not in OPERATIONS]
     if unknown:
@@ -220,7 +220,7 @@ def evaluate(cfg: EvalConfig, stream: TextIO | None = None, live: bool | None = 
                 specs = one_shot_trials(demo, path, result["model_text"], crit, cfg.trials, cfg.seed, cfg.max_time_s)
                 return [Item("trial", s) for s in specs if s.id not in records]
 
-            from lfo_bt.model.environment import load_environment
+            from lfo_bt.eval.core import load_environment
 
             kinds = _articulation_kinds(load_environment(cfg.scene))
             with shown:

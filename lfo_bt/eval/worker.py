@@ -96,11 +96,16 @@ class TrialRunner:
         return {"pid": os.getpid(), "worker": self.worker, "load_s": self.load_s}
 
     def _backend(self, scene: str, seed: int) -> Any:
+        """The scene's backend, reset to ``seed``.  It is always *built* with seed 0 and then
+        reset, so a trial's result never depends on which trials its worker ran before.
+
+        (A fresh ``lfo-bt run --seed S`` builds with S; MuJoCo derives a few compile-time
+        constants from the build's initial object poses, so the two agree in outcome but can
+        differ in the last bits of the world state.)"""
         b = self.backends.get(scene)
         if b is None:
-            b = self.backends[scene] = self.factory(scene, seed=seed, randomize=True)
-        else:
-            b.reset(seed, True)
+            b = self.backends[scene] = self.factory(scene, seed=0, randomize=True)
+        b.reset(seed, True)
         return b
 
     def _doc(self, text: str, source: str) -> Any:
@@ -153,8 +158,7 @@ class TrialRunner:
         from lfo_bt.encoder.pipeline import encode_demonstration
         from lfo_bt.encoder.recording import read_recording
         from lfo_bt.errors import LfoError
-        from lfo_bt.eval.demonstrator import synthesize
-        from lfo_bt.model.environment import load_environment
+        from lfo_bt.eval.core import load_environment, synthesize
         from lfo_bt.model.taskmodel import dump_document
 
         t0 = time.perf_counter()
