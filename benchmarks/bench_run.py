@@ -1,8 +1,9 @@
-"""Success rates and speed of ``lfo-bt run`` on the example task models.
+"""Success rates and speed of ``lfo-bt run`` on the example task models — through ``lfo-bt eval``.
 
-Each example runs as a user runs it — ``lfo-bt run EXAMPLE --randomize --seed S --report R``
-in its own process — for seeds 1…N, and is judged from the *reported world state*, not from
-the exit code alone:
+Each example runs on the scene ``lfo-bt run EXAMPLE --randomize --seed S`` builds, for seeds
+1…N, on the evaluator's Ray workers (:mod:`lfo_bt.eval`), and is judged from the *reported
+world state*, not from the exit status alone (:mod:`lfo_bt.eval.criteria`, read from each
+model; a trial succeeds when the run succeeded *and* the criterion is met):
 
 * pick-carry-place-cup: the cup inside ``shelf-top``, tilt < 15°, no hand touching it;
 * open-fridge: door ≥ 60°;  close-fridge: door ≤ 2° at the end (opened and closed again);
@@ -10,89 +11,45 @@ the exit code alone:
 * wipe-table: normal force within ±50 % of the model's for ≥ 80 % of the stroke and the
   demonstrated path covered (the PC-PC behaviour's measurements in the report).
 
-Speed figures, from the same reports: engine overhead per control cycle (tree tick + the
+Speed figures, from the same runs: engine overhead per control cycle (tree tick + the
 script's IK/ruckig work in that tick), median and p95 [ms]; real-time factor with rendering
 off; executed motion duration over toppra's time-optimal duration for the same path and
 limits, per planned motion (median and max).
 
-Usage: ``python benchmarks/bench_run.py [--seeds 20] [--jobs 2] [--only cup,fridge] [--json]``;
-with ``--json`` the last line of output is one JSON object of named figures.
+Usage: ``python benchmarks/bench_run.py [--seeds 20] [--jobs 2] [--only cup,fridge] [--json] [--out DIR]``;
+``--jobs`` is the number of Ray workers; with ``--json`` the last line of output is one JSON
+object of named figures.  ``--out`` keeps the evaluation's files (trials.jsonl, summary, PNGs).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "task_library" / "examples"
 
-
-def _cup(r: dict) -> tuple[bool, str]:
-    cup, shelf = r["world"]["objects"]["cup"], r["world"]["areas"]["shelf-top"]
-    inside = all(abs(p - c) <= s / 2 for p, c, s in zip(cup["position"], shelf["center"], shelf["size"]))
-    released = not any("cup" in h["contacts"] for h in r["world"]["hands"].values())
-    ok = inside and cup["tilt_deg"] < 15 and released
-    return ok, f"in shelf-top {inside}, tilt {cup['tilt_deg']:.1f}°, released {released}"
-
-
-def _door(lo: float | None = None, hi: float | None = None):
-    def judge(r: dict) -> tuple[bool, str]:
-        deg = math.degrees(r["world"]["articulations"]["fridge-door"]["value"])
-        ok = (lo is None or deg >= lo) and (hi is None or deg <= hi)
-        return ok, f"door {deg:.1f}°"
-
-    return judge
-
-
-def _drawer(lo: float | None = None, hi_m: float | None = None):
-    def judge(r: dict) -> tuple[bool, str]:
-        a = r["world"]["articulations"]["drawer"]
-        ok = (lo is None or a["fraction_open"] >= lo) and (hi_m is None or a["value"] - a["range"][0] <= hi_m)
-        return ok, f"drawer {a['fraction_open'] * 100:.0f} % ({a['value'] * 100:.1f} cm)"
-
-    return judge
-
-
-def _wipe(r: dict) -> tuple[bool, str]:
-    w = r.get("notes", {}).get("wipe")
-    if not w:
-        return False, "no stroke"
-    ok = w["force_in_band"] >= 0.8 and w["coverage"] >= 0.8
-    return ok, f"force in band {w['force_in_band']:.0%}, covered {w['coverage']:.0%}"
-
-
 CASES = {
-    "cup": ("pick-carry-place-cup.json", _cup),
-    "fridge": ("open-fridge.json", _door(lo=60.0)),
-    "drawer": ("open-drawer.json", _drawer(lo=0.8)),
-    "wipe": ("wipe-table.json", _wipe),
-    "close-fridge": ("close-fridge.json", _door(hi=2.0)),
-    "close-drawer": ("close-drawer.json", _drawer(hi_m=0.006)),
+    "cup": "pick-carry-place-cup.json",
+    "fridge": "open-fridge.json",
+    "drawer": "open-drawer.json",
+    "wipe": "wipe-table.json",
+    "close-fridge": "close-fridge.json",
+    "close-drawer": "close-drawer.json",
 }
-
-
-def run_one(example: Path, seed: int, workdir: Path) -> dict:
-    report = workdir / f"{example.stem}-{seed}.json"
-    cmd = [sys.executable, "-m", "lfo_bt", "run", str(example), "--randomize", "--seed", str(seed), "--report", str(report), "--display", "quiet"]
-    p = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "MUJOCO_GL": "egl"})
-    r = json.loads(report.read_text()) if report.exists() else None
-    return {"seed": seed, "rc": p.returncode, "report": r, "stderr": p.stderr[-400:]}
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=20, help="seeds 1..N per example (default 20)")
-    ap.add_argument("--jobs", type=int, default=2, help="runs in parallel (default 2)")
+    ap.add_argument("--jobs", type=int, default=2, help="Ray workers (default 2)")
     ap.add_argument("--only", default=",".join(CASES), help=f"comma-separated subset of {','.join(CASES)}")
+    ap.add_argument("--out", default=None, help="keep the evaluation's files here (default: a temporary folder)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     names = [n for n in args.only.split(",") if n]
@@ -100,40 +57,52 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         print(f"unknown case(s) {unknown}; known: {list(CASES)}", file=sys.stderr)
         return 2
+    if args.seeds < 1 or args.jobs < 1:
+        print("--seeds and --jobs must be ≥ 1", file=sys.stderr)
+        return 2
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from lfo_bt.errors import BadInput
+    from lfo_bt.eval import EvalConfig, evaluate
+
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = EvalConfig(models=[str(EXAMPLES / CASES[n]) for n in names], trials=args.seeds, scene_seeds=list(range(1, args.seeds + 1)),
+                         workers=args.jobs, out=args.out or str(Path(tmp) / "eval"), resume=bool(args.out) and (Path(args.out) / "run.json").exists())
+        try:
+            res = evaluate(cfg, quiet=True)
+        except BadInput as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+    group_of = {Path(CASES[n]).stem: n for n in names}
     figures: dict[str, float] = {}
     ticks: list[float] = []
     ratios: list[float] = []
-    rtfs: dict[str, list[float]] = {}
     rows = []
-    with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(args.jobs) as pool:
-        for name in names:
-            file, judge = CASES[name]
-            runs = list(pool.map(lambda s: run_one(EXAMPLES / file, s, Path(tmp)), range(1, args.seeds + 1)))
-            ok = exit0 = 0
-            sims, walls = [], []
-            for run in runs:
-                r = run["report"]
-                if r is None:
-                    print(f"  {name} seed {run['seed']}: no report (exit {run['rc']}): {run['stderr']}")
-                    continue
-                met, why = judge(r)
-                exit0 += run["rc"] == 0
-                ok += met and run["rc"] == 0
-                t = r["timing"]
-                sims.append(t["sim_time"])
-                walls.append(t["wall_time"])
-                rtfs.setdefault(name, []).append(t["realtime_factor"])
-                ticks.append(t["tick_ms"]["median"])
-                for m in r.get("planned", []):
-                    if m["toppra_s"] > 0.2 and m["executed_s"] > 0:
-                        ratios.append(m["executed_s"] / m["toppra_s"])
-                if not (met and run["rc"] == 0):
-                    print(f"  {name} seed {run['seed']}: exit {run['rc']}, {why}; {r['reason'][:160]}")
-            n = len(runs)
-            rows.append((name, n, exit0, ok, statistics.median(sims) if sims else 0, statistics.median(walls) if walls else 0, statistics.median(rtfs.get(name, [0]))))
-            figures[f"{name}_success_rate"] = ok / n if n else 0.0
-            figures[f"{name}_exit0_rate"] = exit0 / n if n else 0.0
-            figures[f"{name}_rtf_median"] = statistics.median(rtfs.get(name, [0]))
+    for name in names:
+        runs = [r for r in res.records if group_of.get(r["group"]) == name]
+        ok = exit0 = 0
+        sims, walls, rtfs = [], [], []
+        for r in runs:
+            if "robot_s" not in r["timing"]:
+                print(f"  {name} seed {r['scene_seed']}: no report ({r['failing_node']}: {r['reason'][:160]})")
+                continue
+            exit0 += r["run_outcome"] == "success"
+            ok += r["outcome"] == "success"
+            t = r["timing"]
+            sims.append(t["robot_s"])
+            walls.append(t["run_wall_s"])
+            rtfs.append(t["realtime_factor"])
+            ticks.append(t["tick_ms_median"])
+            for m in r.get("planned", []):
+                if m["toppra_s"] > 0.2 and m["executed_s"] > 0:
+                    ratios.append(m["executed_s"] / m["toppra_s"])
+            if r["outcome"] != "success":
+                print(f"  {name} seed {r['scene_seed']}: {r['run_outcome']}, {r['judged']}; {r['run_reason'][:160]}")
+        n = len(runs)
+        rtf = statistics.median(rtfs) if rtfs else 0.0
+        rows.append((name, n, exit0, ok, statistics.median(sims) if sims else 0, statistics.median(walls) if walls else 0, rtf))
+        figures[f"{name}_success_rate"] = ok / n if n else 0.0
+        figures[f"{name}_exit0_rate"] = exit0 / n if n else 0.0
+        figures[f"{name}_rtf_median"] = rtf
     print()
     print(f"{'example':<14}{'runs':>5}{'exit 0':>8}{'success':>9}{'sim s':>8}{'wall s':>8}{'RTF':>6}")
     for name, n, e0, ok, sim, wall, rtf in rows:

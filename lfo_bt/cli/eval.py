@@ -49,6 +49,11 @@ def run(args: argparse.Namespace) -> int:
         raise BadInput("--demos", "only means something with --one-shot")
     if args.models and args.one_shot:
         raise BadInput("lfo-bt eval", "give task-model files or --one-shot OPERATION…, not both")
+    import importlib.util
+
+    missing = [m for m in ("ray", "matplotlib") if importlib.util.find_spec(m) is None]
+    if missing:
+        raise BadInput("lfo-bt eval", f"needs {' and '.join(missing)}: pip install 'lfo-bt[eval]'")
     os.environ.setdefault("MUJOCO_GL", "egl")
     cfg = EvalConfig(
         models=list(args.models), operations=list(args.one_shot), demos=args.demos or 1, trials=args.trials, seed=args.seed,

@@ -27,15 +27,19 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from lfo_bt.errors import LfoError
+from lfo_bt.errors import BadInput
 
 __all__ = ["Item", "RayEngine", "EngineError"]
 
 log = logging.getLogger("lfo_bt.eval.engine")
 
 
-class EngineError(LfoError):
-    """Ray could not be started or reached, or no worker could be started."""
+class EngineError(BadInput):
+    """Ray could not be started or reached (a wrong ``--address``, a cluster without lfo-bt),
+    or a worker could not start: reported like bad input (exit 2), with Ray's own words."""
+
+    def __init__(self, message: str, source: str = "lfo-bt eval"):
+        super().__init__(source, message)
 
 
 @dataclass
@@ -81,7 +85,10 @@ class RayEngine:
 
     # --- life cycle -----------------------------------------------------------------------
     def start(self) -> "RayEngine":
-        import ray
+        try:
+            import ray
+        except ImportError:
+            raise EngineError("needs Ray: pip install 'lfo-bt[eval]'") from None
 
         if not ray.is_initialized():
             opts: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "logging_level": logging.ERROR}
@@ -91,7 +98,8 @@ class RayEngine:
             try:
                 ray.init(address=self.address, **opts)
             except Exception as exc:  # unreachable cluster, bad address, no client extras …
-                raise EngineError(f"cannot start Ray at {self.address or 'a local instance'}: {type(exc).__name__}: {exc}") from None
+                raise EngineError(f"cannot start Ray ({self.address or 'a local instance'}): {type(exc).__name__}: {str(exc)[:400]}",
+                                  "--address" if self.address else "lfo-bt eval") from None
             self.started_ray = True
         if self.workers is None:
             self.workers = max(1, int(ray.cluster_resources().get("CPU", 1)))

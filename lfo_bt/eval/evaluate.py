@@ -10,6 +10,7 @@ kill runs only what is missing.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import time
 from collections.abc import Callable
@@ -43,6 +44,9 @@ class EvalConfig:
     out: str = "eval-out"
     resume: bool = False
     video_failures: bool = False
+    #: explicit scene seeds for the trials of each model, instead of derived ones (to
+    #: reproduce ``lfo-bt run --randomize --seed S`` for S in the list; model mode only)
+    scene_seeds: list[int] | None = None
 
 
 @dataclass
@@ -91,6 +95,8 @@ def plan(cfg: EvalConfig) -> Plan:
     env = load_environment(cfg.scene)
     kinds = _articulation_kinds(env)
     base = {"seed": cfg.seed, "scene": cfg.scene, "backend": cfg.backend, "trials": cfg.trials, "max_time_s": cfg.max_time_s}
+    if cfg.scene_seeds is not None and not cfg.models:
+        raise BadInput("scene_seeds", "explicit scene seeds are for task-model files only")
     if cfg.models:
         models, seen = [], set()
         for path in cfg.models:
@@ -103,6 +109,11 @@ def plan(cfg: EvalConfig) -> Plan:
             seen.add(group)
             models.append((group, path, text, criterion_for_model(doc, kinds)))
         specs = model_trials(models, cfg.trials, cfg.seed, cfg.scene, cfg.max_time_s)
+        if cfg.scene_seeds is not None:
+            if len(cfg.scene_seeds) != cfg.trials:
+                raise BadInput("scene_seeds", f"{len(cfg.scene_seeds)} seeds for {cfg.trials} trials")
+            specs = [dataclasses.replace(s, scene_seed=int(cfg.scene_seeds[s.trial])) for s in specs]
+            base["scene_seeds"] = list(cfg.scene_seeds)
         run_cfg = {"mode": "models", **base, "models": [{"group": g, "path": p, "sha256": hashlib.sha256(t.encode()).hexdigest()} for g, p, t, _ in models]}
         return Plan(cfg, False, run_cfg, trials=specs, order=[s.id for s in specs], criteria={g: describe(c) for g, _, _, c in models})
     from lfo_bt.eval.core import OPERATIONS
@@ -159,7 +170,6 @@ def evaluate(cfg: EvalConfig, stream: TextIO | None = None, live: bool | None = 
     out = OutDir(cfg.out)
     done = out.prepare(p.run_config, cfg.resume)
     done = {k: v for k, v in done.items() if k in set(p.order)}
-    out.start(p.run_config)
     records: dict[str, dict[str, Any]] = dict(done)
     rank = {k: i for i, k in enumerate(p.order)}
 
@@ -182,7 +192,9 @@ def evaluate(cfg: EvalConfig, stream: TextIO | None = None, live: bool | None = 
         engine = RayEngine(workers=cfg.workers, address=cfg.address, timeout_s=cfg.timeout_s, backend=cfg.backend, on_dispatch=on_dispatch)
         with engine:
             loads = [s.info["load_s"] for s in engine.slots if s.info]
-            engine_info.update(workers=engine.workers, worker_load_s=round(max(loads), 3) if loads else None)
+            engine_info.update(workers=engine.workers, worker_load_s=round(max(loads), 3) if loads else None,
+                               start_s=round(time.perf_counter() - t0, 3))
+            out.start(p.run_config)  # only now: a Ray that did not start leaves nothing behind
             shown.note(f"Ray: {'cluster ' + cfg.address if cfg.address else 'local instance'}, {engine.workers} worker(s) "
                        f"(loaded in {max(loads) if loads else 0:.1f} s); {todo} trial(s) to run")
 
@@ -223,9 +235,13 @@ def evaluate(cfg: EvalConfig, stream: TextIO | None = None, live: bool | None = 
             from lfo_bt.eval.core import load_environment
 
             kinds = _articulation_kinds(load_environment(cfg.scene))
+            t_run = time.perf_counter()
             with shown:
                 engine.run(items, on_result)
+            engine_info["run_s"] = round(time.perf_counter() - t_run, 3)  # the trials themselves, engine start excluded
             engine_info["replaced"] = engine.replaced
+    else:
+        out.start(p.run_config)
     recs = sorted(records.values(), key=lambda r: rank[r["id"]])
     summary, rows, hist = summarize(p, recs, engine_info, time.perf_counter() - t0)
     summary["files"] = ["run.json", "trials.jsonl", "summary.json", "summary.csv", "success_rate.png", "durations.png", "failure_reasons.png"]

@@ -50,6 +50,7 @@ def success_rate_png(rows: list[dict[str, Any]], title: str = "") -> bytes:
     ax.set_xticks([0, 20, 40, 60, 80, 100])
     ax.set_xlabel("success rate [%] (whiskers: Wilson 95 % interval)")
     ax.set_title(title or "success rate per operation")
+    ax.spines[["top", "right"]].set_visible(False)
     ax.grid(axis="x", alpha=0.3)
     return _png(fig)
 
@@ -71,6 +72,7 @@ def durations_png(records: list[dict[str, Any]]) -> bytes:
         ax.text(0.5, 0.5, "no trial ran", ha="center", va="center", transform=ax.transAxes)
     ax.set_xlabel("robot time per trial [s]")
     ax.set_ylabel("trials")
+    ax.yaxis.get_major_locator().set_params(integer=True)
     ax.set_title("duration of each trial (robot time)")
     ax.grid(axis="y", alpha=0.3)
     return _png(fig)
