@@ -67,7 +67,7 @@ class EvalDisplay:
             extra = f" (retried: {rec['retried']})" if rec.get("retried") else ""
             robot = f"{t['robot_s']:.1f} s robot, " if "robot_s" in t else ""
             self.console.print(f"[{self.done:>{len(str(self.total))}}/{self.total}] {rec['id']} scene seed {rec['scene_seed']}: "
-                               f"{what} ({robot}{t.get('trial_wall_s', 0.0):.1f} s wall){extra}", markup=False)
+                               f"{what} ({robot}{t.get('trial_wall_s', rec.get('dispatch_wall_s') or 0.0):.1f} s wall){extra}", markup=False)
 
 
 def _f(x: float | None, fmt: str) -> str:

@@ -153,6 +153,7 @@ class RayEngine:
         return slot.info["pid"]
 
     def _replace(self, i: int) -> None:
+        """Kill slot ``i``'s actor and start a new one; it takes work once it is ready."""
         import ray
 
         try:
@@ -164,7 +165,10 @@ class RayEngine:
 
     def run(self, items: list[Item], on_result: Callable[[Item, dict[str, Any]], list[Item] | None]) -> None:
         """Run ``items``; ``on_result(item, result)`` gets each result on the driver (in
-        completion order) and may return more items to run (a demonstration's trials)."""
+        completion order) and may return more items to run (a demonstration's trials).
+
+        A replacement worker takes no item until it has loaded, so its start-up never counts
+        against an item's timeout."""
         import ray
         from ray.exceptions import ActorDiedError, ActorUnavailableError, RayActorError, RayTaskError, WorkerCrashedError
 
@@ -172,10 +176,18 @@ class RayEngine:
         pending: deque[Item] = deque(items)
         idle = list(range(len(self.slots)))
         flights: dict[Any, _Flight] = {}
+        starting: dict[Any, int] = {}  #: ready() of a replacement worker → its slot
 
         def finish(item: Item, result: dict[str, Any]) -> None:
             more = on_result(item, result) or []
             pending.extendleft(reversed(more))  # a demonstration's trials go next
+
+        def replace(i: int) -> None:
+            self._replace(i)
+            starting[self.slots[i].ready] = i
+
+        def lost(f: _Flight, reason: str, node: str = "(engine)") -> dict[str, Any]:
+            return _engine_failure(f.item, reason, node)
 
         while pending or flights:
             while idle and pending:
@@ -187,26 +199,37 @@ class RayEngine:
                 flights[ref] = _Flight(i, item, time.perf_counter())
                 if self.on_dispatch is not None:
                     self.on_dispatch(item, self._pid(slot))
+            if not flights and not starting:
+                raise EngineError("no worker left to run the remaining items")
             now = time.perf_counter()
-            wait_s = max(0.01, min(f.started + self.timeout_s - now for f in flights.values()))
-            ready, _ = ray.wait(list(flights), num_returns=1, timeout=min(wait_s, 1.0))
+            wait_s = min([f.started + self.timeout_s - now for f in flights.values()] + [1.0])
+            ready, _ = ray.wait(list(flights) + list(starting), num_returns=1, timeout=max(0.01, wait_s))
             for ref in ready:
+                if ref in starting:
+                    i = starting.pop(ref)
+                    try:
+                        self.slots[i].info = ray.get(ref)
+                        idle.append(i)
+                    except Exception as exc:  # the replacement did not start: try once more
+                        log.warning("replacement worker %d did not start (%s)", i, type(exc).__name__)
+                        if self.replaced < 2 * len(self.slots) + 10:
+                            replace(i)
+                    continue
                 f = flights.pop(ref)
                 try:
                     result = ray.get(ref)
                 except died as exc:
-                    self._replace(f.slot)
-                    idle.append(f.slot)
+                    replace(f.slot)
                     why = f"worker died ({type(exc).__name__})"
                     if f.item.attempts < 2:
                         f.item.retried = why
                         pending.appendleft(f.item)
                         log.warning("%s: %s; running it again", _label(f.item), why)
                         continue
-                    result = _engine_failure(f.item, f"{why} twice")
+                    result = lost(f, f"{why} twice")
                 except RayTaskError as exc:  # the worker raised past its own guard
                     idle.append(f.slot)
-                    result = _engine_failure(f.item, f"{type(exc.cause).__name__ if exc.cause else 'error'}: {str(exc.cause or exc)[:300]}", node="(error)")
+                    result = lost(f, f"{type(exc.cause).__name__ if exc.cause else 'error'}: {str(exc.cause or exc)[:300]}", "(error)")
                 else:
                     idle.append(f.slot)
                 result.update(attempts=f.item.attempts, retried=f.item.retried or None, dispatch_wall_s=round(time.perf_counter() - f.started, 4))
@@ -215,9 +238,8 @@ class RayEngine:
             for ref, f in list(flights.items()):
                 if now - f.started > self.timeout_s:
                     flights.pop(ref)
-                    self._replace(f.slot)
-                    idle.append(f.slot)
-                    result = _engine_failure(f.item, f"timed out after {self.timeout_s:.0f} s wall")
+                    replace(f.slot)
+                    result = lost(f, f"timed out after {self.timeout_s:g} s wall")
                     result.update(attempts=f.item.attempts, retried=f.item.retried or None, dispatch_wall_s=round(now - f.started, 4))
                     finish(f.item, result)
 
