@@ -217,8 +217,11 @@ def test_a_worker_killed_mid_trial_is_retried_and_reported(tmp_path, four_trials
 
 @pytest.mark.sim
 def test_resume_after_a_kill_does_not_repeat_trials(tmp_path):
+    """Killed (SIGKILL, driver and Ray together) after two trials, then resumed."""
     out = tmp_path / "out"
-    cmd = [sys.executable, "-m", "lfo_bt", "eval", DRAWER, "--trials", "4", "--workers", "1", "--seed", "3", "--out", str(out), "--display", "lines"]
+    # the one-shot loop: 2 synthetic demonstrations, each encoded, each model on 2 scenes
+    cmd = [sys.executable, "-m", "lfo_bt", "eval", "--one-shot", "open-drawer", "--demos", "2", "--trials", "2", "--workers", "1",
+           "--seed", "3", "--out", str(out), "--display", "lines"]
     env = {**os.environ, "MUJOCO_GL": "egl"}
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, start_new_session=True)
     seen = []
@@ -241,7 +244,9 @@ def test_resume_after_a_kill_does_not_repeat_trials(tmp_path):
     ran_again = [x for x in r.stdout.splitlines() if x.startswith("[")]
     assert len(ran_again) == 4 - len(first)  # only the missing ones ran
     final = [json.loads(x) for x in (out / "trials.jsonl").read_text().splitlines()]
-    assert sorted(x["id"] for x in final) == [f"open-drawer/t{t}" for t in range(4)]
+    assert sorted(x["id"] for x in final) == [f"open-drawer/d{d:02d}/t{t}" for d in range(2) for t in range(2)]
+    assert {x["model"] for x in final} == {"models/open-drawer-d00.json", "models/open-drawer-d01.json"}
+    assert all((out / x["model"]).exists() and x["criterion"]["kind"] == "drawer" and x["demo_seed"] is not None for x in final)
     kept = {x["id"]: x for x in final}
     assert all(kept[x["id"]] == x for x in first)  # finished trials were kept, not re-run
     assert json.loads((out / "summary.json").read_text())["trials"]["finished"] == 4
