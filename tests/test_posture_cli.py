@@ -18,13 +18,31 @@ from lfo_bt.cli import main
 from lfo_bt.encoder.posture import SEGMENTS, digitize_sectors, segment_directions
 from lfo_bt.encoder.recording import read_recording
 
-DATA = Path("/work/shared/data/kinect-v2-gestures")
+from conftest import SHARED_DATA, shared_data
+
+DATA = SHARED_DATA / "kinect-v2-gestures"
 CLIPS = ["Ges01_wavehand", "Ges02_balancinghands", "Ges03_drawlines"]
 KEYS = {"right_upper_arm": "right elbow", "right_forearm": "right wrist",
         "left_upper_arm": "left elbow", "left_forearm": "left wrist"}
 LEVEL = {"High": "high", "Normal": "middle", "Low": "low"}
 
-pytestmark = pytest.mark.skipif(not DATA.exists(), reason="shared Kinect v2 data not present")
+#: The agreement docs/encoder.md and the README quote, per clip, in percent (one decimal):
+#: largest-dot digitizer, Microsoft's sector boundaries, names mirrored.  The test below
+#: recomputes them, so a change of the digitizer that moves a figure fails here until the
+#: docs say the new figure.
+QUOTED = {
+    "Ges01_wavehand": (99.0, 100.0, 51.6),
+    "Ges02_balancinghands": (98.0, 100.0, 54.7),
+    "Ges03_drawlines": (99.6, 100.0, 37.8),
+}
+
+
+@pytest.fixture
+def _real_clips():
+    """Every test here reads the real clips: skip (or fail under --require-data / CI) without them."""
+    for clip in CLIPS:
+        for suffix in (".csv", ".laban-naive.json"):
+            shared_data(f"kinect-v2-gestures/{clip}{suffix}")
 
 
 def ms_code(pair: list[str], mirror: bool = False) -> str:
@@ -65,6 +83,7 @@ def agreement(codes: list[dict], clip: str, mirror: bool = False) -> float:
     return hits / total
 
 
+@pytest.mark.usefixtures("_real_clips")
 @pytest.mark.parametrize("clip", CLIPS)
 def test_posture_cli_agrees_with_microsoft_labanotation(clip, capsys):
     assert main(["posture", "--json", str(DATA / f"{clip}.csv")]) == 0
@@ -78,12 +97,15 @@ def test_posture_cli_agrees_with_microsoft_labanotation(clip, capsys):
     theirs = agreement(sector, clip)
     print(f"\n{clip}: agreement largest-dot {ours:.1%}, Microsoft sectors {theirs:.1%}, "
           f"left/right mirrored {mirrored:.1%} ({len(frames)} frames × 4 segments)")
+    # the figures the docs quote, to their rounding
+    assert (round(ours * 100, 1), round(theirs * 100, 1), round(mirrored * 100, 1)) == QUOTED[clip]
     assert ours >= 0.90
     assert theirs >= 0.90
     # the left/right convention is the right one: mirroring the names must be much worse
     assert mirrored < ours - 0.3
 
 
+@pytest.mark.usefixtures("_real_clips")
 def test_posture_cli_text_output(capsys):
     assert main(["posture", str(DATA / "Ges01_wavehand.csv")]) == 0
     lines = capsys.readouterr().out.splitlines()
@@ -100,6 +122,7 @@ def test_posture_cli_refuses_missing_file(tmp_path, capsys):
     assert "no such file" in capsys.readouterr().err
 
 
+@pytest.mark.usefixtures("_real_clips")
 def test_body_frame_is_right_handed_and_left_is_own_left():
     demo = read_recording(DATA / "Ges01_wavehand.csv")
     from lfo_bt.encoder.posture import body_axes

@@ -16,7 +16,13 @@ from lfo_bt.errors import BadInput
 from lfo_bt.model.demonstration import AZURE_KINECT_JOINTS
 from lfo_bt.model.environment import load_environment
 
-KINECT_V2 = Path("/work/shared/data/kinect-v2-gestures/Ges01_wavehand.csv")
+from conftest import shared_data
+
+
+@pytest.fixture
+def kinect_v2_clip() -> Path:
+    """A real Kinect v2 clip (skips, or fails under --require-data / CI, when missing)."""
+    return shared_data("kinect-v2-gestures/Ges01_wavehand.csv")
 
 
 @pytest.fixture(scope="module")
@@ -53,9 +59,8 @@ def test_azure_kinect_lands_in_world_metres(tmp_path, clean, kitchen):
     assert np.allclose(demo.times()[0], 0.0) and np.all(np.diff(demo.times()) > 0)
 
 
-def test_kinect_v2_csv_reads_real_clip():
-    if not KINECT_V2.exists():
-        pytest.skip("shared data missing")
+def test_kinect_v2_csv_reads_real_clip(kinect_v2_clip):
+    KINECT_V2 = kinect_v2_clip
     demo = read_recording(KINECT_V2)
     assert demo.sensor.format == "kinect_v2" and len(demo.frames) == 154
     assert demo.sensor.camera_pose_source == "identity"
@@ -147,9 +152,8 @@ def test_a_joint_set_that_is_not_a_body_is_refused(tmp_path, clean):
         read_recording(write(tmp_path, rec2))
 
 
-def test_kinect_v2_nan_and_untracked_joints(tmp_path):
-    if not KINECT_V2.exists():
-        pytest.skip("shared data missing")
+def test_kinect_v2_nan_and_untracked_joints(tmp_path, kinect_v2_clip):
+    KINECT_V2 = kinect_v2_clip
     lines = KINECT_V2.read_text().splitlines()
     parts = lines[10].split(",")
     parts[1 + 4 * 10: 1 + 4 * 10 + 3] = ["nan", "nan", "nan"]  # WristRight of frame 10
