@@ -26,6 +26,7 @@ import numpy as np
 from lfo_bt import hookimpl
 from lfo_bt.encoder.recording import assemble_demonstration, camera_pose
 from lfo_bt.errors import BadInput
+from lfo_bt.fileio import read_text
 from lfo_bt.model.demonstration import Demonstration, Instruction
 from lfo_bt.model.environment import EnvironmentModel
 
@@ -52,6 +53,17 @@ _STATE_CONFIDENCE = {0: 0.0, 1: 0.5, 2: 1.0}
 _FIELDS = 1 + 4 * len(KINECT_V2_JOINTS)
 
 
+def _number(x: str) -> float:
+    """One CSV field: a decimal number, or empty/``nan`` for a missing value.  Python's
+    ``float`` also reads ``1_000`` and ``infinity``; a capture never writes them."""
+    v = x.strip()
+    if v.lower() in ("", "nan"):
+        return np.nan
+    if "_" in v or v.lower().lstrip("+-") in ("inf", "infinity"):
+        raise ValueError(f"could not convert string to float: {v[:40]!r}")
+    return float(v)
+
+
 def _fields(line: str) -> list[str]:
     """Comma-separated fields; Microsoft's capture ends each line with a trailing comma."""
     parts = line.rstrip("\r\n").split(",")
@@ -69,18 +81,15 @@ class KinectV2Reader:
         if path.suffix.lower() != ".csv":
             return False
         try:
-            with path.open() as fh:
-                first = fh.readline()
+            with path.open("rb") as fh:
+                first = fh.readline(1 << 16).decode("utf-8", "replace")
         except OSError:
             return False
         return len(_fields(first)) == _FIELDS
 
     def read(self, path: Path, environment: EnvironmentModel | None) -> Demonstration:
         src = str(path)
-        try:
-            lines = path.read_text().splitlines()
-        except (OSError, UnicodeDecodeError) as exc:
-            raise BadInput(src, str(exc)) from exc
+        lines = read_text(path).splitlines()
         rows = []
         for i, line in enumerate(lines):
             if not line.strip():
@@ -90,19 +99,21 @@ class KinectV2Reader:
                 raise BadInput(src, [(f"line {i + 1}", f"{len(parts)} fields, expected {_FIELDS} "
                                       "(timestamp + 25 joints × x, y, z, state): not a Kinect v2 body")])
             try:
-                rows.append([float(x) if x.strip().lower() not in ("", "nan") else np.nan for x in parts])
+                rows.append([_number(x) for x in parts])
             except ValueError as exc:
-                raise BadInput(src, [(f"line {i + 1}", f"not a number: {exc}")]) from exc
+                raise BadInput(src, [(f"line {i + 1}", f"not a number: {exc}")]) from None
         if not rows:
             raise BadInput(src, "empty recording: no frames")
         a = np.array(rows, float)
         ticks = a[:, 0]
         body = a[:, 1:].reshape(len(a), len(KINECT_V2_JOINTS), 4)
-        states = np.nan_to_num(body[:, :, 3], nan=0.0).astype(int)
-        conf = np.vectorize(lambda s: _STATE_CONFIDENCE.get(int(s), 0.0))(states).astype(float)
+        states = body[:, :, 3]  # any other value (NaN, 7, 1e300) is "not tracked"
+        conf = np.zeros(states.shape)
+        for state, c in _STATE_CONFIDENCE.items():
+            conf[states == state] = c
         T, pose_src = camera_pose(path, None)
         side = path.with_name(path.stem + ".instruction.txt")
-        text = side.read_text().strip() if side.exists() else ""
+        text = read_text(side).strip() if side.exists() else ""
         return assemble_demonstration(
             source=src, fmt=self.name, times_s=ticks * 1e-7,
             joint_names=[KINECT_V2_TO_AZURE[j] for j in KINECT_V2_JOINTS],

@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lfo_bt.errors import BadInput
+from lfo_bt.model.bounds import MAX_HAND_FORCE_N
 from lfo_bt.model.taskmodel import dump_document, load_task_model, validate_document
 
 from conftest import EXAMPLES, MINIMAL
@@ -108,7 +109,7 @@ def documents(draw) -> dict:
     tasks[0]["skill"]["object"] = draw(names)
     tasks[0]["skill"]["hand"] = draw(st.sampled_from(["right", "left"]))
     tasks[1]["skill"]["axis"] = list(draw(unit_axes))
-    tasks[1]["skill"]["force"] = draw(st.floats(min_value=0, max_value=100))
+    tasks[1]["skill"]["force"] = draw(st.floats(min_value=0, max_value=MAX_HAND_FORCE_N))
     tasks[2]["skill"]["waypoints"] = [list(p) for p in draw(points)]
     tasks[3]["skill"]["axis"] = list(draw(unit_axes))
     tasks[4]["skill"]["location"] = draw(names)

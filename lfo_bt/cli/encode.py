@@ -65,21 +65,21 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from lfo_bt.encoder.pipeline import encode_demonstration
-    from lfo_bt.encoder.recording import read_recording
+    from lfo_bt.encoder.recording import check_in_scene, read_recording
     from lfo_bt.errors import BadInput
+    from lfo_bt.fileio import check_output_path
     from lfo_bt.model.demonstration import Instruction
     from lfo_bt.model.environment import load_environment
     from lfo_bt.model.taskmodel import write_task_model
 
-    out = Path(args.output)
-    if not out.parent.exists():
-        raise BadInput(str(out), "the output folder does not exist")
-    env = load_environment(args.scene) if args.scene else None
+    out = check_output_path(Path(args.output), "-o")
+    env = load_environment(args.scene, "--scene") if args.scene else None
     demo = read_recording(args.demo, env, fmt=args.format)
     if env is None:
         if not demo.scene:
             raise BadInput(args.demo, "the recording names no scene: pass --scene (e.g. --scene kitchen)")
-        env = load_environment(demo.scene)
+        env = load_environment(demo.scene, str(args.demo), "lfo_bt.scene")
+        check_in_scene(demo, env)
     if args.instruction is not None:
         demo = demo.model_copy(update={"instruction": Instruction(text=args.instruction)})
     enc = encode_demonstration(demo, env, source=str(args.demo))

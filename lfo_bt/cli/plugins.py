@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from lfo_bt.plugins import get_registry
@@ -40,5 +41,5 @@ def run(args: argparse.Namespace) -> int:
         dists.add_row(info.name, info.distribution, info.version, ", ".join(h.removeprefix("lfo_bt_") for h in info.hooks))
     console.print(dists)
     for name, err in reg.failures:
-        console.print(f"[red]failed:[/red] {name}: {err}")
+        console.print(f"[red]failed:[/red] {escape(str(name))}: {escape(str(err))}")
     return 0

@@ -13,13 +13,24 @@ import sys
 __all__ = ["register", "run"]
 
 
+def _width(text: str) -> int:
+    """A majority-filter width: a whole number of frames, at least 1."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number of frames, not {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1 frame, not {n}")
+    return n
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("posture", help="print per-frame arm-posture codes of a recording",
                               description=__doc__)
     p.add_argument("recording", help="a recording (Azure Kinect JSON, Kinect v2 CSV, …)")
     p.add_argument("--json", action="store_true", help='print {"frames": [{"t", "right_upper_arm", …}]}')
     p.add_argument("--format", default=None, help="recording format (default: sniffed)")
-    p.add_argument("--smooth", type=int, default=1, metavar="FRAMES",
+    p.add_argument("--smooth", type=_width, default=1, metavar="FRAMES",
                    help="majority-filter width [frames] (the encoder stores 5; default 1 = per frame)")
     p.add_argument("--no-filter", action="store_true", help="skip the possible-posture table")
     p.set_defaults(func=run)

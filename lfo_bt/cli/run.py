@@ -13,6 +13,8 @@ import os
 import sys
 
 from lfo_bt.errors import BadInput
+from lfo_bt.fileio import check_output_path
+from lfo_bt.model.bounds import MAX_HAND_FORCE_N
 from lfo_bt.model.taskmodel import load_task_model
 from lfo_bt.plugins import get_registry
 
@@ -26,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--randomize", action="store_true", help="randomize object start poses and furniture offsets")
     p.add_argument("--report", metavar="FILE", help="write a JSON report (outcome, reason, nodes, final world state)")
     p.add_argument("--video", metavar="FILE", help="render the run offscreen to an MP4")
-    p.add_argument("--force", type=float, metavar="N", help="override every task's force magnitude [N]")
+    p.add_argument("--force", type=float, metavar="N", help=f"override every task's force magnitude [N], 0..{MAX_HAND_FORCE_N:g} (what the hand exerts)")
     p.add_argument("--viewer", action="store_true", help="watch in the MuJoCo viewer (needs a display), at real time")
     p.add_argument("--max-time", type=float, default=120.0, metavar="S", help="give up after S seconds of robot time")
     p.add_argument("--display", choices=["auto", "live", "lines", "quiet"], default="auto", help="tree display (auto: live on a TTY)")
@@ -35,14 +37,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     doc = load_task_model(args.file)
-    if args.force is not None and not (0.0 <= args.force <= 200.0):
-        raise BadInput("--force", f"{args.force} N is outside 0..200 N")
+    if args.force is not None and not (0.0 <= args.force <= MAX_HAND_FORCE_N):
+        raise BadInput("--force", f"{args.force:g} N is outside 0..{MAX_HAND_FORCE_N:g} N, what the G1's hand can exert")
     if args.viewer and not os.environ.get("DISPLAY") and sys.platform.startswith("linux"):
         raise BadInput("--viewer", "no display (DISPLAY is not set); use --video FILE to render offscreen")
     for flag in ("report", "video"):
         path = getattr(args, flag)
-        if path and not os.path.isdir(os.path.dirname(os.path.abspath(path))):
-            raise BadInput(f"--{flag}", f"directory of {path!r} does not exist")
+        if path:
+            check_output_path(path, f"--{flag}")
     factory = get_registry().backend(args.backend)
     backend = factory(args.scene, seed=args.seed, randomize=args.randomize)
     from lfo_bt.decoder import execute

@@ -34,6 +34,12 @@ def run(args: argparse.Namespace) -> int:
         w, h = (int(v) for v in args.size.lower().split("x"))
     except ValueError:
         raise BadInput("lfo-bt scene", f"--size must look like 960x720, not {args.size!r}") from None
+    if not (1 <= w <= 8192 and 1 <= h <= 8192):
+        raise BadInput("lfo-bt scene", f"--size {w}x{h}: each side must be 1..8192 pixels")
+    for flag in ("save", "png"):
+        out = getattr(args, flag)
+        if out and Path(out).is_dir():
+            raise BadInput(out, f"--{flag} names a directory; give a file name inside it")
     backend = None
     if args.png:
         from plugins.mujoco_backend import MujocoBackend

@@ -8,6 +8,7 @@ import math
 from collections import Counter
 
 from rich.console import Console
+from rich.text import Text
 from rich.tree import Tree
 
 from lfo_bt.model.taskmodel import Task, load_task_model
@@ -58,17 +59,18 @@ def _posture_summary(task: Task) -> str | None:
 
 
 def run(args: argparse.Namespace) -> int:
+    # Every label is a rich Text, never markup: a user's "[/]" or "[bold]" prints as written.
     doc = load_task_model(args.file)
-    root = Tree(f"[bold]{args.file}[/bold]  “{doc.instruction}”  scene={doc.scene or '-'}")
+    root = Tree(Text.assemble((str(args.file), "bold"), f"  “{doc.instruction}”  scene={doc.scene or '-'}"))
     for i, op in enumerate(doc.operations):
-        branch = root.add(f"operation {i}: {op.name or ''}".rstrip(": "))
+        branch = root.add(Text(f"operation {i}: {op.name or ''}".rstrip(": ")))
         for j, task in enumerate(op.tasks):
             times = f" [{task.t_start:.2f}–{task.t_end:.2f} s]" if task.t_start is not None and task.t_end is not None else ""
-            node = branch.add(f"[bold]{task.type}[/bold]{times}")
+            node = branch.add(Text.assemble((task.type, "bold"), times))
             for line in skill_lines(task):
-                node.add(line)
+                node.add(Text(line))
             posture = _posture_summary(task)
             if posture:
-                node.add(posture)
-    Console(soft_wrap=True, width=200).print(root)
+                node.add(Text(posture))
+    Console(soft_wrap=True, width=200, highlight=False, emoji=False).print(root)
     return 0

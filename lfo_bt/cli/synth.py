@@ -35,14 +35,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from lfo_bt.encoder.synth import synthesize
-    from lfo_bt.errors import BadInput
+    from lfo_bt.fileio import check_output_path
     from lfo_bt.model.environment import load_environment
 
-    env = load_environment(args.scene)
+    out = check_output_path(Path(args.output), "-o")
+    if args.truth:
+        check_output_path(Path(args.truth), "--truth")
+    env = load_environment(args.scene, "--scene")
     syn = synthesize(args.operation, env, seed=args.seed, noise=args.noise, duration_s=args.duration)
-    out = Path(args.output)
-    if not out.parent.exists():
-        raise BadInput(str(out), "the output folder does not exist")
     rec = json.dumps(syn.recording, separators=(",", ":"))
     truth = json.dumps(syn.truth, indent=1) if args.truth else None
     atomic_write(out, rec)

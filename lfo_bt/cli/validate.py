@@ -1,4 +1,7 @@
-"""``lfo-bt validate FILE…``: check task-model files; every problem with its JSON path."""
+"""``lfo-bt validate FILE…``: check task-model files; every problem with its JSON path.
+
+Beyond the schema (strict numbers, physical bounds, contact-state chaining), a model that
+names a built-in scene has its world points checked against that scene's extent."""
 
 from __future__ import annotations
 
@@ -6,6 +9,8 @@ import argparse
 import sys
 
 from lfo_bt.errors import BadInput
+from lfo_bt.model.environment import known_scenes, load_environment
+from lfo_bt.model.scene_bounds import point_problems
 from lfo_bt.model.taskmodel import load_task_model
 
 
@@ -20,6 +25,10 @@ def run(args: argparse.Namespace) -> int:
     for f in args.files:
         try:
             doc = load_task_model(f)
+            if doc.scene in known_scenes():
+                problems = point_problems(doc, load_environment(doc.scene))
+                if problems:
+                    raise BadInput(f, problems)
         except BadInput as exc:
             bad += 1
             print(f"error: {exc}", file=sys.stderr)

@@ -23,13 +23,15 @@ from lfo_bt.decoder.report import build_report
 from lfo_bt.decoder.runner import RunResult, run_tree
 from lfo_bt.errors import BadInput
 from lfo_bt.model.environment import EnvironmentModel
+from lfo_bt.model.scene_bounds import point_problems
 from lfo_bt.model.taskmodel import TaskModelDocument
 
 __all__ = ["preflight", "world_report", "Execution", "execute"]
 
 
 def preflight(doc: TaskModelDocument, env: EnvironmentModel, source: str = "task model") -> None:
-    """Every area, object and articulation the model names exists in the scene."""
+    """Every area, object and articulation the model names exists in the scene, and every
+    world point it names lies in the scene (:mod:`lfo_bt.model.scene_bounds`)."""
     areas = {a.name for a in env.areas}
     things = {o.name for o in env.objects} | {a.name for a in env.articulations}
     problems = []
@@ -43,6 +45,7 @@ def preflight(doc: TaskModelDocument, env: EnvironmentModel, source: str = "task
                 problems.append((f"operations[{i}].tasks[{j}].skill.object", f"no object {obj!r} in scene {env.scene!r}; objects: {', '.join(sorted(things))}"))
     if doc.scene and doc.scene != env.scene:
         problems.append(("scene", f"the model was taught in scene {doc.scene!r}, not {env.scene!r}"))
+    problems += point_problems(doc, env)
     if problems:
         raise BadInput(source, problems)
 

@@ -16,14 +16,15 @@ in one place for every sensor, what is repairable:
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from collections.abc import Callable
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from lfo_bt.errors import BadInput
+from lfo_bt.fileio import read_json
+from lfo_bt.model.bounds import MAX_COORDINATE_M
 from lfo_bt.model.demonstration import (
     AZURE_KINECT_JOINTS,
     BODY_JOINTS,
@@ -40,6 +41,8 @@ __all__ = [
     "MAX_GAP_S",
     "OUTLIER_M",
     "camera_pose",
+    "numbers",
+    "check_in_scene",
     "assemble_demonstration",
     "recording_formats",
     "read_recording",
@@ -66,7 +69,34 @@ class RecordingReader(Protocol):
         ...
 
 
-def camera_pose(path: Path, embedded: list[list[float]] | None) -> tuple[np.ndarray, str]:
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def numbers(value: Any, shape: tuple[int | None, ...], source: str, where: str, what: str) -> np.ndarray:
+    """``value`` as a float array of ``shape`` (``None`` = any length), or ``BadInput`` at
+    ``where`` saying ``what`` was expected.  Strict: JSON numbers only — a string ``"1"``, a
+    boolean or ``null`` is refused, not coerced (numpy would turn ``"1"`` and ``true`` into 1.0)."""
+    def ok(v: Any, dims: tuple[int | None, ...]) -> bool:
+        if not dims:
+            return _is_number(v)
+        n, rest = dims[0], dims[1:]
+        if not isinstance(v, list) or (n is not None and len(v) != n):
+            return False
+        if not rest:
+            return all(_is_number(x) for x in v)
+        return all(ok(x, rest) for x in v)
+
+    if not ok(value, shape):
+        got = type(value).__name__ if not isinstance(value, list) else f"a list of {len(value)}"
+        raise BadInput(source, [(where, f"expected {what} (got {got})")])
+    arr = np.array(value, float)
+    if arr.size == 0:
+        arr = arr.reshape([0 if d is None else d for d in shape])
+    return arr
+
+
+def camera_pose(path: Path, embedded: Any, where: str = "lfo_bt.T_world_camera") -> tuple[np.ndarray, str]:
     """The camera-to-world transform (4×4, metres) of a recording, and where it came from.
 
     Looked up in order: the recording's own ``lfo_bt.T_world_camera`` extension field (the
@@ -76,23 +106,31 @@ def camera_pose(path: Path, embedded: list[list[float]] | None) -> tuple[np.ndar
     skill parameters.
     """
     if embedded is not None:
-        return _check_pose(np.asarray(embedded, float), str(path), "lfo_bt.T_world_camera"), "recording"
+        return _check_pose(embedded, str(path), where), "recording"
     side = path.with_name(path.name + ".camera.json")
     if side.exists():
-        try:
-            data = json.loads(side.read_text())
-            return _check_pose(np.asarray(data["T_world_camera"], float), str(side), "T_world_camera"), str(side)
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            raise BadInput(str(side), f"T_world_camera: {exc}") from exc
+        data = read_json(side)
+        if not isinstance(data, dict) or "T_world_camera" not in data:
+            raise BadInput(str(side), [("T_world_camera", "missing: a camera sidecar is {\"T_world_camera\": [[4×4]]}")])
+        return _check_pose(data["T_world_camera"], str(side), "T_world_camera"), str(side)
     return np.eye(4), "identity"
 
 
-def _check_pose(T: np.ndarray, source: str, where: str) -> np.ndarray:
-    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+def _check_pose(value: Any, source: str, where: str) -> np.ndarray:
+    """A 4×4 rigid transform in metres, or ``BadInput`` at ``where``."""
+    T = numbers(value, (4, 4), source, where, "a 4×4 matrix of numbers [m]")
+    if not np.all(np.isfinite(T)):
         raise BadInput(source, [(where, "need a finite 4×4 matrix")])
     R = T[:3, :3]
     if not np.allclose(R @ R.T, np.eye(3), atol=1e-3) or np.linalg.det(R) < 0:
         raise BadInput(source, [(where, "rotation part is not a proper rotation")])
+    if not np.allclose(T[3], [0, 0, 0, 1]):
+        raise BadInput(source, [(where, "last row must be [0, 0, 0, 1]")])
+    d = float(np.linalg.norm(T[:3, 3]))
+    if d > MAX_COORDINATE_M:
+        hint = " — it looks like millimetres" if d > 100 else ""
+        raise BadInput(source, [(where, f"the camera is {d:.4g} m from the world origin; T_world_camera is in metres"
+                                        f"{hint}, and a camera of a scene is within {MAX_COORDINATE_M:g} m")])
     return T
 
 
@@ -257,6 +295,38 @@ def assemble_demonstration(
     return demo
 
 
+def check_in_scene(demo: Demonstration, env: EnvironmentModel) -> None:
+    """Refuse a demonstration whose positions cannot belong to ``env``'s scene.
+
+    The pelvis (a person stands in the scene) and every object-track sample must lie within
+    the scene's workspace (:meth:`EnvironmentModel.workspace`).  The usual cause is the
+    camera transform (in millimetres, or of another rig), so that is where the message points.
+    """
+    src = demo.sensor.source
+    pose = demo.sensor.camera_pose_source
+    where, blame = {
+        "recording": ("lfo_bt.T_world_camera", "check the recording's T_world_camera (metres, camera → world)"),
+        "identity": ("", "the recording has no camera pose, so positions are in the camera frame: "
+                         f"give {Path(src).name}.camera.json with T_world_camera"),
+    }.get(pose, ("T_world_camera", f"check T_world_camera in {pose}"))
+    if pose not in ("recording", "identity"):
+        src = pose
+    lo, hi = env.workspace()
+    box = f"({', '.join(f'{a:.1f}' for a in lo)})–({', '.join(f'{b:.1f}' for b in hi)}) m"
+    pelvis = np.median(demo.positions("PELVIS"), axis=0)
+    far = env.outside(pelvis)
+    if far > 0:
+        raise BadInput(src, [(where, f"the person stands {far:.4g} m outside scene {env.scene!r} (pelvis at "
+                                     f"({', '.join(f'{x:.4g}' for x in pelvis)}) m, the scene spans {box}); {blame}")])
+    for k, tr in enumerate(demo.objects):
+        d = [env.outside(p) for p in tr.positions]
+        if d and max(d) > 0:
+            i = int(np.argmax(d))
+            raise BadInput(demo.sensor.source, [(f"lfo_bt.object_tracks[{k}].positions[{i}]",
+                                                 f"{tr.name!r} is {max(d):.4g} m outside scene {env.scene!r} "
+                                                 f"(the scene spans {box}); {blame}")])
+
+
 def recording_formats() -> dict[str, RecordingReader]:
     """Registered recording formats by name (through the plugin registry)."""
     try:
@@ -293,8 +363,14 @@ def read_recording(path: str | Path, environment: EnvironmentModel | None = None
             from lfo_bt.errors import UnknownPlugin
 
             raise UnknownPlugin("recording format", fmt, list(formats))
-        return formats[fmt].read(p, environment)
+        demo = formats[fmt].read(p, environment)
+        if environment is not None:
+            check_in_scene(demo, environment)
+        return demo
     for reader in formats.values():
         if reader.sniff(p):
-            return reader.read(p, environment)
+            demo = reader.read(p, environment)
+            if environment is not None:
+                check_in_scene(demo, environment)
+            return demo
     raise BadInput(str(p), f"not a recording in any known format ({', '.join(sorted(formats)) or 'none'})")

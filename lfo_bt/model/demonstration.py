@@ -24,6 +24,8 @@ from typing import Annotated
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
+from lfo_bt.model.bounds import Number
+
 __all__ = [
     "AZURE_KINECT_JOINTS",
     "BODY_JOINTS",
@@ -35,7 +37,8 @@ __all__ = [
     "Demonstration",
 ]
 
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+#: Strict: a JSON number, never a string or a boolean coerced (lfo_bt.model.bounds).
+Finite = Number
 Vec3 = tuple[Finite, Finite, Finite]
 
 #: The Azure Kinect body-tracking joint set (k4abt, 32 joints), in SDK index order.

@@ -11,7 +11,6 @@ Units: metres, radians; positions and box centres in the world frame; quaternion
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Literal
 
@@ -19,10 +18,13 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from lfo_bt.errors import BadInput
+from lfo_bt.fileio import read_json
+from lfo_bt.model.bounds import SCENE_MARGIN_M, Number
 
-__all__ = ["Area", "ObjectInfo", "Articulation", "RobotMount", "EnvironmentModel", "load_environment", "scene_dir"]
+__all__ = ["Area", "ObjectInfo", "Articulation", "RobotMount", "EnvironmentModel", "load_environment", "scene_dir",
+           "known_scenes"]
 
-Vec3 = tuple[float, float, float]
+Vec3 = tuple[Number, Number, Number]
 
 
 class _Strict(BaseModel):
@@ -60,14 +62,14 @@ class Articulation(_Strict):
     handle_area: str
     axis: Vec3 = Field(description="joint axis, unit [world]")
     anchor: Vec3 = Field(description="a point on the joint axis [m, world] (revolute)")
-    range: tuple[float, float] = Field(description="closed stop, open stop [rad or m]")
+    range: tuple[Number, Number] = Field(description="closed stop, open stop [rad or m]")
 
 
 class RobotMount(_Strict):
     """Where the robot's pelvis is fixed in the world."""
 
     base_position: Vec3 = Field(description="pelvis origin [m, world]")
-    base_quaternion: tuple[float, float, float, float] = Field(default=(1.0, 0.0, 0.0, 0.0), description="[w, x, y, z]")
+    base_quaternion: tuple[Number, Number, Number, Number] = Field(default=(1.0, 0.0, 0.0, 0.0), description="[w, x, y, z]")
 
 
 class EnvironmentModel(_Strict):
@@ -75,7 +77,7 @@ class EnvironmentModel(_Strict):
 
     scene: str
     robot: RobotMount
-    areas: list[Area]
+    areas: list[Area] = Field(min_length=1, description="at least one: grasp and release locations name areas")
     objects: list[ObjectInfo] = Field(default_factory=list)
     articulations: list[Articulation] = Field(default_factory=list)
 
@@ -97,6 +99,21 @@ class EnvironmentModel(_Strict):
                 return a
         raise KeyError(f"no articulation {name!r} in scene {self.scene!r}")
 
+    def workspace(self, margin: float = SCENE_MARGIN_M) -> tuple[np.ndarray, np.ndarray]:
+        """The box [m, world] a position must lie in to belong to this scene: every area and
+        the robot mount, grown by ``margin`` (see :data:`lfo_bt.model.bounds.SCENE_MARGIN_M`)."""
+        c = np.array([a.center for a in self.areas], float)
+        h = np.array([a.size for a in self.areas], float) / 2
+        lo = np.minimum((c - h).min(axis=0), self.robot.base_position)
+        hi = np.maximum((c + h).max(axis=0), self.robot.base_position)
+        return lo - margin, hi + margin
+
+    def outside(self, p: np.ndarray | Vec3, margin: float = SCENE_MARGIN_M) -> float:
+        """How far ``p`` [m, world] lies outside :meth:`workspace` (0 inside) [m]."""
+        lo, hi = self.workspace(margin)
+        q = np.asarray(p, float)
+        return float(np.linalg.norm(np.maximum(lo - q, 0) + np.maximum(q - hi, 0)))
+
     def area_at(self, p: np.ndarray | Vec3, margin: float = 0.05) -> str | None:
         """Name of the area containing ``p`` (the smallest one if several do), else the
         nearest within ``margin`` [m] — how a grasp or release location is labelled."""
@@ -116,20 +133,28 @@ def scene_dir(scene: str) -> Path:
     return Path(scenes.__file__).resolve().parent / scene
 
 
-def load_environment(scene_or_path: str | Path) -> EnvironmentModel:
-    """Load a scene's environment model by scene name or by path to its JSON file."""
+def known_scenes() -> list[str]:
+    """Names of the built-in scenes (folders of ``scenes/`` with an ``environment.json``)."""
+    import scenes
+
+    return sorted(d.name for d in Path(scenes.__file__).parent.iterdir() if (d / "environment.json").exists())
+
+
+def load_environment(scene_or_path: str | Path, source: str = "lfo-bt", where: str = "") -> EnvironmentModel:
+    """Load a scene's environment model by scene name or by path to its JSON file.
+
+    An unknown scene name is ``BadInput`` against ``source`` at JSON path ``where`` — the
+    file that named it (a recording's ``lfo_bt.scene``), or the command line."""
     p = Path(scene_or_path)
     if not p.suffix:
         p = scene_dir(str(scene_or_path)) / "environment.json"
         if not p.exists():
-            import scenes
-
-            known = sorted(d.name for d in Path(scenes.__file__).parent.iterdir() if (d / "environment.json").exists())
-            raise BadInput("lfo-bt", f"unknown scene {str(scene_or_path)!r}; known: {', '.join(known) or 'none'}")
+            known = known_scenes()
+            raise BadInput(source, [(where, f"unknown scene {str(scene_or_path)!r}; known: {', '.join(known) or 'none'}")])
+    data = read_json(p)
     try:
-        data = json.loads(p.read_text())
         return EnvironmentModel.model_validate(data)
-    except (OSError, json.JSONDecodeError) as exc:
-        raise BadInput(str(p), str(exc)) from exc
     except ValidationError as exc:
-        raise BadInput(str(p), [(".".join(map(str, e["loc"])), e["msg"]) for e in exc.errors()]) from exc
+        from lfo_bt.model.taskmodel import format_loc
+
+        raise BadInput(str(p), [(format_loc(tuple(e["loc"])), str(e["msg"])) for e in exc.errors()]) from None

@@ -29,6 +29,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from lfo_bt.model.bounds import MAX_POSTURE_FRAMES, Seconds
+
 __all__ = [
     "HORIZONTAL_DIRECTIONS",
     "LEVELS",
@@ -178,7 +180,7 @@ class PostureFrame(BaseModel):
 
     model_config = ConfigDict(extra="forbid", use_enum_values=False)
 
-    t: float = Field(description="time since the start of the demonstration [s]", allow_inf_nan=False)
+    t: Seconds = Field(description="time since the start of the demonstration [s]")
     right_upper_arm: Direction
     right_forearm: Direction
     left_upper_arm: Direction
@@ -193,7 +195,7 @@ class PostureSequence(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    frames: list[PostureFrame] = Field(default_factory=list)
+    frames: list[PostureFrame] = Field(default_factory=list, max_length=MAX_POSTURE_FRAMES)
 
     def at(self, t: float) -> PostureFrame | None:
         """The frame in effect at time ``t`` (the last one at or before it)."""

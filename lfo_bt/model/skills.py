@@ -12,7 +12,10 @@ Conventions (SI units throughout):
   for opening a drawer (OP-PR), into the surface for wiping (PC-PC);
 * ``force`` is the default magnitude on that axis [N], which ``lfo-bt run --force``
   can override;
-* directions are validated: finite and normalized (|v| = 1 ± 1e-3).
+* directions are validated: finite and normalized (|v| = 1 ± 1e-3);
+* numbers are strict JSON numbers within physical bounds (:mod:`lfo_bt.model.bounds`):
+  forces up to what the G1's hand exerts, points within a room, lengths within reach,
+  angles within a turn, paths of at most :data:`~lfo_bt.model.bounds.MAX_WAYPOINTS` points.
 """
 
 from __future__ import annotations
@@ -21,6 +24,17 @@ import math
 from typing import Annotated, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+
+from lfo_bt.model.bounds import (
+    MAX_ANGLE_RAD,
+    MAX_HAND_FORCE_N,
+    MAX_LENGTH_M,
+    MAX_WAYPOINTS,
+    Coordinate,
+    Force,
+    Length,
+    Number,
+)
 
 __all__ = [
     "Frame",
@@ -38,11 +52,16 @@ __all__ = [
     "ArcSkill",
     "GraspType",
     "DEFAULT_FORCE_N",
+    "MAX_HAND_FORCE_N",
 ]
 
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-Vec2 = tuple[Finite, Finite]
-Vec3 = tuple[Finite, Finite, Finite]
+Finite = Number
+#: An in-plane stroke coordinate (u, v) [m].
+Vec2 = tuple[Length, Length]
+#: A point [m]: each coordinate a strict number within a room (``MAX_COORDINATE_M``).
+Vec3 = tuple[Coordinate, Coordinate, Coordinate]
+#: A direction's components (before the unit check).
+_Dir3 = tuple[Number, Number, Number]
 Frame = Literal["world", "object", "environment-area"]
 
 #: Default force magnitude a daemon writes when the demonstration cannot tell [N].
@@ -57,8 +76,7 @@ def _unit(v: tuple[float, float, float]) -> tuple[float, float, float]:
     return v
 
 
-UnitVec3 = Annotated[Vec3, AfterValidator(_unit)]
-Force = Annotated[float, Field(ge=0.0, allow_inf_nan=False, description="force magnitude on the axis [N]")]
+UnitVec3 = Annotated[_Dir3, AfterValidator(_unit)]
 
 
 class SkillParameters(BaseModel):
@@ -97,7 +115,7 @@ class ReleaseSkill(SkillParameters):
 class WaypointsSkill(SkillParameters):
     """NC-NC: the hand's path as spatially discretized waypoints [m]."""
 
-    waypoints: list[Vec3] = Field(min_length=2, description="hand positions along the path [m]")
+    waypoints: list[Vec3] = Field(min_length=2, max_length=MAX_WAYPOINTS, description="hand positions along the path [m]")
 
 
 # --- Table I: force goal ---------------------------------------------------------------------
@@ -124,7 +142,7 @@ class PlaneSkill(SkillParameters):
 
     origin: Vec3 = Field(description="plane origin, where the stroke starts [m]")
     plane_axes: tuple[UnitVec3, UnitVec3] = Field(description="orthonormal in-plane axes (u, v)")
-    trajectory: list[Vec2] = Field(min_length=2, description="hand path in plane coordinates (u, v) [m]")
+    trajectory: list[Vec2] = Field(min_length=2, max_length=MAX_WAYPOINTS, description="hand path in plane coordinates (u, v) [m]")
     axis: UnitVec3 = Field(description="force direction: into the surface (−normal)")
     force: Force = DEFAULT_FORCE_N
 
@@ -141,7 +159,7 @@ class LineSkill(SkillParameters):
 
     origin: Vec3 = Field(description="hand position at the start [m]")
     axis: UnitVec3 = Field(description="line direction (normal of the force plane)")
-    distance: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = Field(description="travel along axis [m]")
+    distance: Annotated[Length, Field(ge=0.0)] = Field(description=f"travel along axis [m], at most {MAX_LENGTH_M:g} m")
     force: Force = DEFAULT_FORCE_N
 
 
@@ -150,7 +168,8 @@ class ArcSkill(SkillParameters):
 
     center: Vec3 = Field(description="a point on the hinge axis, level with the hand [m]")
     hinge_axis: UnitVec3 = Field(description="rotation axis; the angle is signed by the right-hand rule")
-    radius: Annotated[float, Field(gt=0.0, allow_inf_nan=False)] = Field(description="hand distance from the axis [m]")
-    angle: Finite = Field(description="rotation of the hand about hinge_axis [rad]")
+    radius: Annotated[Length, Field(gt=0.0)] = Field(description=f"hand distance from the axis [m], at most {MAX_LENGTH_M:g} m")
+    angle: Annotated[Number, Field(ge=-MAX_ANGLE_RAD, le=MAX_ANGLE_RAD)] = Field(
+        description="rotation of the hand about hinge_axis [rad], at most one turn")
     axis: UnitVec3 = Field(description="direction from the hand to the rotation centre at the start")
     force: Force = DEFAULT_FORCE_N

@@ -15,13 +15,13 @@ from __future__ import annotations
 import functools
 import json
 import os
-from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
 
 from lfo_bt.errors import BadInput
-from lfo_bt.fileio import atomic_write
+from lfo_bt.fileio import atomic_write, read_json
+from lfo_bt.model.bounds import MAX_DEMONSTRATION_S, MAX_HAND_FORCE_N, Seconds
 from lfo_bt.model.posture import PostureSequence
 from lfo_bt.model.skills import SkillParameters
 from lfo_bt.model.states import GRASP, RELEASE, ContactState
@@ -64,8 +64,14 @@ class Task(BaseModel):
     type: str = Field(description="'grasp', 'release' or a transition such as 'PC-NC'")
     skill: SkillParameters
     posture: PostureSequence | None = Field(default=None, description="per-frame arm posture (Sec. III-B)")
-    t_start: float | None = Field(default=None, allow_inf_nan=False, description="segment start in the demonstration [s]")
-    t_end: float | None = Field(default=None, allow_inf_nan=False, description="segment end in the demonstration [s]")
+    t_start: Seconds | None = Field(default=None, description=f"segment start in the demonstration [s], 0..{MAX_DEMONSTRATION_S:g}")
+    t_end: Seconds | None = Field(default=None, description=f"segment end in the demonstration [s], 0..{MAX_DEMONSTRATION_S:g}")
+
+    @model_validator(mode="after")
+    def _ordered_times(self) -> Task:
+        if self.t_start is not None and self.t_end is not None and self.t_start > self.t_end:
+            raise ValueError(f"t_start {self.t_start:g} s is after t_end {self.t_end:g} s")
+        return self
 
 
 class Operation(BaseModel):
@@ -127,21 +133,58 @@ def format_loc(loc: tuple[Any, ...], tags: set[str] = frozenset()) -> str:  # ty
     return out
 
 
+#: Why a bound holds, said after the number that broke it (keyed by the field's name).
+_BOUND_WHY = {
+    "force": f"the G1's hand exerts at most {MAX_HAND_FORCE_N:g} N",
+    "waypoints": "a point of a household scene",
+    "origin": "a point of a household scene",
+    "center": "a point of a household scene",
+    "t_start": "a time in a demonstration",
+    "t_end": "a time in a demonstration",
+    "t": "a time in a demonstration",
+}
+_BOUND_ERRORS = {"less_than_equal", "greater_than_equal", "less_than", "greater_than", "too_long", "too_short"}
+
+
+def _json_type(x: Any) -> str:
+    """The JSON name of a parsed value's type, for 'must be a number, not a string'."""
+    if isinstance(x, bool):
+        return "a boolean"
+    return {str: "a string", list: "an array", dict: "an object", type(None): "null", int: "an integer"}.get(
+        type(x), type(x).__name__)
+
+
+def _short(x: Any, n: int = 40) -> str:
+    r = repr(x)
+    return r if len(r) <= n else r[: n - 1] + "…"
+
+
 def _pydantic_problems(exc: ValidationError, tags: set[str]) -> list[tuple[str, str]]:
     problems = []
     for e in exc.errors():
-        path = format_loc(tuple(e["loc"]), tags)
+        loc = tuple(e["loc"])
+        path = format_loc(loc, tags)
         msg = str(e["msg"]).removeprefix("Value error, ")
-        if e["type"] == "union_tag_invalid":
+        kind = e["type"]
+        value = e.get("input")
+        if kind == "union_tag_invalid":
             path += ".type"
             msg = f"unknown task type {e['ctx'].get('tag')!r}; known: {', '.join(sorted(tags))}"
-        elif e["type"] == "union_tag_not_found":
+        elif kind == "union_tag_not_found":
             path += ".type"
             msg = "missing task type"
-        elif e["type"] == "literal_error" and path == "schema_version":
-            msg = f"unsupported schema_version {e.get('input')!r}; this lfo-bt reads {SCHEMA_VERSION!r}"
-        elif e["type"] == "finite_number":
-            msg = f"not a finite number ({e.get('input')!r})"
+        elif kind == "literal_error" and path == "schema_version":
+            msg = f"unsupported schema_version {value!r}; this lfo-bt reads {SCHEMA_VERSION!r}"
+        elif kind == "finite_number":
+            msg = f"not a finite number ({_short(value)}; an integer of more digits than a float holds reads as inf)"
+        elif kind in ("float_type", "int_type"):
+            msg = f"must be a JSON number, not {_json_type(value)} ({_short(value)})"
+        elif kind in _BOUND_ERRORS:
+            field = next((p for p in reversed(loc) if isinstance(p, str)), "")
+            msg = msg.replace("Input should", "must").replace("List should", "must")
+            shown = f"{len(value)} items" if isinstance(value, (list, tuple)) else _short(value)
+            why = _BOUND_WHY.get(field)
+            msg = f"{msg} (got {shown}{'; ' + why if why else ''})"
         problems.append((path, msg))
     return problems
 
@@ -203,17 +246,7 @@ def validate_document(data: Any, source: str = "<document>", registry: Registry 
 def load_task_model(path: str | os.PathLike[str], registry: Registry | None = None) -> TaskModelDocument:
     """Read and validate a task-model JSON file."""
     p = str(path)
-    try:
-        text = Path(p).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise BadInput(p, f"cannot read: {exc.strerror or exc}") from None
-    except UnicodeDecodeError:
-        raise BadInput(p, "not a UTF-8 text file") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise BadInput(p, f"not valid JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})") from None
-    return validate_document(data, p, registry)
+    return validate_document(read_json(p), p, registry)
 
 
 def dump_document(doc: TaskModelDocument) -> str:
