@@ -6,7 +6,11 @@ there is one, the JSON path of each problem.
 
 from __future__ import annotations
 
-__all__ = ["LfoError", "BadInput", "UnknownPlugin", "TaskFailure", "PlanningError"]
+__all__ = ["LfoError", "BadInput", "UnknownPlugin", "TaskFailure", "PlanningError", "TOP_LEVEL"]
+
+#: The place a message names when the problem is the whole document (a JSON ``null`` where a
+#: task model or a recording should be).
+TOP_LEVEL = "(top level)"
 
 
 class LfoError(Exception):

@@ -22,7 +22,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from lfo_bt.errors import BadInput
+from lfo_bt.errors import TOP_LEVEL, BadInput
 
 __all__ = ["atomic_write", "check_output_path", "read_text", "read_json", "parse_json", "MAX_JSON_DEPTH"]
 
@@ -91,7 +91,7 @@ def _deepest(data: Any, limit: int) -> str | None:
         node, depth, path = stack.pop()
         if isinstance(node, (dict, list)):
             if depth > limit:
-                return "".join(f"[{k}]" if isinstance(k, int) else f".{k}" for k in path).lstrip(".") or "(top level)"
+                return "".join(f"[{k}]" if isinstance(k, int) else f".{k}" for k in path).lstrip(".") or TOP_LEVEL
             items = node.items() if isinstance(node, dict) else enumerate(node)
             stack.extend((v, depth + 1, (*path, k)) for k, v in items if isinstance(v, (dict, list)))
     return None

@@ -25,7 +25,7 @@ import numpy as np
 
 from lfo_bt import hookimpl
 from lfo_bt.encoder.recording import assemble_demonstration, camera_pose
-from lfo_bt.errors import BadInput
+from lfo_bt.errors import TOP_LEVEL, BadInput
 from lfo_bt.fileio import read_text
 from lfo_bt.model.demonstration import Demonstration, Instruction
 from lfo_bt.model.environment import EnvironmentModel
@@ -103,7 +103,7 @@ class KinectV2Reader:
             except ValueError as exc:
                 raise BadInput(src, [(f"line {i + 1}", f"not a number: {exc}")]) from None
         if not rows:
-            raise BadInput(src, "empty recording: no frames")
+            raise BadInput(src, [(TOP_LEVEL, "empty recording: no frames")])
         a = np.array(rows, float)
         ticks = a[:, 0]
         body = a[:, 1:].reshape(len(a), len(KINECT_V2_JOINTS), 4)
@@ -120,7 +120,7 @@ class KinectV2Reader:
             positions_camera_m=body[:, :, :3], confidence=conf, T_world_camera=T, camera_pose_source=pose_src,
             native_units="m", native_frame="Kinect v2 camera space: x to the sensor's left, y up, z away",
             instruction=Instruction(text=text), scene=environment.scene if environment else None,
-            place=lambda i: f"line {i + 1}",
+            place=lambda i: f"line {i + 1}", joints_place="line 1",
         )
 
 

@@ -22,7 +22,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from lfo_bt.errors import BadInput
+from lfo_bt.errors import TOP_LEVEL, BadInput
 from lfo_bt.fileio import read_json
 from lfo_bt.model.bounds import MAX_COORDINATE_M
 from lfo_bt.model.demonstration import (
@@ -189,17 +189,19 @@ def assemble_demonstration(
     scene: str | None,
     objects: list[ObjectTrack] | None = None,
     place: Callable[[int], str] | None = None,
+    joints_place: str = "joint_names",
 ) -> Demonstration:
     """Validate, repair and convert one recording's arrays into a :class:`Demonstration`.
 
     ``positions_camera_m`` is (T, J, 3) in metres in the camera frame, NaN where a joint
     is missing; ``confidence`` (T, J) in [0, 1], 0 meaning not tracked.  ``place``
-    names frame ``i`` in messages (default ``frames[i]``; a CSV reader says ``line i+1``).
+    names frame ``i`` in messages (default ``frames[i]``; a CSV reader says ``line i+1``),
+    ``joints_place`` where the joint set comes from.
     """
     where = place or (lambda i: f"frames[{i}]")
     t = np.asarray(times_s, float)
     if t.size == 0:
-        raise BadInput(source, "empty recording: no frames")
+        raise BadInput(source, [(TOP_LEVEL, "empty recording: no frames")])
     bad = np.flatnonzero(~np.isfinite(t))
     if bad.size:
         raise BadInput(source, [(where(int(bad[0])), "timestamp is not a finite number")])
@@ -213,11 +215,11 @@ def assemble_demonstration(
         )
     missing = [j for j in BODY_JOINTS if j not in joint_names]
     if missing:
-        raise BadInput(source, f"not a body: the joint set lacks {', '.join(missing)} "
-                               f"(got {', '.join(joint_names[:8])}{'…' if len(joint_names) > 8 else ''})")
+        raise BadInput(source, [(joints_place, f"not a body: the joint set lacks {', '.join(missing)} "
+                               f"(got {', '.join(joint_names[:8])}{'…' if len(joint_names) > 8 else ''})")])
     unknown = [j for j in joint_names if j not in AZURE_KINECT_JOINTS]
     if unknown:
-        raise BadInput(source, f"not a body: unknown joints {', '.join(unknown)}")
+        raise BadInput(source, [(joints_place, f"not a body: unknown joints {', '.join(unknown)}")])
 
     P = np.array(positions_camera_m, float)  # (T, J, 3)
     C = np.array(confidence, float)
@@ -373,4 +375,5 @@ def read_recording(path: str | Path, environment: EnvironmentModel | None = None
             if environment is not None:
                 check_in_scene(demo, environment)
             return demo
-    raise BadInput(str(p), f"not a recording in any known format ({', '.join(sorted(formats)) or 'none'})")
+    raise BadInput(str(p), [(TOP_LEVEL, f"not a recording in any known format ({', '.join(sorted(formats)) or 'none'}); "
+                                        "name one with --format")])

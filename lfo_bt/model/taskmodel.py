@@ -14,12 +14,13 @@ from __future__ import annotations
 
 import functools
 import json
+import re
 import os
 from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
 
-from lfo_bt.errors import BadInput
+from lfo_bt.errors import TOP_LEVEL, BadInput
 from lfo_bt.fileio import atomic_write, read_json
 from lfo_bt.model.bounds import MAX_DEMONSTRATION_S, MAX_HAND_FORCE_N, Seconds
 from lfo_bt.model.posture import PostureSequence
@@ -115,10 +116,15 @@ def document_model(registry: Registry | None = None) -> type[TaskModelDocument]:
     return _document_model_for(tuple(sorted((t, s.skill_model) for t, s in registry.tasks.items())))
 
 
+_NAME = re.compile(r"[A-Za-z_][\w-]*")
+
+
 def format_loc(loc: tuple[Any, ...], tags: set[str] = frozenset()) -> str:  # type: ignore[assignment]
     """``('operations', 0, 'tasks', 2, 'PC-NC', 'skill', 'axis')`` → ``operations[0].tasks[2].skill.axis``.
 
     The discriminator tag pydantic inserts after a task index is dropped: users never wrote it.
+    A key that is not a plain name (``""``, ``"a b"``, ``"[/]"``) is written ``["a b"]``, quoted
+    as JSON, so every path stays readable and unambiguous.
     """
     out = ""
     prev: Any = None
@@ -127,10 +133,12 @@ def format_loc(loc: tuple[Any, ...], tags: set[str] = frozenset()) -> str:  # ty
             out += f"[{part}]"
         elif isinstance(prev, int) and part in tags:
             pass
-        else:
+        elif _NAME.fullmatch(str(part)):
             out += ("." if out else "") + str(part)
+        else:
+            out += f"[{json.dumps(str(part))}]"
         prev = part
-    return out
+    return out or TOP_LEVEL
 
 
 #: Why a bound holds, said after the number that broke it (keyed by the field's name).
@@ -230,7 +238,7 @@ def validate_document(data: Any, source: str = "<document>", registry: Registry 
 
         registry = get_registry()
     if not isinstance(data, dict):
-        raise BadInput(source, f"a task model is a JSON object, not {type(data).__name__}")
+        raise BadInput(source, [(TOP_LEVEL, f"a task model is a JSON object, not {_json_type(data)}")])
     model = document_model(registry)
     tags = set(registry.tasks)
     try:
