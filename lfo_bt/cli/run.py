@@ -3,7 +3,8 @@
 Shows the tree live (each node's status, elapsed robot time and feedback) on a terminal,
 or one line per status change when stdout is not a TTY.  Exit 0 when every task
 succeeded, 1 when the robot failed a task (the reason is printed and reported), 2 for bad
-input.
+input; on SIGINT (Ctrl-C) or SIGTERM the arm brakes with the ruckig stop, the report is
+written with outcome ``"interrupted"``, and the exit is 130 or 143.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import argparse
 import os
 import sys
 
+from lfo_bt.cli._signals import StopSignals
 from lfo_bt.errors import BadInput
 from lfo_bt.fileio import check_output_path
 from lfo_bt.model.bounds import MAX_HAND_FORCE_N
@@ -51,26 +53,32 @@ def run(args: argparse.Namespace) -> int:
     from lfo_bt.decoder.report import write_report
 
     viewer = None
-    try:
-        if args.video:
-            backend.start_recording(args.video)
-        on_cycle = None
-        if args.viewer:
-            import mujoco.viewer
+    with StopSignals() as stop:
+        try:
+            if args.video:
+                backend.start_recording(args.video)
+            on_cycle = None
+            if args.viewer:
+                import mujoco.viewer
 
-            viewer = mujoco.viewer.launch_passive(backend.model, backend.data)
-            on_cycle = lambda ctx: viewer.sync()  # noqa: E731
-        ex = execute(
-            doc, backend, force=args.force, display=args.display, max_time=args.max_time,
-            realtime=args.viewer, on_cycle=on_cycle, source=args.file,
-        )
-        if args.video:
-            backend.stop_recording()
-    finally:
-        if viewer is not None:
-            viewer.close()
-        backend.close()
-    if args.report:
-        ex.report.update(task_model=args.file, scene=args.scene, seed=args.seed, randomize=args.randomize, force_override=args.force)
-        write_report(ex.report, args.report)
+                viewer = mujoco.viewer.launch_passive(backend.model, backend.data)
+                on_cycle = lambda ctx: viewer.sync()  # noqa: E731
+            ex = execute(
+                doc, backend, force=args.force, display=args.display, max_time=args.max_time,
+                realtime=args.viewer, on_cycle=on_cycle, source=args.file, interrupt=stop.reason,
+            )
+            if args.video:
+                backend.stop_recording()
+        finally:
+            if viewer is not None:
+                viewer.close()
+            backend.close()
+        if args.report:
+            ex.report.update(task_model=args.file, scene=args.scene, seed=args.seed, randomize=args.randomize,
+                             force_override=args.force)
+            if ex.result.outcome == "interrupted":
+                ex.report["interrupt"] = {"signal": stop.signal_name, "exit_code": stop.exit_code}
+            write_report(ex.report, args.report)
+    if ex.result.outcome == "interrupted":
+        return stop.exit_code
     return 0 if ex.result.outcome == "success" else 1

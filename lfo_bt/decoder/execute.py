@@ -82,11 +82,14 @@ def execute(
     source: str = "task model",
     stream: Any = None,
     registry: Any = None,
+    interrupt: Callable[[], str | None] | None = None,
 ) -> Execution:
     """Run ``doc`` on a freshly reset ``backend``; never raises for a robot failure.
 
     ``on_cycle(context)`` is called after every control period (a viewer's sync, a test's
-    disturbance); ``registry`` overrides the installed plugins (tests)."""
+    disturbance); ``registry`` overrides the installed plugins (tests); ``interrupt()``,
+    polled every control period, stops the run with a ruckig brake and outcome
+    ``"interrupted"`` when it returns a reason (``lfo-bt run`` on SIGINT / SIGTERM)."""
     preflight(doc, backend.environment, source)
     context = DecoderContext(backend, force_override=force)
     root = build_tree(doc, context, registry)
@@ -102,7 +105,7 @@ def execute(
                 on_cycle(context)
 
             context.step = step_with_hook  # type: ignore[method-assign]
-        result = run_tree(root, context, monitor, max_time=max_time, realtime=realtime)
+        result = run_tree(root, context, monitor, max_time=max_time, realtime=realtime, interrupt=interrupt)
     if display != "quiet":
         print(f"{result.outcome.upper()}" + (f": {result.reason}" if result.reason else ""), file=shown.stream)
     report = build_report(

@@ -2,7 +2,7 @@
 
 Shape (units: metres, radians or metres for articulations, seconds)::
 
-    {"outcome": "success" | "failure", "reason": str, "task_model": path, "scene": str,
+    {"outcome": "success" | "failure" | "interrupted", "reason": str, "task_model": path, "scene": str,
      "seed": int | null, "randomize": bool,
      "timing": {"sim_time", "wall_time", "realtime_factor", "cycles", "control_dt",
                 "tick_ms": {"median", "p95", "max"}},

@@ -7,11 +7,17 @@ hardware), on ``time.perf_counter()`` deadlines rather than py_trees' drifting
 ``tick_tock``.  When the tree fails, the robot is brought to rest with a jerk-limited
 ruckig stop from its current state before the run returns: a failed guard never leaves an
 arm swinging.
+
+An *interrupt* (Ctrl-C, SIGTERM: ``interrupt()`` returns a reason) is read between two
+control cycles, never raised in the middle of one: the running branch is stopped (its
+scripts unwind), the arm brakes with the same ruckig stop, and the run returns with
+outcome ``"interrupted"`` so the caller still writes its report.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import py_trees
@@ -24,7 +30,7 @@ __all__ = ["RunResult", "run_tree"]
 
 @dataclass
 class RunResult:
-    outcome: str  #: "success" | "failure"
+    outcome: str  #: "success" | "failure" | "interrupted"
     reason: str
     sim_time: float  #: robot time at the end [s]
     wall_time: float  #: [s]
@@ -42,14 +48,17 @@ def run_tree(
     monitor: TreeMonitor,
     max_time: float = 120.0,
     realtime: bool = False,
+    interrupt: Callable[[], str | None] | None = None,
 ) -> RunResult:
-    """Tick ``root`` until it succeeds or fails (or ``max_time`` [s] of robot time passes)."""
+    """Tick ``root`` until it succeeds or fails (or ``max_time`` [s] of robot time passes, or
+    ``interrupt()`` returns a reason — it is polled once per control cycle)."""
     dt = context.dt
     t0_wall = time.perf_counter()
     t_start = context.time()
     cycles = 0
     ticks: list[float] = []
     reason = ""
+    interrupted = False
     next_deadline = time.perf_counter()
     while True:
         a = time.perf_counter()
@@ -71,9 +80,14 @@ def run_tree(
         monitor.record(t)
         if root.status in (Status.SUCCESS, Status.FAILURE):
             break
-        if t > max_time:
+        why = interrupt() if interrupt is not None else None
+        if why or t > max_time:
             tip = root.tip() or root
-            reason = f"timed out after {max_time:.0f} s of robot time in {tip.name}"
+            if why:
+                interrupted = True
+                reason = f"interrupted ({why}) at {t:.2f} s in {tip.name}"
+            else:
+                reason = f"timed out after {max_time:.0f} s of robot time in {tip.name}"
             chain = [tip]
             while chain[-1].parent is not None:
                 chain.append(chain[-1].parent)
@@ -86,12 +100,12 @@ def run_tree(
             pause = next_deadline - time.perf_counter()
             if pause > 0:
                 time.sleep(pause)
-    ok = root.status == Status.SUCCESS
+    ok = root.status == Status.SUCCESS and not interrupted
     if not ok:
         reason = reason or context.failure_reason() or (root.tip() or root).feedback_message or "the tree failed"
         context.safe_stop()
     return RunResult(
-        outcome="success" if ok else "failure",
+        outcome="success" if ok else "interrupted" if interrupted else "failure",
         reason="" if ok else reason,
         sim_time=context.time() - t_start,
         wall_time=time.perf_counter() - t0_wall,
