@@ -38,7 +38,8 @@ from lfo_bt.encoder.recording import assemble_demonstration, camera_pose, number
 from lfo_bt.errors import BadInput
 from lfo_bt.fileio import read_json
 from lfo_bt.model.demonstration import AZURE_KINECT_JOINTS, Demonstration, Instruction, ObjectTrack, WordStamp
-from lfo_bt.model.environment import EnvironmentModel, known_scenes
+from lfo_bt.model.environment import EnvironmentModel
+from lfo_bt.scene import scene_names
 
 __all__ = ["AzureKinectReader", "lfo_bt_register_recording_formats", "CONFIDENCE_LEVELS"]
 
@@ -115,8 +116,8 @@ class AzureKinectReader:
         scene = ext.get("scene")
         if scene is not None and (not isinstance(scene, str) or not scene):
             raise BadInput(src, [("lfo_bt.scene", f"must be a scene name (a string), not {type(scene).__name__}")])
-        if scene and environment is None and scene not in known_scenes() and not Path(scene).suffix:
-            raise BadInput(src, [("lfo_bt.scene", f"unknown scene {scene!r}; known: {', '.join(known_scenes()) or 'none'}"
+        if scene and environment is None and scene not in scene_names() and not scene.endswith((".py", ".json")):
+            raise BadInput(src, [("lfo_bt.scene", f"unknown scene {scene!r}; known: {', '.join(scene_names()) or 'none'}"
                                                   " (or pass --scene NAME|environment.json)")])
         scene = scene or (environment.scene if environment else None)
         return assemble_demonstration(

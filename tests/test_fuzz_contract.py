@@ -138,8 +138,8 @@ def test_task_model_contract(tmp_path_factory, name, verb):
 
 @pytest.fixture(scope="module")
 def azure_recording() -> dict:
-    from lfo_bt.encoder.synth import synthesize
-    from lfo_bt.model.environment import load_environment
+    from lfo_bt.scene import load_environment
+    from lfo_bt.synth import synthesize
 
     rec = synthesize("pick-carry-place-cup", load_environment("kitchen"), seed=2, noise="none").recording
     return rec

@@ -18,7 +18,7 @@ import pytest
 
 from conftest import EXAMPLES, MINIMAL
 from lfo_bt.cli import main
-from lfo_bt.model.environment import load_environment
+from lfo_bt.scene import load_environment
 
 DEEP = 100_000
 HUGE = "1" * 5000
@@ -37,7 +37,7 @@ def lfo(*args: str, **kw) -> subprocess.CompletedProcess:
 
 @pytest.fixture(scope="module")
 def recording() -> dict:
-    from lfo_bt.encoder.synth import synthesize
+    from lfo_bt.synth import synthesize
 
     return synthesize("pick-carry-place-cup", load_environment("kitchen"), seed=3, noise="none").recording
 
@@ -175,9 +175,7 @@ def test_other_outputs_naming_a_directory(tmp_path, capsys):
 
 @pytest.mark.parametrize("env_change", ["no areas", "not utf-8"])
 def test_environment_json_that_cannot_be_a_scene(tmp_path, capsys, recording, env_change):
-    from lfo_bt.model.environment import scene_dir
-
-    env = json.loads((scene_dir("kitchen") / "environment.json").read_text())
+    env = load_environment("kitchen").model_dump(mode="json")
     if env_change == "no areas":
         env["areas"] = []
         envf = write(tmp_path, env, "env.json")
@@ -344,7 +342,7 @@ def test_unknown_scene_inside_a_recording_names_file_and_path(tmp_path, capsys, 
 
 
 def test_posture_json_into_a_closed_pipe(tmp_path):
-    from lfo_bt.encoder.synth import synthesize
+    from lfo_bt.synth import synthesize
 
     # 40 s: more JSON than a pipe buffers, so the writer is still writing when the reader goes
     long = synthesize("open-drawer", load_environment("kitchen"), seed=1, noise="none", duration_s=40.0).recording

@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     from lfo_bt.errors import BadInput
     from lfo_bt.fileio import check_output_path
     from lfo_bt.model.demonstration import Instruction
-    from lfo_bt.model.environment import load_environment
+    from lfo_bt.scene import load_environment
     from lfo_bt.model.taskmodel import write_task_model
 
     out = check_output_path(Path(args.output), "-o")

@@ -40,16 +40,11 @@ def run(args: argparse.Namespace) -> int:
         out = getattr(args, flag)
         if out and Path(out).is_dir():
             raise BadInput(out, f"--{flag} names a directory; give a file name inside it")
-    backend = None
-    if args.png:
-        from plugins.mujoco_backend import MujocoBackend
+    from lfo_bt.plugins import get_registry
+    from lfo_bt.scene import get_scene
 
-        backend = MujocoBackend(args.name, seed=args.seed, randomize=args.randomize)
-        built = backend.built
-    else:
-        from scenes.catalog import build_scene
-
-        built = build_scene(args.name, seed=args.seed, randomize=args.randomize)
+    built = get_scene(args.name).build(seed=args.seed, randomize=args.randomize)
+    backend = get_registry().backend("mujoco")(args.name, seed=args.seed, randomize=args.randomize) if args.png else None
     try:
         print(f"scene {built.name}: {built.model.nbody} bodies, {built.model.nu} actuators, compiled in {built.compile_time:.2f} s")
         if args.save:

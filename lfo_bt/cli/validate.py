@@ -9,7 +9,7 @@ import argparse
 import sys
 
 from lfo_bt.errors import BadInput
-from lfo_bt.model.environment import known_scenes, load_environment
+from lfo_bt.scene import load_environment, scene_names
 from lfo_bt.model.scene_bounds import point_problems
 from lfo_bt.model.taskmodel import load_task_model
 
@@ -25,7 +25,7 @@ def run(args: argparse.Namespace) -> int:
     for f in args.files:
         try:
             doc = load_task_model(f)
-            if doc.scene in known_scenes():
+            if doc.scene in scene_names():
                 problems = point_problems(doc, load_environment(doc.scene))
                 if problems:
                     raise BadInput(f, problems)

@@ -11,18 +11,14 @@ Units: metres, radians; positions and box centres in the world frame; quaternion
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
-from lfo_bt.errors import BadInput
-from lfo_bt.fileio import read_json
 from lfo_bt.model.bounds import SCENE_MARGIN_M, Number
 
-__all__ = ["Area", "ObjectInfo", "Articulation", "RobotMount", "EnvironmentModel", "load_environment", "scene_dir",
-           "known_scenes"]
+__all__ = ["Area", "ObjectInfo", "Articulation", "RobotMount", "EnvironmentModel"]
 
 Vec3 = tuple[Number, Number, Number]
 
@@ -51,6 +47,8 @@ class ObjectInfo(_Strict):
     attributes: dict[str, str] = Field(default_factory=dict, description="e.g. {'color': 'red'}")
     area: str = Field(description="the area it starts in")
     body: str = Field(description="MuJoCo body name")
+    position: Vec3 | None = Field(
+        default=None, description="where it starts in this reset [m, world], when the scene knows (a demonstrator reads it)")
 
 
 class Articulation(_Strict):
@@ -63,6 +61,7 @@ class Articulation(_Strict):
     axis: Vec3 = Field(description="joint axis, unit [world]")
     anchor: Vec3 = Field(description="a point on the joint axis [m, world] (revolute)")
     range: tuple[Number, Number] = Field(description="closed stop, open stop [rad or m]")
+    body: str | None = Field(default=None, description="the moving MuJoCo body (default: the name with '-' as '_')")
 
 
 class RobotMount(_Strict):
@@ -124,37 +123,3 @@ class EnvironmentModel(_Strict):
         if near:
             return min(near, key=lambda a: float(np.linalg.norm(np.asarray(p) - np.asarray(a.center)))).name
         return None
-
-
-def scene_dir(scene: str) -> Path:
-    """Folder of a built-in scene (``scenes/<scene>/``)."""
-    import scenes
-
-    return Path(scenes.__file__).resolve().parent / scene
-
-
-def known_scenes() -> list[str]:
-    """Names of the built-in scenes (folders of ``scenes/`` with an ``environment.json``)."""
-    import scenes
-
-    return sorted(d.name for d in Path(scenes.__file__).parent.iterdir() if (d / "environment.json").exists())
-
-
-def load_environment(scene_or_path: str | Path, source: str = "lfo-bt", where: str = "") -> EnvironmentModel:
-    """Load a scene's environment model by scene name or by path to its JSON file.
-
-    An unknown scene name is ``BadInput`` against ``source`` at JSON path ``where`` — the
-    file that named it (a recording's ``lfo_bt.scene``), or the command line."""
-    p = Path(scene_or_path)
-    if not p.suffix:
-        p = scene_dir(str(scene_or_path)) / "environment.json"
-        if not p.exists():
-            known = known_scenes()
-            raise BadInput(source, [(where, f"unknown scene {str(scene_or_path)!r}; known: {', '.join(known) or 'none'}")])
-    data = read_json(p)
-    try:
-        return EnvironmentModel.model_validate(data)
-    except ValidationError as exc:
-        from lfo_bt.model.taskmodel import format_loc
-
-        raise BadInput(str(p), [(format_loc(tuple(e["loc"])), str(e["msg"])) for e in exc.errors()]) from None
