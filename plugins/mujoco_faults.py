@@ -6,8 +6,10 @@ reset time, before the tree starts — never a pose write during a run:
 
 * :func:`remove_object` — the object is not where the environment model says (someone took
   it away before the grasp): its free joint is placed off the furniture at reset.
-* :class:`Knock` — an external push on an object for a few control periods (someone knocks
-  the cup out of the hand mid-carry): a force on the body, which then moves by physics.
+* :class:`Knock` — an external push on an object for a few control periods: a force on the
+  body, which then moves by physics.  A *bump* (someone brushes the cup mid-carry: 5 N for
+  0.15 s, 0.75 N·s) is what a grasp must ride out; a *knock* (300 N sideways and 150 N up
+  for 0.1 s) is what takes the cup out of the hand, and the holding guard must catch it.
 * :func:`lock_articulation` — a latched door or drawer: its joint range shrinks to the
   closed stop.
 """
@@ -57,6 +59,12 @@ class Knock:
     when: Callable[[Any], bool]
     duration: float = 0.15
     started: float | None = field(default=None, init=False)
+    cycles_on: int = field(default=0, init=False)  #: control periods the force was applied
+
+    @property
+    def impulse_Ns(self) -> float:
+        """|force| × duration [N·s]."""
+        return float(np.linalg.norm(self.force)) * self.duration
 
     def __call__(self, context: Any) -> None:
         backend = context.backend
@@ -65,4 +73,5 @@ class Knock:
         if self.started is None and self.when(context):
             self.started = t
         on = self.started is not None and t - self.started < self.duration
+        self.cycles_on += int(on)
         backend.data.xfrc_applied[bid, :3] = np.asarray(self.force, float) if on else 0.0

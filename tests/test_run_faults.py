@@ -38,9 +38,27 @@ def test_cup_removed_before_the_grasp():
     assert ex.report["planned"] == []  # nothing moved
 
 
+def carrying(ctx) -> bool:
+    return ctx.running is not None and ctx.running.name.startswith("NC-NC")
+
+
+def test_cup_bumped_mid_carry_is_still_placed():
+    """A realistic bump (5 N for 0.15 s) while carrying: the grasp rides it out, the holding
+    guard does not trip, and the cup still ends on the shelf."""
+    b = backend()
+    bump = Knock("cup", force=(0.0, -5.0, 0.0), duration=0.15, when=carrying)  # sideways, away from the shelf
+    ex = execute(load_task_model(EXAMPLES / "pick-carry-place-cup.json"), b, display="quiet", on_cycle=bump)
+    assert bump.started is not None and bump.cycles_on >= int(0.15 * b.control_rate) - 1  # the bump happened
+    assert ex.result.outcome == "success", ex.result.reason
+    w = ex.report["world"]
+    cup, shelf = w["objects"]["cup"]["position"], w["areas"]["shelf-top"]
+    assert all(abs(p - c) <= s / 2 for p, c, s in zip(cup, shelf["center"], shelf["size"])), cup
+    assert w["objects"]["cup"]["tilt_deg"] < 15
+
+
 def test_cup_knocked_out_of_the_hand_mid_carry():
     b = backend()
-    knock = Knock("cup", force=(0.0, -300.0, 150.0), duration=0.1, when=lambda ctx: ctx.running is not None and ctx.running.name.startswith("NC-NC"))
+    knock = Knock("cup", force=(0.0, -300.0, 150.0), duration=0.1, when=carrying)
     ex = execute(load_task_model(EXAMPLES / "pick-carry-place-cup.json"), b, display="quiet", on_cycle=knock)
     assert knock.started is not None
     assert_safe(ex)

@@ -63,6 +63,36 @@ def world_report(backend: Any) -> dict[str, Any]:
     }
 
 
+#: An object's path is counted in steps of at least this [m], so contact jitter (tens of µm
+#: per control period) does not add up to a distance it never went.
+TRAVEL_STEP_M = 0.002
+
+
+class ObjectTravel:
+    """How far each free object went during a run, measured from the simulation every control
+    period: ``start`` and the length of its path (in :data:`TRAVEL_STEP_M` steps).  Lets a
+    test or an evaluator check what happened to an object between reset and the end — a wiped
+    sponge that slid along its stroke — without trusting what a behaviour says it did."""
+
+    def __init__(self, world: Any):
+        self.start = {n: np.asarray(o.position, float) for n, o in world.objects.items()}
+        self._last = {n: p.copy() for n, p in self.start.items()}
+        self.path_m = {n: 0.0 for n in self.start}
+
+    def update(self, world: Any) -> None:
+        for n, o in world.objects.items():
+            if n not in self._last:
+                continue
+            p = np.asarray(o.position, float)
+            d = float(np.linalg.norm(p - self._last[n]))
+            if d >= TRAVEL_STEP_M:
+                self.path_m[n] += d
+                self._last[n] = p
+
+    def report(self) -> dict[str, dict[str, Any]]:
+        return {n: {"start": self.start[n], "path_m": self.path_m[n]} for n in self.start}
+
+
 @dataclass
 class Execution:
     result: RunResult
@@ -96,22 +126,27 @@ def execute(
     root.setup_with_descendants()
     monitor = TreeMonitor(root)
     live = {"auto": None, "live": True, "lines": False, "quiet": False}[display]
+    travel = ObjectTravel(context.world())
     with TreeDisplay(monitor, stream=stream, live=live, quiet=display == "quiet") as shown:
-        if on_cycle is not None:
-            original = context.step
+        original = context.step
 
-            def step_with_hook() -> None:
-                original()
+        def step_with_hook() -> None:
+            original()
+            travel.update(context.world())
+            if on_cycle is not None:
                 on_cycle(context)
 
-            context.step = step_with_hook  # type: ignore[method-assign]
+        context.step = step_with_hook  # type: ignore[method-assign]
         result = run_tree(root, context, monitor, max_time=max_time, realtime=realtime, interrupt=interrupt)
     if display != "quiet":
         print(f"{result.outcome.upper()}" + (f": {result.reason}" if result.reason else ""), file=shown.stream)
+    world = world_report(backend)
+    for name, moved in travel.report().items():
+        world["objects"].setdefault(name, {}).update(moved)
     report = build_report(
         result,
         monitor,
-        world_report(backend),
+        world,
         planned=[{"what": w, "toppra_s": d, "executed_s": e} for w, d, e in context.planned],
         notes=context.notes,
         failures=[{"node": n, "reason": r} for n, r in context.failures],

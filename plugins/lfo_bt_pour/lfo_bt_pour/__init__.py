@@ -13,6 +13,7 @@ from typing import Annotated, Any
 
 from pydantic import Field
 
+from lfo_bt.model.bounds import Number
 from lfo_bt.skills import Check, ContactState, SkillParameters, TaskPlugin, TaskSpec, UnitVec3
 
 #: The pour counts when the object was tilted at least this share of the demonstrated angle ...
@@ -26,8 +27,9 @@ class PourSkill(SkillParameters):
     """Skill parameters of ``pour`` (world frame)."""
 
     axis: UnitVec3 = Field(description="rotation axis of the hand, through the grasp point")
-    angle: Annotated[float, Field(gt=0, le=math.pi, allow_inf_nan=False)] = Field(description="tilt [rad]")
-    hold: Annotated[float, Field(ge=0, le=30, allow_inf_nan=False)] = Field(default=1.0, description="time tilted [s]")
+    # strict numbers (lfo_bt.model.bounds): "1.2" or true is refused, not read as a number
+    angle: Annotated[Number, Field(gt=0, le=math.pi)] = Field(description="tilt [rad]")
+    hold: Annotated[Number, Field(ge=0, le=30)] = Field(default=1.0, description="time tilted [s]")
 
 
 class PourTask(TaskPlugin):
