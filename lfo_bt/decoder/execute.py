@@ -121,22 +121,21 @@ def execute(
     polled every control period, stops the run with a ruckig brake and outcome
     ``"interrupted"`` when it returns a reason (``lfo-bt run`` on SIGINT / SIGTERM)."""
     preflight(doc, backend.environment, source)
-    context = DecoderContext(backend, force_override=force)
+    travel: ObjectTravel | None = None
+
+    def cycle(ctx: DecoderContext) -> None:  # the world is built every cycle anyway (joint limits)
+        if travel is not None:
+            travel.update(ctx.world())
+        if on_cycle is not None:
+            on_cycle(ctx)
+
+    context = DecoderContext(backend, force_override=force, on_cycle=cycle)
     root = build_tree(doc, context, registry)
     root.setup_with_descendants()
     monitor = TreeMonitor(root)
     live = {"auto": None, "live": True, "lines": False, "quiet": False}[display]
     travel = ObjectTravel(context.world())
     with TreeDisplay(monitor, stream=stream, live=live, quiet=display == "quiet") as shown:
-        original = context.step
-
-        def step_with_hook() -> None:
-            original()
-            travel.update(context.world())
-            if on_cycle is not None:
-                on_cycle(context)
-
-        context.step = step_with_hook  # type: ignore[method-assign]
         result = run_tree(root, context, monitor, max_time=max_time, realtime=realtime, interrupt=interrupt)
     if display != "quiet":
         print(f"{result.outcome.upper()}" + (f": {result.reason}" if result.reason else ""), file=shown.stream)
