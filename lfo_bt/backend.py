@@ -119,6 +119,11 @@ class HandContact:
     thumb_bodies: frozenset[str]  # bodies touched by a thumb link
     finger_bodies: frozenset[str]  # bodies touched by an index/middle link
     closure: float  # commanded closure 0..1
+    #: [N] per touched body, split by the hand part that touches it (a backend that cannot tell
+    #: leaves them empty): the thumb's links, the opposing fingers' links, the palm and wrist
+    thumb_force_by_body: Mapping[str, float] = field(default_factory=dict)
+    finger_force_by_body: Mapping[str, float] = field(default_factory=dict)
+    palm_force_by_body: Mapping[str, float] = field(default_factory=dict)
 
     def touches(self, body: str) -> bool:
         return body in self.bodies
@@ -126,6 +131,14 @@ class HandContact:
     def thumb_and_finger(self, body: str) -> bool:
         """Whether ``body`` is pinched: touched by the thumb and by an opposing finger."""
         return body in self.thumb_bodies and body in self.finger_bodies
+
+    def squeeze_N(self, body: str) -> float:
+        """The opposing force on ``body`` [N]: the thumb's normal force against that of the
+        fingers and palm, the smaller of the two (what is pressed from both sides — the rest
+        pushes the object one way and is not grip).  0 when either side does not touch it."""
+        thumb = self.thumb_force_by_body.get(body, 0.0)
+        other = self.finger_force_by_body.get(body, 0.0) + self.palm_force_by_body.get(body, 0.0)
+        return min(thumb, other)
 
 
 @dataclass(frozen=True)

@@ -201,6 +201,7 @@ class MujocoBackend:
         acc = {0: {}, 1: {}}
         thumb = {0: set(), 1: set()}
         finger = {0: set(), 1: set()}
+        by_part = {k: ({}, {}, {}) for k in (0, 1)}  # per side: palm/wrist, thumb, finger → body → N
         n = d.ncon
         if n:
             g1 = d.contact.geom1[:n]
@@ -216,6 +217,8 @@ class MujocoBackend:
                 body = self._body_names[m.geom_bodyid[other_g]]
                 acc[side][body] = acc[side].get(body, 0.0) + f
                 kind = self._geom_kind[hand_g]
+                part = by_part[side][kind]
+                part[body] = part.get(body, 0.0) + f
                 if kind == 1:
                     thumb[side].add(body)
                 elif kind == 2:
@@ -230,6 +233,9 @@ class MujocoBackend:
                 thumb_bodies=frozenset(thumb[k]),
                 finger_bodies=frozenset(finger[k]),
                 closure=self._closure[side],
+                thumb_force_by_body=by_part[k][1],
+                finger_force_by_body=by_part[k][2],
+                palm_force_by_body=by_part[k][0],
             )
         return out
 

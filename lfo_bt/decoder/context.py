@@ -308,13 +308,17 @@ class DecoderContext:
         return Check(True, f"{s.object} in {s.location}; {s.hand} hand free")
 
     def holding(self, side: str, obj: str) -> Check:
-        """The hand holds ``obj``: the thumb and an opposing finger (or the palm) touch it."""
+        """The hand holds ``obj`` (an object or a handle): the thumb presses it against a finger
+        or the palm, each side above ``guards.MIN_GRIP_N`` (:func:`lfo_bt.decoder.guards.opposition`).
+        A backend that does not split hand forces by part falls back to thumb-and-finger contact."""
+        from lfo_bt.decoder.guards import opposition
+
         h = self.world().hands[side]
         body = self.body_of(obj)
-        if body in h.thumb_bodies and (body in h.finger_bodies or h.force_by_body.get(body, 0.0) > 0.5):
-            return Check(True, f"{obj}: {h.force_by_body.get(body, 0.0):.1f} N")
-        if self.is_articulation(obj) and body in h.bodies:
-            return Check(True, f"{obj}: {h.force_by_body.get(body, 0.0):.1f} N")
+        if h.thumb_force_by_body or h.finger_force_by_body or h.palm_force_by_body or not h.bodies:
+            return opposition(h, body, obj)
+        if h.thumb_and_finger(body):
+            return Check(True, f"{obj}: thumb and finger touch it (this backend gives no per-part forces)")
         return Check(False, f"{obj} is not in the {side} hand (touching {', '.join(sorted(h.bodies)) or 'nothing'})")
 
     # --- failures -------------------------------------------------------------------------

@@ -6,6 +6,8 @@
   child it asks the world whether the hand still holds the object, and fails the subtree if
   contact has been lost for longer than a short debounce (finger contacts flicker for a few
   milliseconds while sliding; a dropped cup stays dropped).
+* :func:`opposition` — what "holding" means, for both: the thumb presses the object against
+  at least one opposing finger or the palm, each side with more than :data:`MIN_GRIP_N`.
 """
 
 from __future__ import annotations
@@ -15,9 +17,36 @@ from collections.abc import Callable
 import py_trees
 from py_trees.common import Status
 
+from lfo_bt.backend import HandContact
 from lfo_bt.tasks import Check
 
-__all__ = ["Condition", "HoldingGuard"]
+__all__ = ["Condition", "HoldingGuard", "opposition", "MIN_GRIP_N"]
+
+#: Least normal force [N] of the thumb on a held object, and of the opposing fingers and palm
+#: together against it, for the hand to hold it.  Above the cup's weight (1.5 N), so a cup
+#: lying in an open hand — leaning on the thumb, or not touching it at all — is not held; far
+#: below what a closed Dex3 hand presses in MuJoCo (measured on the examples, seed 2: the
+#: thumb 63 N against 93 N of fingers and palm on the cup, 33 N on the sponge, 27–44 N on the
+#: fridge and drawer handles).
+MIN_GRIP_N = 2.0
+
+
+def opposition(hand: HandContact, body: str, what: str | None = None) -> Check:
+    """Whether ``hand`` holds ``body``: the thumb presses it against a finger or the palm,
+    each side above :data:`MIN_GRIP_N`.  The reason gives the squeeze
+    (:meth:`HandContact.squeeze_N`: the smaller of the two opposing sides) — not the sum of
+    every contact's force, which counts the same squeeze twice and the weight besides."""
+    name = what or body
+    thumb = hand.thumb_force_by_body.get(body, 0.0)
+    fingers = hand.finger_force_by_body.get(body, 0.0)
+    palm = hand.palm_force_by_body.get(body, 0.0)
+    if thumb > MIN_GRIP_N and fingers + palm > MIN_GRIP_N:
+        return Check(True, f"{name}: squeezed {hand.squeeze_N(body):.1f} N (thumb {thumb:.1f} N against fingers "
+                           f"{fingers:.1f} N + palm {palm:.1f} N)")
+    if body not in hand.bodies:
+        return Check(False, f"{name} is not in the {hand.side} hand (touching {', '.join(sorted(hand.bodies)) or 'nothing'})")
+    return Check(False, f"{name} is not held by the {hand.side} hand: thumb {thumb:.1f} N against fingers {fingers:.1f} N "
+                        f"+ palm {palm:.1f} N (each side needs > {MIN_GRIP_N:g} N)")
 
 
 class Condition(py_trees.behaviour.Behaviour):

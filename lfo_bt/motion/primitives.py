@@ -415,7 +415,11 @@ class Primitives:
                 h = w.hands[side]
                 speed = max(abs(w.joint_velocities[j]) for j in fingers)
                 if h.thumb_and_finger(body) and h.force_by_body.get(body, 0.0) >= min_force and speed < stall_speed:
-                    return PrimitiveResult(True, f"grasped {body}: {h.force_by_body[body]:.1f} N", w, w.time - t0, {"force": h.force_by_body[body]})
+                    # the grip figure is the squeeze (thumb against fingers + palm), not the sum of
+                    # every contact's normal force, which counts it twice and the weight besides
+                    return PrimitiveResult(True, f"grasped {body}: squeeze {h.squeeze_N(body):.1f} N (thumb against "
+                                                 f"fingers and palm)", w, w.time - t0,
+                                           {"force": h.force_by_body[body], "squeeze_N": h.squeeze_N(body)})
         h = w.hands[side]
         speed = max(abs(w.joint_velocities[j]) for j in fingers)
         if not h.thumb_and_finger(body):
