@@ -22,6 +22,7 @@ from lfo_bt.decoder.monitor import TreeMonitor
 from lfo_bt.decoder.report import build_report
 from lfo_bt.decoder.runner import RunResult, run_tree
 from lfo_bt.errors import BadInput
+from lfo_bt.model.display import describe
 from lfo_bt.model.environment import EnvironmentModel
 from lfo_bt.model.scene_bounds import point_problems
 from lfo_bt.model.taskmodel import TaskModelDocument
@@ -112,6 +113,7 @@ def execute(
     source: str = "task model",
     stream: Any = None,
     registry: Any = None,
+    posture_weight: float = 0.1,
     interrupt: Callable[[], str | None] | None = None,
 ) -> Execution:
     """Run ``doc`` on a freshly reset ``backend``; never raises for a robot failure.
@@ -129,7 +131,7 @@ def execute(
         if on_cycle is not None:
             on_cycle(ctx)
 
-    context = DecoderContext(backend, force_override=force, on_cycle=cycle)
+    context = DecoderContext(backend, force_override=force, on_cycle=cycle, posture_weight=posture_weight)
     root = build_tree(doc, context, registry)
     root.setup_with_descendants()
     monitor = TreeMonitor(root)
@@ -155,4 +157,9 @@ def execute(
             "final_joint_speed_max": float(np.max(np.abs([backend.world().joint_velocities[n] for n in CONTROLLED_JOINTS]))),
         },
     )
+    report["posture"] = context.posture_watch.report(context.posture_targeted)
+    report["tasks"] = [  # what each task was asked to do, in its skill model's own units
+        {"operation": i, "type": t.type, "skill": dict(describe(t.skill))}
+        for i, op in enumerate(doc.operations) for t in op.tasks
+    ]
     return Execution(result, report, context, monitor)

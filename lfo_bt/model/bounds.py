@@ -61,4 +61,5 @@ Coordinate = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-MAX_CO
 Length = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-MAX_LENGTH_M, le=MAX_LENGTH_M)]
 Seconds = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0.0, le=MAX_DEMONSTRATION_S)]
 Force = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0.0, le=MAX_HAND_FORCE_N,
-                               description=f"force magnitude on the axis [N], at most {MAX_HAND_FORCE_N:g} N")]
+                               description=f"force magnitude on the axis [N], at most {MAX_HAND_FORCE_N:g} N",
+                               json_schema_extra={"unit": "N"})]

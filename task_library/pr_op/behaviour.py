@@ -38,4 +38,6 @@ def postcondition(task: Task, world: WorldState, context: DecoderContext, outcom
     if name not in world.articulations:
         return Check(False, "no drawer held")
     a = world.articulations[name]
+    if a.kind != "prismatic":
+        return Check(False, f"{name} is not a drawer ({a.kind})")
     return Check(a.value - a.range[0] <= CLOSED_M, f"{name} at {a.value * 100:.1f} cm")

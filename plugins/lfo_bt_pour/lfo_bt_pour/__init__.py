@@ -26,10 +26,10 @@ __all__ = ["PourSkill", "PourTask", "plugin"]
 class PourSkill(SkillParameters):
     """Skill parameters of ``pour`` (world frame)."""
 
-    axis: UnitVec3 = Field(description="rotation axis of the hand, through the grasp point")
+    axis: UnitVec3 = Field(description="rotation axis of the hand, through the grasp point", json_schema_extra={"unit": "unit"})
     # strict numbers (lfo_bt.model.bounds): "1.2" or true is refused, not read as a number
-    angle: Annotated[Number, Field(gt=0, le=math.pi)] = Field(description="tilt [rad]")
-    hold: Annotated[Number, Field(ge=0, le=30)] = Field(default=1.0, description="time tilted [s]")
+    angle: Annotated[Number, Field(gt=0, le=math.pi)] = Field(description="tilt [rad]", json_schema_extra={"unit": "rad"})
+    hold: Annotated[Number, Field(ge=0, le=30)] = Field(default=1.0, description="time tilted [s]", json_schema_extra={"unit": "s"})
 
 
 class PourTask(TaskPlugin):
@@ -41,6 +41,7 @@ class PourTask(TaskPlugin):
         verbs={"pour": (("PC-NC", "pour", "NC-PC"),), "tilt": (("PC-NC", "pour", "NC-PC"),)},
         control="position",
         summary="rotate the held object about an axis and back",
+        applies_to=("free",),
     )
 
     def behaviour(self, task: Any, context: Any) -> Any:
