@@ -162,4 +162,7 @@ def execute(
         {"operation": i, "type": t.type, "skill": dict(describe(t.skill))}
         for i, op in enumerate(doc.operations) for t in op.tasks
     ]
+    backend_report = getattr(backend, "report", None)
+    if callable(backend_report):  # a hardware backend's link and safety figures
+        report["backend"] = backend_report()
     return Execution(result, report, context, monitor)
