@@ -4,7 +4,8 @@ hardware backend such as ``g1-dds``).
 Shows the tree live (each node's status, elapsed robot time and feedback) on a terminal,
 or one line per status change when stdout is not a TTY.  Exit 0 when every task
 succeeded, 1 when the robot failed a task (the reason is printed and reported), 2 for bad
-input.
+input; on SIGINT (Ctrl-C) or SIGTERM the arm brakes with the ruckig stop, the report is
+written with outcome ``"interrupted"``, and the exit is 130 or 143.
 """
 
 from __future__ import annotations
@@ -13,7 +14,10 @@ import argparse
 import os
 import sys
 
+from lfo_bt.cli._signals import StopSignals
 from lfo_bt.errors import BadInput, TaskFailure
+from lfo_bt.fileio import check_output_path
+from lfo_bt.model.bounds import MAX_HAND_FORCE_N
 from lfo_bt.model.taskmodel import load_task_model
 from lfo_bt.plugins import get_registry
 
@@ -27,7 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--randomize", action="store_true", help="randomize object start poses and furniture offsets")
     p.add_argument("--report", metavar="FILE", help="write a JSON report (outcome, reason, nodes, final world state)")
     p.add_argument("--video", metavar="FILE", help="render the run offscreen to an MP4")
-    p.add_argument("--force", type=float, metavar="N", help="override every task's force magnitude [N]")
+    p.add_argument("--force", type=float, metavar="N", help=f"override every task's force magnitude [N], 0..{MAX_HAND_FORCE_N:g} (what the hand exerts)")
     p.add_argument("--viewer", action="store_true", help="watch in the MuJoCo viewer (needs a display), at real time")
     p.add_argument("--posture-weight", type=float, default=0.1, metavar="W",
                    help="weight of the demonstrated arm posture in the IK (0: ignore it; default 0.1)")
@@ -68,16 +72,16 @@ def backend_options(args: argparse.Namespace) -> dict:
 
 def run(args: argparse.Namespace) -> int:
     doc = load_task_model(args.file)
-    if args.force is not None and not (0.0 <= args.force <= 200.0):
-        raise BadInput("--force", f"{args.force} N is outside 0..200 N")
+    if args.force is not None and not (0.0 <= args.force <= MAX_HAND_FORCE_N):
+        raise BadInput("--force", f"{args.force:g} N is outside 0..{MAX_HAND_FORCE_N:g} N, what the G1's hand can exert")
     if not (0.0 <= args.posture_weight <= 10.0):
         raise BadInput("--posture-weight", f"{args.posture_weight} is outside 0..10")
     if args.viewer and not os.environ.get("DISPLAY") and sys.platform.startswith("linux"):
         raise BadInput("--viewer", "no display (DISPLAY is not set); use --video FILE to render offscreen")
     for flag in ("report", "video"):
         path = getattr(args, flag)
-        if path and not os.path.isdir(os.path.dirname(os.path.abspath(path))):
-            raise BadInput(f"--{flag}", f"directory of {path!r} does not exist")
+        if path:
+            check_output_path(path, f"--{flag}")
     factory = get_registry().backend(args.backend)
     opts = backend_options(args)
     if args.viewer:
@@ -94,16 +98,23 @@ def run(args: argparse.Namespace) -> int:
     from lfo_bt.decoder import execute
     from lfo_bt.decoder.report import write_report
 
-    try:
-        if args.video:
-            backend.start_recording(args.video)
-        ex = execute(doc, backend, force=args.force, display=args.display, max_time=args.max_time,
-                     realtime=args.viewer, source=args.file, posture_weight=args.posture_weight)
-        if args.video:
-            backend.stop_recording()
-    finally:
-        backend.close()
-    if args.report:
-        ex.report.update(task_model=args.file, scene=args.scene, seed=args.seed, randomize=args.randomize, force_override=args.force)
-        write_report(ex.report, args.report)
+    with StopSignals() as stop:
+        try:
+            if args.video:
+                backend.start_recording(args.video)
+            ex = execute(doc, backend, force=args.force, display=args.display, max_time=args.max_time,
+                         realtime=args.viewer, source=args.file, posture_weight=args.posture_weight,
+                         interrupt=stop.reason)
+            if args.video:
+                backend.stop_recording()
+        finally:
+            backend.close()
+        if args.report:
+            ex.report.update(task_model=args.file, scene=args.scene, seed=args.seed, randomize=args.randomize,
+                             force_override=args.force)
+            if ex.result.outcome == "interrupted":
+                ex.report["interrupt"] = {"signal": stop.signal_name, "exit_code": stop.exit_code}
+            write_report(ex.report, args.report)
+    if ex.result.outcome == "interrupted":
+        return stop.exit_code
     return 0 if ex.result.outcome == "success" else 1
