@@ -1,0 +1,123 @@
+"""Grasp and release from hand–object contact in the image, tolerant of detection gaps.
+
+A monocular camera cannot measure the gap between a hand and an object, but the image can
+tell when they touch: a hand landmark within :data:`~plugins.video.objects.CONTACT_HL` hand
+lengths of the object's box (a hand passing in front of the object reads as contact too).
+Four moments make the two events, as the encoder defines them (the middle of the pause at
+the object, :mod:`lfo_bt.encoder.grasp`):
+
+* **contact** — the hand first touches the object, in the pause where it first closes;
+* **lift-off** — the hand moves on after that pause (it moves the object: the grasp pause ends);
+* **set-down** — the hand comes to rest for the last time before it lets go;
+* **let-go** — the hand is :data:`AWAY_HL` hand lengths from the object's centre, or it
+  opened (aperture over :data:`OPEN_APERTURE`) and is :data:`OPEN_AWAY_HL` away, for
+  :data:`LETGO_S` (the aperture alone is not trusted: a hand seen from behind reads open
+  while it holds);
+* the pause edges are refined by position (where the palm comes within
+  :data:`REST_HL` hand lengths of where it rests), not by a speed threshold, which a slowly
+  settling door keeps crossing.
+
+grasp = middle of contact … lift-off, release = middle of set-down … let-go.  A hand never
+seen letting go holds the object when the clip ends: the release is put at the last frame
+and flagged as inferred.  Where the hand is lost while it holds the object (a hand hidden
+behind a drawer front), it moves with the tracked object (an object moves only when held):
+the hand's path in the gap is the object's, offset as when last seen.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from plugins.video.hands import HandTrack
+from plugins.video.objects import CONTACT_HL, GraspCue, ObjectTrack2D, PAUSE_HL_S, _gap
+from plugins.video.perception import Perception
+from plugins.video.signals import fill_gaps, median_filter, runs, smooth
+
+__all__ = ["ContactEvents", "contact_events", "OPEN_APERTURE", "AWAY_HL", "LETGO_S"]
+
+OPEN_APERTURE = 0.9  #: a grip aperture over this has let go (MediaPipe's metric hand)
+AWAY_HL = 2.5  #: a hand this far from the object's box centre [hand lengths] has let go …
+OPEN_AWAY_HL = 1.0  #: … and an opened hand this far
+LETGO_S = 0.3  #: for at least this long [s] (or until the clip ends)
+REST_HL = 0.25  #: a palm within this of its resting point [hand lengths] rests
+CONTACT_LEAD_S = 0.3  #: contact counts from this long before the hand's pause at the object [s]
+
+
+@dataclass
+class ContactEvents:
+    contact: int  #: processed-frame indices
+    lift_off: int
+    set_down: int
+    let_go: int
+    inferred_release: bool  #: the clip ended while the object was held
+    in_contact: np.ndarray  #: (N,) bool, the overlay's green box
+    palm_px: np.ndarray  #: (N, 2) the hand's palm, filled from the object where the hand was lost while holding it
+    filled: np.ndarray  #: (N,) bool, frames whose palm was filled so
+
+    @property
+    def grasp(self) -> int:
+        return (self.contact + self.lift_off) // 2
+
+    @property
+    def release(self) -> int:
+        return (self.set_down + self.let_go + 1) // 2 if not self.inferred_release else self.let_go
+
+
+def contact_events(per: Perception, tr: HandTrack, obj: ObjectTrack2D, cue: GraspCue) -> ContactEvents:
+    N, t = per.n, per.t
+    hl = cue.hand_length_px
+    found = tr.found
+    dist = np.full(N, np.nan)
+    for k in np.flatnonzero(found & np.isfinite(obj.box[:, 0])):
+        dist[k] = _gap(tr.px[k], obj.box[k]) / hl
+    touching = np.nan_to_num(dist, nan=np.inf) <= CONTACT_HL
+    a, b = cue.pause
+    lead = int(round(CONTACT_LEAD_S * per.info.fps / per.info.stride))
+    window = [k for k in range(max(0, a - lead), b + 1) if touching[k]]
+    contact = window[0] if window else a
+    contact = max(contact, 0)
+    lift_off = b + 1 if b + 1 < N else b
+
+    # the palm, with gaps while holding filled from the object
+    palm = tr.palm_px.copy()
+    filled = np.zeros(N, bool)
+    centre = obj.center
+    last = None
+    for k in range(contact, N):
+        if found[k]:
+            last = k
+            continue
+        if last is not None and np.isfinite(centre[k, 0]) and np.isfinite(centre[last, 0]):
+            palm[k] = centre[k] + (tr.palm_px[last] - centre[last])
+            filled[k] = True
+    ap = median_filter(tr.aperture, 1)
+    away = np.nan_to_num(np.linalg.norm(palm - centre, axis=1) / hl, nan=0.0)
+    opened = np.nan_to_num(ap, nan=0.0) > OPEN_APERTURE
+    letgo_now = found & ((opened & (away >= OPEN_AWAY_HL)) | (away >= AWAY_HL))
+    min_len = max(2, int(round(LETGO_S * per.info.fps / per.info.stride)))
+    let_go, inferred = N - 1, True
+    for r0, r1 in runs(letgo_now):
+        to_end = not found[r1 + 1:].any()  # the clip ends (or the hand leaves it) right after
+        if r0 > lift_off and (r1 - r0 + 1 >= min_len or to_end):
+            let_go, inferred = r0 - 1, False
+            break
+    # set-down: walk back from the let-go while the (filled) palm is at rest
+    p = fill_gaps(t, smooth(palm, 1), None)
+    sp = np.linalg.norm(np.gradient(p, t, axis=0), axis=1) / hl
+    # the last rest (slower than PAUSE_HL_S for LETGO_S) that ends at most LETGO_S before the let-go
+    rests = [r for r in runs(sp < PAUSE_HL_S) if r[1] - r[0] + 1 >= min_len and r[0] > lift_off
+             and r[0] <= let_go and r[1] >= let_go - min_len]
+    set_down = rests[-1][0] if rests else let_go
+    if not inferred and let_go - set_down >= 4:
+        q = max(1, (let_go - set_down) // 4)
+        mid = (set_down + let_go) // 2
+        rest = np.nanmedian(p[mid - q:mid + q + 1], axis=0)
+        k = let_go
+        while k - 1 > lift_off and np.linalg.norm(p[k - 1] - rest) / hl < REST_HL:
+            k -= 1
+        set_down = k
+    in_contact = np.zeros(N, bool)
+    in_contact[contact:let_go + 1] = True
+    return ContactEvents(contact, lift_off, set_down, let_go, inferred, in_contact, palm, filled)
