@@ -1,8 +1,15 @@
 """``lfo-bt encode DEMO -o taskmodel.json [--scene kitchen]``: a demonstration → a task model.
 
-Reads any recording a format plugin understands, runs the encoder (grasp & release
-detector, task detector, skill-parameter finder), validates the document with the same
-checks as ``lfo-bt validate`` and writes it atomically; prints what it found.
+Reads any recording a format plugin understands — a Kinect body-tracking file, or a plain
+video (``--instruction TEXT [--camera K.json] [--object NAME] [--bind DEMO=SCENE …]
+[--overlay OUT.mp4]``) — runs the encoder (grasp & release detector, task detector,
+skill-parameter finder), validates the document with the same checks as ``lfo-bt validate``
+and writes it atomically; prints what it found.
+
+Binding (``--bind spam=cup --bind tray=shelf-top``): the instruction's nouns name what the
+person handled; each must stand for something of the scene — by a ``--bind``, or by itself
+when the scene has it ("fridge").  A video's positions are then placed on the bound things
+(:mod:`lfo_bt.encoder.binding`).
 """
 
 from __future__ import annotations
@@ -18,8 +25,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("demo", metavar="DEMO", help="recording (Azure Kinect JSON, Kinect v2 CSV, …)")
     p.add_argument("-o", "--output", required=True, help="task model to write (JSON)")
     p.add_argument("--scene", default=None, help="scene name or environment.json (default: the recording's scene)")
-    p.add_argument("--instruction", default=None, help="override the recording's instruction text")
+    p.add_argument("--instruction", default=None, help="what the person said (overrides the recording's)")
     p.add_argument("--format", default=None, help="recording format (default: sniffed)")
+    p.add_argument("--camera", default=None, metavar="K.json", help="video: camera intrinsics (and table marker)")
+    p.add_argument("--object", default=None, metavar="NAME", help="video: the demonstration's name of the grasped object")
+    p.add_argument("--object-box", default=None, metavar="X,Y,W,H",
+                   help="video: the object's box in the first frame [px], instead of where the hand first closes")
+    p.add_argument("--bind", action="append", default=[], metavar="DEMO=SCENE",
+                   help="bind a noun of the instruction to a scene object or area (repeatable)")
+    p.add_argument("--overlay", default=None, metavar="OUT.mp4", help="video: write the video with what was seen on it")
     p.set_defaults(func=run)
 
 
@@ -61,11 +75,74 @@ def summary(enc) -> str:
     return "\n".join(lines)
 
 
+def _reader(args: argparse.Namespace):
+    """The recording-format plugin for ``args.demo`` (named, else sniffed), configured with
+    the video options when it takes them."""
+    from pathlib import Path
+
+    from lfo_bt.encoder.recording import recording_formats
+    from lfo_bt.errors import BadInput, UnknownPlugin
+
+    p = Path(args.demo)
+    if not p.exists():
+        raise BadInput(str(p), "no such file")
+    formats = recording_formats()
+    if args.format is not None:
+        if args.format not in formats:
+            raise UnknownPlugin("recording format", args.format, list(formats))
+        name = args.format
+    else:
+        name = next((n for n, r in formats.items() if r.sniff(p)), None)
+        if name is None:
+            raise BadInput(str(p), f"not a recording in any known format ({', '.join(sorted(formats)) or 'none'})")
+    reader = formats[name]
+    video_flags = {"--camera": args.camera, "--object": args.object, "--object-box": args.object_box,
+                   "--overlay": args.overlay}
+    if not hasattr(reader, "configure"):
+        used = [f for f, v in video_flags.items() if v is not None]
+        if used:
+            raise BadInput(str(p), f"{', '.join(used)}: only for videos; this is a {name} recording")
+        return name, reader
+    box = None
+    if args.object_box is not None:
+        try:
+            box = tuple(float(v) for v in args.object_box.split(","))
+            if len(box) != 4 or box[2] <= 0 or box[3] <= 0:
+                raise ValueError
+        except ValueError:
+            raise BadInput("--object-box", f"{args.object_box!r}: need X,Y,W,H in pixels, W and H positive") from None
+    if args.camera is not None and not Path(args.camera).exists():
+        raise BadInput(args.camera, "no such file (--camera)")
+    return name, reader.configure(camera=args.camera, object_name=args.object, object_box=box,
+                                  instruction=args.instruction)
+
+
+def _opens(text: str) -> bool | None:
+    """Whether the instruction's verbs open an articulation (a sequence leaving the closed stop,
+    OP-PR / OR-RV), close it (PR-OP / RV-OR), or say nothing of it (None)."""
+    from lfo_bt.verbs import find_verbs
+
+    seqs = [t for v in find_verbs(text) for c in v.candidates for t in c]
+    opens, closes = any(t in ("OP-PR", "OR-RV") for t in seqs), any(t in ("PR-OP", "RV-OR") for t in seqs)
+    return True if opens and not closes else False if closes and not opens else None
+
+
+def _check_verbs(text: str, source: str) -> None:
+    """Refuse an instruction without a known verb before the slow part (a video's perception)."""
+    from types import SimpleNamespace
+
+    from lfo_bt.encoder.tasks import TaskDetector
+    from lfo_bt.plugins import get_registry
+
+    TaskDetector(get_registry()).verbs(SimpleNamespace(instruction=SimpleNamespace(text=text),
+                                                       sensor=SimpleNamespace(source=source)))
+
+
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from lfo_bt.encoder.binding import bind_nouns, parse_bindings, place_in_scene, rename_track
     from lfo_bt.encoder.pipeline import encode_demonstration
-    from lfo_bt.encoder.recording import read_recording
     from lfo_bt.errors import BadInput
     from lfo_bt.model.demonstration import Instruction
     from lfo_bt.model.environment import load_environment
@@ -74,16 +151,89 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.output)
     if not out.parent.exists():
         raise BadInput(str(out), "the output folder does not exist")
+    if args.overlay is not None and not Path(args.overlay).parent.exists():
+        raise BadInput(args.overlay, "the overlay's folder does not exist")
+    given = parse_bindings(args.bind)
     env = load_environment(args.scene) if args.scene else None
-    demo = read_recording(args.demo, env, fmt=args.format)
+    fmt, reader = _reader(args)
+    video = hasattr(reader, "grasp_detector")
+    binding = None
+    if video:
+        if env is None:
+            raise BadInput(args.demo, "a video names no scene: pass --scene (e.g. --scene kitchen)")
+        if args.instruction is not None:
+            _check_verbs(args.instruction, args.demo)
+            binding = bind_nouns(args.instruction, env, given, args.demo)
+        demo = _read_with_progress(reader, Path(args.demo), env)
+    else:
+        demo = reader.read(Path(args.demo), env)
     if env is None:
         if not demo.scene:
             raise BadInput(args.demo, "the recording names no scene: pass --scene (e.g. --scene kitchen)")
         env = load_environment(demo.scene)
     if args.instruction is not None:
         demo = demo.model_copy(update={"instruction": Instruction(text=args.instruction)})
-    enc = encode_demonstration(demo, env, source=str(args.demo))
+    src = str(args.demo)
+    notes: list[str] = []
+    detector, open_end = None, False
+    if video:
+        text = demo.instruction.text
+        _check_verbs(text, src)
+        if binding is None:
+            binding = bind_nouns(text, env, given, src)
+        an = reader.analysis(src)
+        if binding.target is None:
+            raise BadInput(src, [("--instruction", f"{text!r} names nothing to grasp that the scene has "
+                                  f"({binding.describe()})")])
+        demo = rename_track(demo, demo.objects[0].name, binding.target)
+        detector = reader.grasp_detector(src, env)
+        ev = detector.detect(demo)
+        demo, placed = place_in_scene(demo, env, binding, ev.grasp_frame, ev.release_frame, ev.hand.hand,
+                                      opening=_opens(text))
+        notes = [f"bound: {binding.describe()}", *reader.provenance_notes(src), *placed]
+        open_end = an.contact.inferred_release
+    elif given:
+        binding = bind_nouns(demo.instruction.text, env, given, src)
+        if binding.target is not None and demo.objects and demo.track(binding.target) is None:
+            demo = rename_track(demo, demo.objects[0].name, binding.target)
+        notes = [f"bound: {binding.describe()}"]
+    enc = encode_demonstration(demo, env, source=src, grasp_detector=detector, notes=notes, open_end=open_end)
     write_task_model(enc.document, out)
+    if args.overlay is not None and video:
+        t = enc.events.hand.t
+        events = [(float(t[enc.events.grasp_frame]), "grasp"),
+                  (float(t[enc.events.release_frame]), "release (inferred)" if open_end else "release")]
+        tasks = [(tk.t_start, tk.t_end, tk.type) for tk in enc.document.operations[0].tasks]
+        reader.write_overlay(src, Path(args.overlay), events, tasks)
     print(summary(enc))
-    print(f"wrote {out}")
+    for n in notes:
+        print(f"  note: {n}")
+    print(f"wrote {out}" + (f" and {args.overlay}" if args.overlay is not None and video else ""))
     return 0
+
+
+def _read_with_progress(reader, path, env):
+    """Read a video under a rich progress bar (perception, then object tracking) on stderr."""
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    console = Console(stderr=True)
+    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TextColumn("frames"),
+                  TimeElapsedColumn(), TimeRemainingColumn(), console=console, transient=True) as bar:
+        ids: dict[str, int] = {}
+
+        def progress(stage: str, done: int, total: int) -> None:
+            if stage not in ids:
+                ids[stage] = bar.add_task(f"{path.name}: {stage}", total=total)
+            bar.update(ids[stage], completed=done, total=total)
+
+        return _read(reader, path, env, progress)
+
+
+def _read(reader, path, env, progress):
+    """``reader`` is this command's own configured copy: it may carry the callback."""
+    reader.progress = progress
+    try:
+        return reader.read(path, env)
+    finally:
+        reader.progress = None

@@ -41,13 +41,21 @@ class Encoding:
 
 def encode_demonstration(demo: Demonstration, environment: EnvironmentModel | None,
                          registry: Registry | None = None, source: str | None = None,
-                         posture: PostureEncoder | None = None) -> Encoding:
-    """Encode one demonstration into a validated task-model document (one GMR operation)."""
+                         posture: PostureEncoder | None = None, grasp_detector=None,
+                         notes: list[str] | None = None, open_end: bool = False) -> Encoding:
+    """Encode one demonstration into a validated task-model document (one GMR operation).
+
+    ``grasp_detector`` (anything with ``detect(demo) -> GraspEvents``) replaces the 3-D
+    distance detector — a video reader brings one that looks at contact in the image;
+    ``notes`` go into ``provenance.notes``; ``open_end`` says the clip ended while the object
+    was held (the release is inferred at the last frame): a trailing carry the clip never
+    shows is then not part of the operation (:func:`~lfo_bt.encoder.tasks.trim_open_end`).
+    """
     registry = registry or get_registry()
     posture = posture or PostureEncoder()
     detector = TaskDetector(registry)
     detector.verbs(demo)  # an instruction without a known verb is refused before any geometry
-    events = GraspDetector(environment).detect(demo)
+    events = (grasp_detector or GraspDetector(environment)).detect(demo)
 
     def context(seq: list[str], segs: list[Segment]) -> EncoderContext:
         return EncoderContext(
@@ -56,7 +64,7 @@ def encode_demonstration(demo: Demonstration, environment: EnvironmentModel | No
             manipulation=(events.grasp_pause[1], events.release_pause[0]), sequence=tuple(seq),
         )
 
-    detected = detector.detect(demo, events, context)
+    detected = detector.detect(demo, events, context, open_end=open_end)
     ctx = context(detected.sequence, detected.segments)
     codes = posture.codes(demo)
     found = SkillParameterFinder(registry, posture).find(detected.segments, ctx, codes)
@@ -69,8 +77,9 @@ def encode_demonstration(demo: Demonstration, environment: EnvironmentModel | No
             "source": source or demo.sensor.source,
             "encoder": ENCODER_NAME,
             "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-            "notes": f"verbs: {verbs}; hand: {events.hand.hand}; target: {events.target.name}; "
-                     f"grasp frame {events.grasp_frame}, release frame {events.release_frame}",
+            "notes": "; ".join([f"verbs: {verbs}; hand: {events.hand.hand}; target: {events.target.name}; "
+                                f"grasp frame {events.grasp_frame}, release frame {events.release_frame}",
+                                *(notes or [])]),
         },
         "operations": [{
             "name": f"{verbs} {events.target.name}",

@@ -151,12 +151,16 @@ def assemble_demonstration(
     scene: str | None,
     objects: list[ObjectTrack] | None = None,
     place: Callable[[int], str] | None = None,
+    max_gap_s: float = MAX_GAP_S,
 ) -> Demonstration:
     """Validate, repair and convert one recording's arrays into a :class:`Demonstration`.
 
     ``positions_camera_m`` is (T, J, 3) in metres in the camera frame, NaN where a joint
     is missing; ``confidence`` (T, J) in [0, 1], 0 meaning not tracked.  ``place``
     names frame ``i`` in messages (default ``frames[i]``; a CSV reader says ``line i+1``).
+    ``max_gap_s`` is the longest gap bridged (a video reader, whose body detections drop for
+    seconds, passes ``math.inf``: every gap is then interpolated, listed in ``repairs`` and
+    left at confidence 0).
     """
     where = place or (lambda i: f"frames[{i}]")
     t = np.asarray(times_s, float)
@@ -205,9 +209,9 @@ def assemble_demonstration(
     no_body = ~np.any(np.isfinite(P[:, body_idx, 0]), axis=1)
     for a, b in _runs(no_body):
         dur = (t[min(b, T - 1)] - t[max(a - 1, 0)]) if T > 1 else 0.0
-        if b - a == T or dur > MAX_GAP_S + 1e-9:
+        if b - a == T or dur > max_gap_s + 1e-9:
             raise BadInput(source, [(where(a), f"no body tracked in frames {a}..{b - 1} "
-                                     f"(t = {t[a]:.3f}–{t[b - 1]:.3f} s), longer than the {MAX_GAP_S} s the reader "
+                                     f"(t = {t[a]:.3f}–{t[b - 1]:.3f} s), longer than the {max_gap_s} s the reader "
                                      "repairs")])
     for j, name in enumerate(joint_names):
         gone = ~np.isfinite(P[:, j, 0])
@@ -217,10 +221,10 @@ def assemble_demonstration(
         for a, b in _runs(gone):
             lo, hi = a - 1, b  # neighbours
             span = (t[min(hi, T - 1)] - t[max(lo, 0)]) if T > 1 else 0.0
-            if valid.size == 0 or span > MAX_GAP_S + 1e-9:
+            if valid.size == 0 or span > max_gap_s + 1e-9:
                 if name in BODY_JOINTS:
                     raise BadInput(source, [(where(a), f"joint {name} missing in frames {a}..{b - 1} "
-                                             f"(t = {t[a]:.3f}–{t[b - 1]:.3f} s), longer than the {MAX_GAP_S} s "
+                                             f"(t = {t[a]:.3f}–{t[b - 1]:.3f} s), longer than the {max_gap_s} s "
                                              "the reader repairs")])
                 keep[j] = False
                 repairs.append(f"{name}: dropped (missing in frames {a}..{b - 1})")

@@ -27,7 +27,8 @@ from lfo_bt.plugins import Registry
 from lfo_bt.verbs import VerbMatch, find_verbs, gmr_sequences, tokenize
 from lfo_bt.tasks import TRANSITION_TRAVEL_M
 
-__all__ = ["TaskDetector", "DetectedTasks", "TRANSITION_M", "layout_segments", "transition_cuts", "transition_length"]
+__all__ = ["TaskDetector", "DetectedTasks", "TRANSITION_M", "layout_segments", "transition_cuts", "transition_length",
+           "trim_open_end"]
 
 #: Words that are never the verb of an instruction, skipped when naming the unknown one.
 _FUNCTION_WORDS = frozenset(
@@ -103,6 +104,29 @@ def layout_segments(sequence: list[str], events: GraspEvents, registry: Registry
     return segs
 
 
+def trim_open_end(sequence: list[str], events: GraspEvents, registry: Registry) -> list[str]:
+    """A sequence cut off by the end of the clip keeps only what the clip shows.
+
+    When the clip ends while the object is held (the release is inferred at the last frame),
+    a closing position task (a carry, NC-NC) after a detaching transition is dropped if the
+    hand travels less than 2 × :data:`TRANSITION_M` after the last pause — the clip shows the
+    object lifted off, not carried ("…and pick it up again", then the recording stops).
+    """
+    middle = sequence[1:-1]
+    if len(middle) < 2 or registry.task(middle[-1]).control != "position" or \
+            registry.task(middle[-2]).control != "force":
+        return sequence
+    p = events.hand.p
+    speed = events.hand.speed
+    slow = np.flatnonzero(speed[:len(p) - 1] < 0.10)
+    last_rest = int(slow[-1]) if slow.size else events.grasp_pause[1]
+    last_rest = max(last_rest, events.grasp_pause[1])
+    travel = float(np.max(np.linalg.norm(p[last_rest:] - p[last_rest], axis=1))) if last_rest < len(p) else 0.0
+    if travel < 2 * TRANSITION_M:
+        return [sequence[0], *middle[:-1], sequence[-1]]
+    return sequence
+
+
 class TaskDetector:
     """Verbs → candidate sequences → the one the hand trajectory fits best."""
 
@@ -123,10 +147,18 @@ class TaskDetector:
                                                  "lfo-bt verbs)")])
         return found
 
-    def detect(self, demo: Demonstration, events: GraspEvents, make_context) -> DetectedTasks:
-        """``make_context(sequence, segments)`` builds the :class:`EncoderContext` for fits."""
+    def detect(self, demo: Demonstration, events: GraspEvents, make_context, open_end: bool = False) -> DetectedTasks:
+        """``make_context(sequence, segments)`` builds the :class:`EncoderContext` for fits;
+        ``open_end``: the clip ended while the object was held (see :func:`trim_open_end`)."""
         verbs = self.verbs(demo)
         candidates = gmr_sequences(verbs, self.registry)
+        if open_end:
+            trimmed: list[list[str]] = []
+            for c in candidates:
+                c = trim_open_end(c, events, self.registry)
+                if c not in trimmed:
+                    trimmed.append(c)
+            candidates = trimmed
         if not candidates:
             said = ", ".join(f"{v.lemma}: {' or '.join('-'.join(c) for c in v.candidates)}" for v in verbs)
             raise BadInput(demo.sensor.source, [("lfo_bt.instruction", f"the verbs do not chain into one grasp-"
