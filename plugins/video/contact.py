@@ -40,6 +40,8 @@ __all__ = ["ContactEvents", "contact_events", "OPEN_APERTURE", "AWAY_HL", "LETGO
 OPEN_APERTURE = 0.9  #: a grip aperture over this has let go (MediaPipe's metric hand)
 AWAY_HL = 2.5  #: a hand this far from the object's box centre [hand lengths] has let go …
 OPEN_AWAY_HL = 1.0  #: … and an opened hand this far
+OPENS_BY = 0.1  #: … the grip opening by at least this much over how it held
+LEAVE_HL = 1.5  #: a hand that moves this far from where it rested [hand lengths], its grip open, has let go
 LETGO_S = 0.3  #: for at least this long [s] (or until the clip ends)
 REST_HL = 0.25  #: a palm within this of its resting point [hand lengths] rests
 CONTACT_LEAD_S = 0.3  #: contact counts from this long before the hand's pause at the object [s]
@@ -95,29 +97,46 @@ def contact_events(per: Perception, tr: HandTrack, obj: ObjectTrack2D, cue: Gras
     ap = median_filter(tr.aperture, 1)
     away = np.nan_to_num(np.linalg.norm(palm - centre, axis=1) / hl, nan=0.0)
     opened = np.nan_to_num(ap, nan=0.0) > OPEN_APERTURE
-    letgo_now = found & ((opened & (away >= OPEN_AWAY_HL)) | (away >= AWAY_HL))
     min_len = max(2, int(round(LETGO_S * per.info.fps / per.info.stride)))
-    let_go, inferred = N - 1, True
+    p = fill_gaps(t, smooth(palm, 1), None)
+    sp = np.linalg.norm(np.gradient(p, t, axis=0), axis=1) / hl
+    # (1) the hand leaves a rest with its grip open
+    cands: list[tuple[int, int]] = []  # (let_go, set_down)
+    for a0, b0 in runs(sp < PAUSE_HL_S):
+        if a0 <= lift_off or b0 - a0 + 1 < min_len or b0 >= N - 1:
+            continue
+        rest = np.nanmedian(p[a0:b0 + 1], axis=0)
+        gone = [k for k in range(b0 + 1, N) if np.linalg.norm(p[k] - rest) / hl >= LEAVE_HL]
+        if not gone or not found[gone[0]]:
+            continue
+        held = float(np.nanmedian(ap[a0:b0 + 1]))
+        after = float(np.nanmax(ap[b0:gone[0] + 1]))
+        if after > OPEN_APERTURE and after >= held + OPENS_BY:
+            cands.append((b0, a0))
+            break
+    # (2) the hand is away from the object (or opened beside it) for LETGO_S
+    away = np.nan_to_num(np.linalg.norm(palm - centre, axis=1) / hl, nan=0.0)
+    letgo_now = found & ((opened & (away >= OPEN_AWAY_HL)) | (away >= AWAY_HL))
     for r0, r1 in runs(letgo_now):
         to_end = not found[r1 + 1:].any()  # the clip ends (or the hand leaves it) right after
         if r0 > lift_off and (r1 - r0 + 1 >= min_len or to_end):
-            let_go, inferred = r0 - 1, False
+            rests = [r for r in runs(sp < PAUSE_HL_S) if r[1] - r[0] + 1 >= min_len and r[0] > lift_off
+                     and r[0] <= r0 - 1 and r[1] >= r0 - 1 - min_len]
+            cands.append((r0 - 1, rests[-1][0] if rests else r0 - 1))
             break
-    # set-down: walk back from the let-go while the (filled) palm is at rest
-    p = fill_gaps(t, smooth(palm, 1), None)
-    sp = np.linalg.norm(np.gradient(p, t, axis=0), axis=1) / hl
-    # the last rest (slower than PAUSE_HL_S for LETGO_S) that ends at most LETGO_S before the let-go
-    rests = [r for r in runs(sp < PAUSE_HL_S) if r[1] - r[0] + 1 >= min_len and r[0] > lift_off
-             and r[0] <= let_go and r[1] >= let_go - min_len]
-    set_down = rests[-1][0] if rests else let_go
-    if not inferred and let_go - set_down >= 4:
-        q = max(1, (let_go - set_down) // 4)
-        mid = (set_down + let_go) // 2
-        rest = np.nanmedian(p[mid - q:mid + q + 1], axis=0)
-        k = let_go
-        while k - 1 > lift_off and np.linalg.norm(p[k - 1] - rest) / hl < REST_HL:
-            k -= 1
-        set_down = k
+    if cands:
+        let_go, set_down = min(cands)
+        inferred = False
+        if let_go - set_down >= 4:  # the set-down edge by position: where the palm comes to its rest
+            q = max(1, (let_go - set_down) // 4)
+            mid = (set_down + let_go) // 2
+            rest = np.nanmedian(p[mid - q:mid + q + 1], axis=0)
+            k = mid
+            while k - 1 > lift_off and np.linalg.norm(p[k - 1] - rest) / hl < REST_HL:
+                k -= 1
+            set_down = k
+    else:
+        let_go, set_down, inferred = N - 1, N - 1, True
     in_contact = np.zeros(N, bool)
     in_contact[contact:let_go + 1] = True
     return ContactEvents(contact, lift_off, set_down, let_go, inferred, in_contact, palm, filled)
