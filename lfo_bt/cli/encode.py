@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import argparse
 import math
+from dataclasses import dataclass
 
-__all__ = ["register", "run", "summary"]
+__all__ = ["register", "run", "encode", "EncodeResult", "write_overlay", "summary"]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -138,7 +139,49 @@ def _check_verbs(text: str, source: str) -> None:
                                                        sensor=SimpleNamespace(source=source)))
 
 
+@dataclass
+class EncodeResult:
+    """What ``encode`` found: the encoding, the notes it added, and the reader (a video
+    reader keeps its perception for the overlay and the figures)."""
+
+    encoding: object
+    demo: object
+    notes: list[str]
+    reader: object
+    source: str
+    video: bool
+    open_end: bool
+
+
 def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from lfo_bt.model.taskmodel import write_task_model
+
+    res = encode(args)
+    enc, out = res.encoding, Path(args.output)
+    write_task_model(enc.document, out)
+    if args.overlay is not None and res.video:
+        write_overlay(res, Path(args.overlay))
+    print(summary(enc))
+    for n in res.notes:
+        print(f"  note: {n}")
+    print(f"wrote {out}" + (f" and {args.overlay}" if args.overlay is not None and res.video else ""))
+    return 0
+
+
+def write_overlay(res: "EncodeResult", out) -> None:
+    """The video with the skeleton, hands, object box, grasp/release and the current task on it."""
+    enc = res.encoding
+    t = enc.events.hand.t
+    events = [(float(t[enc.events.grasp_frame]), "grasp"),
+              (float(t[enc.events.release_frame]), "release (inferred)" if res.open_end else "release")]
+    tasks = [(tk.t_start, tk.t_end, tk.type) for tk in enc.document.operations[0].tasks]
+    res.reader.write_overlay(res.source, out, events, tasks)
+
+
+def encode(args: argparse.Namespace) -> EncodeResult:
+    """Read, bind, place and encode (no file written): the body of ``lfo-bt encode``."""
     from pathlib import Path
 
     from lfo_bt.encoder.binding import bind_nouns, parse_bindings, place_in_scene, rename_track
@@ -146,7 +189,6 @@ def run(args: argparse.Namespace) -> int:
     from lfo_bt.errors import BadInput
     from lfo_bt.model.demonstration import Instruction
     from lfo_bt.model.environment import load_environment
-    from lfo_bt.model.taskmodel import write_task_model
 
     out = Path(args.output)
     if not out.parent.exists():
@@ -198,18 +240,7 @@ def run(args: argparse.Namespace) -> int:
             demo = rename_track(demo, demo.objects[0].name, binding.target)
         notes = [f"bound: {binding.describe()}"]
     enc = encode_demonstration(demo, env, source=src, grasp_detector=detector, notes=notes, open_end=open_end)
-    write_task_model(enc.document, out)
-    if args.overlay is not None and video:
-        t = enc.events.hand.t
-        events = [(float(t[enc.events.grasp_frame]), "grasp"),
-                  (float(t[enc.events.release_frame]), "release (inferred)" if open_end else "release")]
-        tasks = [(tk.t_start, tk.t_end, tk.type) for tk in enc.document.operations[0].tasks]
-        reader.write_overlay(src, Path(args.overlay), events, tasks)
-    print(summary(enc))
-    for n in notes:
-        print(f"  note: {n}")
-    print(f"wrote {out}" + (f" and {args.overlay}" if args.overlay is not None and video else ""))
-    return 0
+    return EncodeResult(enc, demo, notes, reader, src, video, open_end)
 
 
 def _read_with_progress(reader, path, env):

@@ -1,0 +1,263 @@
+"""A real video teaches the robot: the five real clips of shared/data/video, encoded end to end.
+
+Perception (MediaPipe Pose + Hands at 15 Hz, CSRT) runs once per clip per session (the
+module-scoped ``encoded`` fixture, through the same ``encode`` the CLI runs); the tests judge
+what came out against the hand annotations in ``tests/data/video/annotations.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, SHARED_DATA
+
+pytest.importorskip("mediapipe")
+cv2 = pytest.importorskip("cv2")
+
+VIDEO = SHARED_DATA / "video"
+ANNOTATIONS = json.loads((ROOT / "tests" / "data" / "video" / "annotations.json").read_text())["clips"]
+CLIPS = list(ANNOTATIONS)
+FPS = 30.0
+TOLERANCE_S = 0.3
+
+pytestmark = pytest.mark.skipif(not VIDEO.exists(), reason="shared/data/video is not here")
+
+
+def _args(clip: str, out: Path, *extra: str) -> list[str]:
+    a = ANNOTATIONS[clip]
+    argv = ["encode", str(VIDEO / a["file"]), "-o", str(out), "--scene", "kitchen", "--instruction", a["instruction"]]
+    for b in a["bind"]:
+        argv += ["--bind", b]
+    if a["camera"]:
+        argv += ["--camera", str(VIDEO / a["camera"])]
+    return argv + list(extra)
+
+
+def truth_s(clip: str) -> tuple[float, float]:
+    a = ANNOTATIONS[clip]
+    g = (a["contact"] + a["lift_off"]) / 2 / FPS
+    r = a["let_go"] / FPS if a.get("release_inferred") else (a["set_down"] + a["let_go"]) / 2 / FPS
+    return g, r
+
+
+@pytest.fixture(scope="module")
+def encoded(tmp_path_factory):
+    """clip → (EncodeResult, path of the written model); encoded lazily, once each."""
+    from lfo_bt.cli import build_parser
+    from lfo_bt.cli.encode import encode
+    from lfo_bt.model.taskmodel import write_task_model
+
+    cache: dict[str, tuple] = {}
+    root = tmp_path_factory.mktemp("video")
+
+    def get(clip: str):
+        if clip not in cache:
+            out = root / f"{clip}.json"
+            args = build_parser().parse_args(_args(clip, out))
+            res = encode(args)
+            write_task_model(res.encoding.document, out)
+            cache[clip] = (res, out)
+        return cache[clip]
+
+    return get
+
+
+def _t0(res) -> float:
+    """Demonstration time 0 is the first processed frame (frame 0 of the file)."""
+    return 0.0
+
+
+@pytest.mark.parametrize("clip", CLIPS)
+def test_task_sequence_from_real_perception(encoded, clip):
+    res, _ = encoded(clip)
+    seq = [t.type for t in res.encoding.document.operations[0].tasks]
+    assert seq == ANNOTATIONS[clip]["sequence"]
+
+
+@pytest.mark.parametrize("clip", CLIPS)
+def test_grasp_and_release_within_03_s_of_the_hand_annotation(encoded, clip):
+    res, _ = encoded(clip)
+    ev = res.encoding.events
+    t = ev.hand.t
+    g, r = truth_s(clip)
+    assert abs(float(t[ev.grasp_frame]) - g) <= TOLERANCE_S, f"grasp at {t[ev.grasp_frame]:.2f} s, annotated {g:.2f} s"
+    assert abs(float(t[ev.release_frame]) - r) <= TOLERANCE_S, f"release at {t[ev.release_frame]:.2f} s, annotated {r:.2f} s"
+
+
+def test_a_clip_that_ends_holding_closes_with_an_inferred_release(encoded):
+    res, _ = encoded("wipe")
+    doc = res.encoding.document
+    assert "release inferred at the last frame" in doc.provenance.notes
+    assert res.encoding.events.release_frame == len(res.encoding.events.hand.t) - 1
+    for clip in ("pick-place-can", "drawer"):
+        assert "release inferred" not in encoded(clip)[0].encoding.document.provenance.notes
+
+
+def test_hinge_the_video_cannot_measure_is_said_and_left_to_the_scene(encoded):
+    res, _ = encoded("fridge")
+    doc = res.encoding.document
+    assert "cannot tell the hinge radius" in doc.provenance.notes
+    arc = next(t for t in doc.operations[0].tasks if t.type == "RV-RV").skill
+    env_anchor = np.array([0.5, -0.09])  # the kitchen fridge's hinge (environment.json)
+    assert np.linalg.norm(np.asarray(arc.center[:2]) - env_anchor) < 0.05  # snaps to the on-site hinge
+    assert arc.hinge_axis[2] < -0.98  # the door opened: positive about −z, as the scene counts
+
+
+def test_demonstration_gaps_are_gaps_never_zeros(encoded):
+    res, _ = encoded("fridge")  # the pose is found in about a quarter of the frames
+    demo = res.demo
+    an = res.reader.analysis(res.source)
+    P = demo.joint_array()
+    assert np.all(np.isfinite(P)) and not np.any(np.all(P == 0.0, axis=2))
+    lost = ~an.per.pose_found()
+    assert lost.sum() > len(lost) / 2
+    conf = np.array([f.confidence["ELBOW_RIGHT"] for f in demo.frames])
+    assert np.all(conf[lost] == 0.0) and np.all(conf[~lost] > 0.0)
+    assert any("ELBOW_RIGHT" in r and "interpolated" in r for r in demo.repairs)
+
+
+def test_handedness_is_unmirrored(encoded):
+    from plugins.video.perception import mirrored_label_to_side
+
+    assert mirrored_label_to_side("Left") == "right" and mirrored_label_to_side("Right") == "left"
+    # the person takes the can with their own right hand (it stands on their right, image left)
+    res, _ = encoded("pick-place-can")
+    assert res.encoding.events.hand.hand == "right"
+    assert res.encoding.document.operations[0].tasks[0].skill.hand == "right"
+
+
+def test_marker_gives_the_table_plane(encoded):
+    res, _ = encoded("wipe")
+    an = res.reader.analysis(res.source)
+    assert an.table is not None and an.table.seen_in >= 0.8 * an.table.looked_in
+    depth = float(np.linalg.norm(an.table.origin_c))
+    assert 0.5 < depth < 0.9  # the notes' 0.64–0.73 m with these intrinsics
+    plane = next(t for t in res.encoding.document.operations[0].tasks if t.type == "PC-PC").skill
+    assert plane.axis[2] < -0.9  # wiping presses down into the table
+
+
+def test_bound_models_validate_and_name_scene_things(encoded):
+    from lfo_bt.cli import main
+
+    for clip, target, release in (("pick-place-can", "cup", "shelf-top"), ("drawer", "drawer", "drawer-handle")):
+        res, path = encoded(clip)
+        assert main(["validate", str(path)]) == 0
+        tasks = res.encoding.document.operations[0].tasks
+        assert tasks[0].skill.object == target and tasks[-1].skill.location == release
+
+
+def test_overlay_video_has_every_processed_frame(encoded, tmp_path):
+    from lfo_bt.cli.encode import write_overlay
+
+    res, _ = encoded("pick-place-can")
+    out = tmp_path / "overlay.mp4"
+    write_overlay(res, out)
+    cap = cv2.VideoCapture(str(out))
+    n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
+    ok, img = cap.read()
+    cap.release()
+    assert ok and n == res.reader.analysis(res.source).per.n
+    assert img.shape[1] == 640 - 640 % 2
+
+
+# --- bad input: exit 2, a message naming the file, nothing written -----------------------------------
+
+
+def _cli(*argv: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "lfo_bt", *argv], capture_output=True, text=True, timeout=300)
+
+
+def test_an_unbound_noun_is_refused_listing_the_scene(tmp_path):
+    out = tmp_path / "m.json"
+    p = _cli("encode", str(VIDEO / "pick-place-can.mp4"), "-o", str(out), "--scene", "kitchen",
+             "--instruction", "Pick up the spam can and put it on the tray.", "--bind", "spam=cup")
+    assert p.returncode == 2 and not out.exists()
+    assert "'tray'" in p.stderr and "objects: cup, sponge, fridge-door, drawer" in p.stderr and "shelf-top" in p.stderr
+    p = _cli("encode", str(VIDEO / "pick-place-can.mp4"), "-o", str(out), "--scene", "kitchen",
+             "--instruction", "Pick up the can.", "--bind", "can=teapot")
+    assert p.returncode == 2 and "no 'teapot'" in p.stderr and not out.exists()
+
+
+def test_no_known_verb_is_refused_before_perception(tmp_path):
+    out = tmp_path / "m.json"
+    p = _cli("encode", str(VIDEO / "pick-place-can.mp4"), "-o", str(out), "--scene", "kitchen",
+             "--instruction", "Juggle the can.", "--bind", "can=cup")
+    assert p.returncode == 2 and "'juggle' is unknown" in p.stderr and "pick-place-can.mp4" in p.stderr
+    assert not out.exists()
+
+
+def test_unreadable_and_empty_videos(tmp_path):
+    bad = tmp_path / "bad.mp4"
+    bad.write_text("not a video")
+    empty = tmp_path / "empty.webm"
+    empty.write_bytes(b"")
+    for f in (bad, empty):
+        out = tmp_path / "m.json"
+        p = _cli("encode", str(f), "-o", str(out), "--scene", "kitchen", "--instruction", "Pick up the cup.")
+        assert p.returncode == 2, p.stderr
+        assert str(f) in p.stderr and ("unreadable video" in p.stderr or "empty video" in p.stderr)
+        assert "Traceback" not in p.stderr and not out.exists()
+
+
+def _write_clip(path: Path, frames: list[np.ndarray], fps: float = 30.0) -> None:
+    h, w = frames[0].shape[:2]
+    vw = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), fps, (w, h))
+    for f in frames:
+        vw.write(f)
+    vw.release()
+
+
+def test_no_person_in_the_video(tmp_path):
+    rng = np.random.default_rng(0)
+    frames = [np.full((240, 320, 3), 200, np.uint8) + rng.integers(0, 5, (240, 320, 3), dtype=np.uint8)
+              for _ in range(20)]
+    clip = tmp_path / "empty-room.mp4"
+    _write_clip(clip, frames)
+    out = tmp_path / "m.json"
+    p = _cli("encode", str(clip), "-o", str(out), "--scene", "kitchen", "--instruction", "Pick up the cup.")
+    assert p.returncode == 2 and "no person found" in p.stderr and str(clip) in p.stderr and not out.exists()
+
+
+def test_the_hand_never_closes_on_anything(tmp_path):
+    """The first 1.3 s of pick-place-can: the person holds the open hand out, nothing is taken."""
+    cap = cv2.VideoCapture(str(VIDEO / "pick-place-can.mp4"))
+    frames = []
+    while len(frames) < 40:
+        ok, f = cap.read()
+        if not ok:
+            break
+        frames.append(f)
+    cap.release()
+    clip = tmp_path / "reach-only.mp4"
+    _write_clip(clip, frames)
+    out = tmp_path / "m.json"
+    p = _cli("encode", str(clip), "-o", str(out), "--scene", "kitchen", "--instruction",
+             "Pick up the spam can and put it on the tray.", "--bind", "spam=cup", "--bind", "tray=shelf-top")
+    assert p.returncode == 2, p.stderr[-1500:]
+    assert "never closes on anything" in p.stderr and str(clip) in p.stderr and not out.exists()
+
+
+# --- the bound models run in the kitchen ---------------------------------------------------------------
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("clip", ["pick-place-can", "drawer"])
+def test_bound_model_runs_in_the_kitchen(encoded, clip, tmp_path):
+    _, model = encoded(clip)
+    report = tmp_path / "report.json"
+    p = _cli("run", str(model), "--randomize", "--seed", "1", "--report", str(report), "--display", "lines")
+    assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-1000:]
+    r = json.loads(report.read_text())
+    assert r["outcome"] == "success"
+    if clip == "pick-place-can":
+        cup = r["world"]["objects"]["cup"]["position"]
+        area = r["world"]["areas"]["shelf-top"]
+        assert all(abs(a - c) <= s / 2 for a, c, s in zip(cup, area["center"], area["size"]))
+    else:
+        assert r["world"]["articulations"]["drawer"]["value"] > 0.05
