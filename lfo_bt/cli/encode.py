@@ -35,6 +35,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--bind", action="append", default=[], metavar="DEMO=SCENE",
                    help="bind a noun of the instruction to a scene object or area (repeatable)")
     p.add_argument("--overlay", default=None, metavar="OUT.mp4", help="video: write the video with what was seen on it")
+    p.add_argument("--rate", type=float, default=None, metavar="HZ",
+                   help="video: frames per second run through MediaPipe (default 15; every k-th frame)")
     p.set_defaults(func=run)
 
 
@@ -98,7 +100,7 @@ def _reader(args: argparse.Namespace):
             raise BadInput(str(p), f"not a recording in any known format ({', '.join(sorted(formats)) or 'none'})")
     reader = formats[name]
     video_flags = {"--camera": args.camera, "--object": args.object, "--object-box": args.object_box,
-                   "--overlay": args.overlay}
+                   "--overlay": args.overlay, "--rate": args.rate}
     if not hasattr(reader, "configure"):
         used = [f for f, v in video_flags.items() if v is not None]
         if used:
@@ -114,8 +116,10 @@ def _reader(args: argparse.Namespace):
             raise BadInput("--object-box", f"{args.object_box!r}: need X,Y,W,H in pixels, W and H positive") from None
     if args.camera is not None and not Path(args.camera).exists():
         raise BadInput(args.camera, "no such file (--camera)")
+    if args.rate is not None and not 1.0 <= args.rate <= 120.0:
+        raise BadInput("--rate", f"{args.rate:g} Hz: need 1–120 frames per second")
     return name, reader.configure(camera=args.camera, object_name=args.object, object_box=box,
-                                  instruction=args.instruction)
+                                  instruction=args.instruction, rate_hz=args.rate)
 
 
 def _opens(text: str) -> bool | None:

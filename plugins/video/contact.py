@@ -109,8 +109,10 @@ def contact_events(per: Perception, tr: HandTrack, obj: ObjectTrack2D, cue: Gras
         gone = [k for k in range(b0 + 1, N) if np.linalg.norm(p[k] - rest) / hl >= LEAVE_HL]
         if not gone or not found[gone[0]]:
             continue
-        held = float(np.nanmedian(ap[a0:b0 + 1]))
-        after = float(np.nanmax(ap[b0:gone[0] + 1]))
+        seen, seen_after = ap[a0:b0 + 1], ap[b0:gone[0] + 1]
+        if not np.isfinite(seen).any() or not np.isfinite(seen_after).any():
+            continue  # the grip was not seen: this rule cannot tell
+        held, after = float(np.nanmedian(seen)), float(np.nanmax(seen_after))
         if after > OPEN_APERTURE and after >= held + OPENS_BY:
             cands.append((b0, a0))
             break
