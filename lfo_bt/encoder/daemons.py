@@ -216,7 +216,9 @@ def grasp(seg: Segment, ctx: EncoderContext) -> GraspSkill:
         location = art.handle_area
         grasp_type = "power" if art.kind == "revolute" else "hook"
     else:
-        pts = [hand_at] + ([tgt.positions[g]] if tgt.positions is not None else [])
+        # where the object is (its track), else where the hand is: a hand taking a can from above
+        # is over the next area up
+        pts = ([tgt.positions[g]] if tgt.positions is not None else []) + [hand_at]
         location = _area_near(ctx, pts)
         # affordance: a cylinder taken from above is a precision grasp, anything else power
         a = max(0, g - 15)
