@@ -68,11 +68,6 @@ def encoded(tmp_path_factory):
     return get
 
 
-def _t0(res) -> float:
-    """Demonstration time 0 is the first processed frame (frame 0 of the file)."""
-    return 0.0
-
-
 @pytest.mark.parametrize("clip", CLIPS)
 def test_task_sequence_from_real_perception(encoded, clip):
     res, _ = encoded(clip)

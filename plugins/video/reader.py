@@ -19,7 +19,7 @@ is listed, and its frames carry confidence 0.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -261,7 +261,7 @@ class VideoReader:
 
     def write_overlay(self, source: str, out: Path, events: list[tuple[float, str]],
                       tasks: list[tuple[float, float, str]]) -> None:
-        from plugins.video.overlay import OverlayData, write_overlay
+        from plugins.video.overlay import write_overlay
 
         write_overlay(self.overlay_data(source, events, tasks), out)
 
