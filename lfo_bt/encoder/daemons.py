@@ -76,6 +76,15 @@ def _rest(ctx: EncoderContext, frame: int) -> np.ndarray:
     return np.median(p[max(0, frame - 3):frame + 4], axis=0)
 
 
+def _rest_edge(ctx: EncoderContext, frame: int, before: bool) -> np.ndarray:
+    """Where the hand rests at the edge of a pause (the last 7 frames before the motion starts,
+    or the first 7 after it ends) [m]: a long pause — a person settling the grip for seconds —
+    may drift, and the transition starts from where the hand is when it moves, not from the
+    pause's middle."""
+    p = ctx.hand.p
+    return np.median(p[max(0, frame - 6):frame + 1] if before else p[frame:frame + 7], axis=0)
+
+
 def _direction(seg: Segment, ctx: EncoderContext) -> tuple[float, float, float]:
     """Force direction of a contact transition: the hand's acceleration integrated twice over
     the segment, from rest (head) or to rest (tail) — i.e. its displacement from (to) the
@@ -87,9 +96,9 @@ def _direction(seg: Segment, ctx: EncoderContext) -> tuple[float, float, float]:
     median position averages the jitter out.
     """
     if seg.role == "head":
-        disp = seg.p[-1] - _rest(ctx, ctx.grasp_frame)
+        disp = seg.p[-1] - _rest_edge(ctx, ctx.manipulation[0], before=True)
     elif seg.role == "tail":
-        disp = _rest(ctx, ctx.release_frame) - seg.p[0]
+        disp = _rest_edge(ctx, ctx.manipulation[1], before=False) - seg.p[0]
     else:
         disp = seg.p[-1] - seg.p[0]
     if np.linalg.norm(disp) < 1e-4:
