@@ -24,7 +24,9 @@ def encode(segment: Segment, context: EncoderContext) -> GraspSkill:
         location = art.handle_area
         grasp_type = "power" if art.kind == "revolute" else "hook"
     else:
-        pts = [context.hand.p[g]] + ([tgt.positions[g]] if tgt.positions is not None else [])
+        # where the object is (its track), else where the hand is: a hand taking a can from
+        # above is over the next area up
+        pts = ([tgt.positions[g]] if tgt.positions is not None else []) + [context.hand.p[g]]
         location = area_near(context, pts)
         approach = context.hand.p[g] - context.hand.p[max(0, g - APPROACH_FRAMES)]
         from_above = np.linalg.norm(approach) > 1e-3 and float(unit(approach)[2]) < FROM_ABOVE
