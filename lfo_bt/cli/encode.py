@@ -66,7 +66,7 @@ def _reader(args: argparse.Namespace):
     the video options when it takes them."""
     from pathlib import Path
 
-    from lfo_bt.encoder.recording import recording_formats
+    from lfo_bt.encoder.recording import TOP_LEVEL, recording_formats
     from lfo_bt.errors import BadInput, UnknownPlugin
 
     p = Path(args.demo)
@@ -80,7 +80,8 @@ def _reader(args: argparse.Namespace):
     else:
         name = next((n for n, r in formats.items() if r.sniff(p)), None)
         if name is None:
-            raise BadInput(str(p), f"not a recording in any known format ({', '.join(sorted(formats)) or 'none'})")
+            raise BadInput(str(p), [(TOP_LEVEL, f"not a recording in any known format ({', '.join(sorted(formats)) or 'none'}); "
+                                                "name one with --format")])
     reader = formats[name]
     video_flags = {"--camera": args.camera, "--object": args.object, "--object-box": args.object_box,
                    "--overlay": args.overlay, "--rate": args.rate}
