@@ -35,6 +35,13 @@ def lfo_bt_register_backends(register: Callable[[str, Callable[..., Any]], None]
 
 
 @hookspec
+def lfo_bt_register_robots(register: Callable[[Any], None]) -> None:
+    """Called once.  Call ``register(description)`` with a :class:`lfo_bt.robot.RobotDescription`
+    for each robot the plugin describes.  The engine finds a robot by the name of the entry
+    point that provides it (``g1 = "robots.g1"``), so name the entry point as the robot."""
+
+
+@hookspec
 def lfo_bt_register_recording_formats(register: Callable[[str, Any], None]) -> None:
     """Called once.  Call ``register(name, reader)``; ``reader.sniff(path) -> bool`` says
     whether it reads a file, ``reader.read(path, environment)`` returns a demonstration."""

@@ -46,6 +46,7 @@ class Registry:
     tasks: dict[str, TaskSpec] = field(default_factory=dict)
     backends: dict[str, Callable[..., Any]] = field(default_factory=dict)
     recording_formats: dict[str, Any] = field(default_factory=dict)
+    robots: dict[str, Any] = field(default_factory=dict)  #: name -> lfo_bt.robot.RobotDescription
     plugins: list[PluginInfo] = field(default_factory=list)
     failures: list[tuple[str, str]] = field(default_factory=list)  #: (entry point, error)
     _task_plugins: dict[str, Any] = field(default_factory=dict)
@@ -66,6 +67,12 @@ class Registry:
             return self.backends[name]
         except KeyError:
             raise UnknownPlugin("backend", name, list(self.backends)) from None
+
+    def robot(self, name: str) -> Any:
+        try:
+            return self.robots[name]
+        except KeyError:
+            raise UnknownPlugin("robot", name, list(self.robots)) from None
 
     def recording_format(self, name: str) -> Any:
         try:
@@ -115,6 +122,7 @@ def make_plugin_manager(extra: list[Any] = (), load_entry_points: bool = True) -
         for t in set(reg.tasks) - before:
             reg._task_plugins[t] = impl.plugin
     pm.hook.lfo_bt_register_backends(register=lambda name, factory: reg.backends.setdefault(name, factory))
+    pm.hook.lfo_bt_register_robots(register=lambda desc: reg.robots.setdefault(desc.name, desc))
     pm.hook.lfo_bt_register_recording_formats(register=lambda name, reader: reg.recording_formats.setdefault(name, reader))
     return reg
 

@@ -30,7 +30,7 @@ from lfo_bt.backend import ArticulationState, HandContact, HandSide, ObjectPose,
 from lfo_bt.model.environment import EnvironmentModel
 from plugins.mujoco_render import Mp4Writer, offscreen_renderer, png_bytes
 from scenes.catalog import build_scene
-from scenes.g1 import ARM_JOINTS, HAND_BODIES, HAND_JOINTS, PALM_BODY, WAIST_JOINTS, hand_closure_targets
+from robots.g1.joints import ARM_JOINTS, HAND_BODIES, HAND_JOINTS, PALM_BODY, WAIST_JOINTS, hand_closure_targets
 
 __all__ = ["MujocoBackend", "make_backend", "lfo_bt_register_backends"]
 

@@ -119,7 +119,7 @@ def test_self_collision_keeps_arm_out_of_torso(kin):
 
 
 def test_cross_body_reach_keeps_upper_arm_clear(kin):
-    """The G1-NOTES failure: reaching across pushed the upper arm into the torso."""
+    """The robots/g1/NOTES.md failure: reaching across pushed the upper arm into the torso."""
     res = solve_ik(
         kin, [HandTarget("right", np.array([0.28, 0.12, 0.90]), "none")], q_start=ZERO,
         options=IKOptions(raise_on_failure=False),

@@ -14,13 +14,14 @@ from lfo_bt.motion.kinematics import (  # noqa: E402
     HAND_JOINTS,
     PALM_FRAME,
     WAIST_JOINTS,
-    find_g1_urdf,
     joint_limits,
-    kinematics_urdf,
     limits_arrays,
     load_kinematics,
     pose_matrix,
 )
+
+
+from robots.g1.urdf import find_g1_urdf, kinematics_urdf  # noqa: E402
 
 
 def test_slim_urdf_has_no_meshes_no_legs_but_primitive_colliders():

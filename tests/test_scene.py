@@ -33,7 +33,7 @@ def test_robot_keeps_palms_and_head_and_drops_legs():
     assert np.all(m.body_gravcomp[robot] == 1.0)
     assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
-    # G1-NOTES gains: shoulder kp 200, finger kp 3 with 1.4 N m limit
+    # robots/g1/NOTES.md gains: shoulder kp 200, finger kp 3 with 1.4 N m limit
     a = m.actuator("right_shoulder_pitch")
     assert a.gainprm[0] == pytest.approx(200.0) and a.forcerange[1] == pytest.approx(25.0)
     f = m.actuator("right_hand_index_1")

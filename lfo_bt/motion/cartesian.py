@@ -1,6 +1,6 @@
 """Cartesian hand paths: straight-line pose interpolation for approach/retreat moves.
 
-Why: G1-NOTES found that straight *joint-space* moves from home knock the cup over, and that
+Why: robots/g1/NOTES.md records that straight *joint-space* moves from home knock the cup over, and that
 moving and rotating at once swept the fingers through a door handle.  Motions near objects
 are therefore planned as Cartesian paths – here, a straight line in position with a
 spherical-linear blend of orientation, sampled finely enough that IK of consecutive

@@ -65,6 +65,7 @@ from lfo_bt.motion.kinematics import (
     HAND_JOINTS,
     PALM_FRAME,
     SEGMENT_POINT_FRAMES,
+    ROBOT,
     SIDES,
     WAIST_JOINTS,
     RobotKinematics,
@@ -87,12 +88,11 @@ __all__ = [
 
 log = logging.getLogger("lfo_bt.motion")
 
-#: Grasp points that worked in MuJoCo, in each palm frame [m] (the left palm is mirrored:
-#: its fingers curl toward −y).
-GRASP_POINT_CUP: dict[str, tuple[float, float, float]] = {"right": (0.085, 0.052, 0.0), "left": (0.085, -0.052, 0.0)}
-GRASP_POINT_BAR: dict[str, tuple[float, float, float]] = {"right": (0.08, 0.035, 0.0), "left": (0.08, -0.035, 0.0)}
+#: The default robot's grasp points in each palm frame [m] (from its description).
+GRASP_POINT_CUP: Mapping[str, tuple[float, float, float]] = ROBOT.grasp_points["cup"]
+GRASP_POINT_BAR: Mapping[str, tuple[float, float, float]] = ROBOT.grasp_points["bar"]
 #: Palm normal (the direction the fingers curl toward) in each palm frame.
-PALM_NORMAL: dict[str, tuple[float, float, float]] = {"right": (0.0, 1.0, 0.0), "left": (0.0, -1.0, 0.0)}
+PALM_NORMAL: Mapping[str, tuple[float, float, float]] = ROBOT.palm_normal
 
 _ORIENTATION_MODES = ("full", "axis", "none")
 
@@ -330,7 +330,7 @@ class _SegmentAxis:
         pts = SEGMENT_POINT_FRAMES[side]
         self.a, self.b = pts[which], pts[which + 1]
         # the task acts on the link that carries the segment's distal end
-        self.frame = f"{side}_shoulder_yaw_link" if which == 0 else f"{side}_elbow_link"
+        self.frame = kin.description.segment_task_frames[side][which]
         self.d_body = direction_vector(code, pole_deg)
         self.task = solver.add_relative_orientation_task(BODY_FRAME, self.frame, np.eye(3))
         self.task.mask.set_axises("xy", "custom")
@@ -413,13 +413,9 @@ def _describe_offenders(kin: RobotKinematics, hands: Sequence[HandTarget], opts:
     return "; ".join(parts)
 
 
-#: Canonical right-arm restart seeds [rad] (shoulder pitch, roll, yaw, elbow); the left arm
-#: uses the mirror image (roll and yaw negated).
-_RIGHT_SEEDS: tuple[tuple[float, float, float, float], ...] = (
-    (-0.6, -0.3, 0.0, 0.4),  # forward and a little out
-    (-1.2, -0.1, 0.3, 1.2),  # raised forward, elbow bent
-    (0.2, -0.7, 0.6, 1.5),  # out to the side, forearm across
-)
+#: Canonical right-arm restart seeds [rad] (shoulder pitch, roll, yaw, elbow) of the robot;
+#: the left arm uses the mirror image (roll and yaw negated).
+_RIGHT_SEEDS = ROBOT.ik_restart_seeds
 
 
 def _restart_seeds(sides: Sequence[str], n: int) -> list[dict[str, float]]:

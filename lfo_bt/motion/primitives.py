@@ -370,7 +370,7 @@ class Primitives:
         ``free_space``: reach the pre-pose by :meth:`move_to` (a joint-space move) instead
         of a Cartesian line — for long moves with a large rotation, away from objects.
 
-        The goal orientation is reached *before* the final straight segment (G1-NOTES:
+        The goal orientation is reached *before* the final straight segment (robots/g1/NOTES.md:
         moving and rotating at once near a handle swept the fingers through it).
         """
         a = np.asarray(axis_world, float)

@@ -91,7 +91,7 @@ class KitchenLayout:
     cabinet: Box = Box((0.44, -0.50, 0.0), (0.94, -0.08, 0.92))  # carcass outer bounds
     drawer_opening: Box = Box((0.44, -0.36, 0.76), (0.92, -0.10, 0.90))  # cavity
     drawer_travel: float = 0.20  # [m] closed stop 0 .. open stop
-    handle_standoff: float = 0.10  # [m] bar axis to front face (thumb clearance, G1-NOTES)
+    handle_standoff: float = 0.10  # [m] bar axis to front face (thumb clearance, robots/g1/NOTES.md)
     handle_radius: float = 0.012  # [m]
     drawer_handle_z: tuple[float, float] = (0.775, 0.89)  # bar ends [m]
     # --- fridge on the cabinet: body, and a door hinged on its left edge ---
