@@ -1,0 +1,152 @@
+"""The placo tasks of the whole-body IK, one class per kind of target.
+
+Each wraps the placo task(s) it adds to a ``KinematicsSolver`` and re-aims them after every
+QP step (:meth:`update`): placo's tasks are linearized at the current configuration, and
+targets that depend on it (a tool point off the palm origin, a segment direction relative
+to the torso, a grasp's free directions) are recomputed there.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from lfo_bt.motion.ik_targets import HandResidual, HandTarget, PostureTarget, rotation_angle
+from lfo_bt.motion.kinematics import RobotKinematics
+
+__all__ = ["SegmentAxisTask", "HandTask", "hand_residual", "cross", "rotation_between", "basis_with_third"]
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """3-vector cross product (np.cross costs ~30 µs of axis handling per call here)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Smallest rotation taking unit vector ``a`` onto unit vector ``b``."""
+    v = cross(a, b)
+    c = float(a @ b)
+    if c < -1.0 + 1e-9:  # opposite: half-turn about any axis normal to a
+        n = cross(a, np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0]))
+        n /= np.linalg.norm(n)
+        return 2.0 * np.outer(n, n) - np.eye(3)
+    K = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    return np.eye(3) + K + K @ K / (1.0 + c)
+
+
+def basis_with_third(axis: np.ndarray) -> np.ndarray:
+    """Rows: two unit vectors normal to ``axis``, then ``axis`` (an orthonormal basis)."""
+    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = cross(axis, helper)
+    e1 /= np.linalg.norm(e1)
+    return np.array([e1, cross(axis, e1), axis])
+
+
+def hand_residual(kin: RobotKinematics, t: HandTarget) -> HandResidual:
+    """How far the tool point and palm are from the nearest pose ``t`` allows."""
+    T = kin.T_world_frame(kin.palm_frame[t.side])
+    p_tool = T[:3, :3] @ np.asarray(t.p_palm_tool) + T[:3, 3]
+    pos_err = float(np.linalg.norm(p_tool - t.nearest_position(p_tool)))
+    if t.orientation == "full":
+        ori = rotation_angle(t.nearest_rotation(T[:3, :3]).T @ T[:3, :3])
+    elif t.orientation == "axis":
+        a = T[:3, :3] @ t.axis_palm  # type: ignore[operator]
+        ori = math.acos(max(-1.0, min(1.0, float(a @ t.axis_world))))  # type: ignore[operator]
+    else:
+        ori = 0.0
+    return HandResidual(pos_err, ori, p_tool)
+
+
+class SegmentAxisTask:
+    """Points one arm segment along a direction *relative to the torso* (the body frame).
+
+    A placo relative-orientation task between the body frame and the segment's link,
+    masked to the two rotation components normal to the segment (its twist stays free),
+    re-aimed every step at the smallest rotation that turns the segment onto the target
+    direction.  Being relative, its Jacobian sees that turning the waist (or the base)
+    turns arm and target alike – a world-frame axis-align task instead let the QP lean the
+    torso to "help" the posture (measured: the waist ran to its ±0.52 rad limits on a
+    simple approach).
+    """
+
+    def __init__(self, solver, kin: RobotKinematics, target: PostureTarget, which: int, weight: float, pole_offset_deg: float):
+        side = target.side
+        self.kin = kin
+        pts = kin.segment_point_frames[side]
+        self.a, self.b = pts[which], pts[which + 1]
+        self.frame = kin.description.segment_task_frames[side][which]
+        self.d_body = target.direction_body(which, pole_offset_deg)
+        self.task = solver.add_relative_orientation_task(kin.body_frame, self.frame, np.eye(3))
+        self.task.mask.set_axises("xy", "custom")
+        self.name = f"{side}_{'upper_arm' if which == 0 else 'forearm'}_posture"
+        self.weight = weight
+        self.task.configure(self.name, "soft", weight)
+        self.update()
+
+    def scale(self, factor: float) -> None:
+        self.task.configure(self.name, "soft", self.weight * factor)
+
+    def update(self) -> None:
+        k = self.kin
+        R_body_world = k.T_world_frame(k.body_frame)[:3, :3].T
+        pa, pb = k.T_world_frame(self.a)[:3, 3], k.T_world_frame(self.b)[:3, 3]
+        seg = R_body_world @ (pb - pa)
+        seg /= np.linalg.norm(seg)
+        R_body_link = R_body_world @ k.T_world_frame(self.frame)[:3, :3]
+        self.task.R_a_b = rotation_between(seg, self.d_body) @ R_body_link
+        self.task.mask.R_custom_world = basis_with_third(seg)
+
+
+class HandTask:
+    """The placo tasks of one hand target; re-aims the palm so the *tool point* hits the
+    nearest pose the target's free directions allow."""
+
+    def __init__(self, solver, kin: RobotKinematics, t: HandTarget):
+        self.kin, self.t = kin, t
+        self.palm = kin.palm_frame[t.side]
+        self.tool = np.asarray(t.p_palm_tool)
+        self.axis = None
+        self.pos = None
+        self.frame_task = None
+        #: whether the target moves with the configuration (a tool point off the palm origin
+        #: under a position task, or a grasp's free directions); a fixed one is set once
+        self.moving = t.orientation != "full" or t.roll_axis_palm is not None or t.slide_axis_world is not None
+        if t.orientation == "full":
+            self.frame_task = solver.add_frame_task(self.palm, np.eye(4))
+            self.frame_task.configure(f"{t.side}_hand", "soft", t.position_weight, t.orientation_weight)
+        else:
+            self.pos = solver.add_position_task(self.palm, t.position_world.copy())
+            self.pos.configure(f"{t.side}_hand_position", "soft", t.position_weight)
+            if t.orientation == "axis":
+                self.axis = solver.add_axisalign_task(self.palm, t.axis_palm, t.axis_world)
+                self.axis.configure(f"{t.side}_hand_axis", "soft", t.orientation_weight)
+        self._aim()
+
+    def configure(self, priority: str, scale: float = 1.0) -> None:
+        """Switch between soft (weights × ``scale``) and hard (exact, in the QP's equalities)."""
+        t = self.t
+        if self.frame_task is not None:
+            self.frame_task.configure(f"{t.side}_hand", priority, t.position_weight * scale, t.orientation_weight * scale)
+        else:
+            self.pos.configure(f"{t.side}_hand_position", priority, t.position_weight * scale)
+            if self.axis is not None:
+                self.axis.configure(f"{t.side}_hand_axis", priority, t.orientation_weight * scale)
+
+    def update(self) -> None:
+        if self.moving:
+            self._aim()
+
+    def _aim(self) -> None:
+        t = self.t
+        T_palm = self.kin.T_world_frame(self.palm)
+        p_tool = T_palm[:3, :3] @ self.tool + T_palm[:3, 3]
+        p_goal = t.nearest_position(p_tool)
+        if self.frame_task is not None:
+            R = t.nearest_rotation(T_palm[:3, :3])
+            T = np.eye(4)
+            T[:3, :3] = R
+            T[:3, 3] = p_goal - R @ self.tool
+            self.frame_task.T_world_frame = T
+        else:
+            self.pos.target_world = p_goal - T_palm[:3, :3] @ self.tool
