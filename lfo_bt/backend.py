@@ -14,6 +14,12 @@ Contract every backend keeps:
 * One :meth:`Backend.step` is one control period, ``1 / control_rate`` seconds of robot
   time (the backend may run several physics substeps inside it).
 
+Mobile robots (:class:`MobileBase`): a robot on a planar base is driven the way the real
+G1's locomotion controller is — by a planar velocity command (forward, left, turn) in the
+robot's own heading frame, held until changed, clipped to the walking limits and ramped by
+the acceleration limits inside the backend.  :attr:`WorldState.base` reports where the base
+is (odometry); a fixed mount reports its fixed pose and refuses velocity commands.
+
 Units: metres, radians, seconds, newtons; positions in the world frame; quaternions
 ``[w, x, y, z]``.
 """
@@ -36,8 +42,10 @@ __all__ = [
     "ObjectPose",
     "ArticulationState",
     "HandContact",
+    "BaseState",
     "WorldState",
     "Backend",
+    "MobileBase",
     "hand_closure",
 ]
 
@@ -129,6 +137,32 @@ class HandContact:
 
 
 @dataclass(frozen=True)
+class BaseState:
+    """Where the robot's planar base is: the pelvis's planar pose and velocity in the world.
+
+    ``pose`` is (x [m], y [m], yaw [rad]) of the pelvis in the world; ``velocity`` its rate
+    (vx [m/s], vy [m/s], yaw rate [rad/s], world frame); ``command`` the velocity command
+    being executed (forward [m/s], left [m/s], turn [rad/s], in the robot's heading frame),
+    after the walking limits; ``height`` the pelvis height [m].
+    """
+
+    mount: Literal["mobile", "fixed"]
+    pose: np.ndarray
+    velocity: np.ndarray
+    command: np.ndarray
+    height: float
+
+    def T_world_pelvis(self) -> np.ndarray:
+        """4×4 pose of the pelvis (upright) in the world."""
+        x, y, yaw = (float(v) for v in self.pose)
+        c, s = math.cos(yaw), math.sin(yaw)
+        T = np.eye(4)
+        T[:3, :3] = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+        T[:3, 3] = (x, y, self.height)
+        return T
+
+
+@dataclass(frozen=True)
 class WorldState:
     """A snapshot of everything a guard or an on-site parameter may read."""
 
@@ -143,6 +177,8 @@ class WorldState:
     #: per free object, what else than a hand it touches: {object: {body: normal force [N]}}
     #: (a sponge pressed on the table, a cup standing on the shelf)
     object_contacts: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
+    #: the planar base (None for a backend that does not report one)
+    base: BaseState | None = None
 
     def q(self, names: list[str] | tuple[str, ...]) -> np.ndarray:
         """Joint positions [rad] in the order of ``names``."""
@@ -202,4 +238,26 @@ class Backend(Protocol):
 
     def close(self) -> None:
         """Release renderers and files."""
+        ...
+
+
+@runtime_checkable
+class MobileBase(Protocol):
+    """A backend whose robot stands on a planar base (``plugins.mujoco_backend`` is one).
+
+    The command is the one a walking robot's locomotion controller takes; the backend keeps
+    the walking limits (velocity, acceleration) itself, as that controller does.
+    """
+
+    mount: str  # "mobile" or "fixed"
+
+    def set_base_velocity(self, forward: float, left: float, turn: float) -> None:
+        """Walk at ``forward`` / ``left`` [m/s] in the robot's heading frame, turning at
+        ``turn`` [rad/s]; held until changed, applied from the next step.  Values beyond the
+        walking limits are clipped (the clipped command shows in :attr:`BaseState.command`).
+        A fixed mount raises :class:`lfo_bt.errors.TaskFailure`."""
+        ...
+
+    def base_state(self) -> BaseState:
+        """The base now (cheaper than :meth:`Backend.world`)."""
         ...

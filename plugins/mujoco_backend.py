@@ -8,6 +8,15 @@ position actuators, and contact.
 
 Control: one :meth:`MujocoBackend.step` is one control period (default 125 Hz) made of
 physics substeps (default 4 ms each, implicitfast, elliptic friction cones).
+
+Mounts: ``mount="fixed"`` holds the pelvis on a stand; ``mount="mobile"`` puts it on three
+force-limited base joints (:mod:`robots.g1.mjcf`) driven like the real G1's locomotion
+controller: :meth:`MujocoBackend.set_base_velocity` takes (forward, left, turn), clipped to
+the walking limits; every control period the command is ramped by the acceleration limits
+and integrated into the base actuators' position targets, with velocity feed-forward
+``ctrl = x + (kv/kp)·v`` (a position actuator's kv damps absolute velocity: without it the
+base lags 41 mm at 0.3 m/s, robots/g1/NOTES.md).  Contact still pushes the base: its
+actuators give at most their force limit.
 """
 
 from __future__ import annotations
@@ -26,11 +35,13 @@ import mujoco
 import numpy as np
 
 from lfo_bt import hookimpl
-from lfo_bt.backend import ArticulationState, HandContact, HandSide, ObjectPose, WorldState, hand_closure
+from lfo_bt.backend import ArticulationState, BaseState, HandContact, HandSide, ObjectPose, WorldState, hand_closure
+from lfo_bt.errors import TaskFailure
 from lfo_bt.model.environment import EnvironmentModel
+from lfo_bt.robot import check_mount
 from plugins.mujoco_render import Mp4Writer, offscreen_renderer, png_bytes
 from scenes.catalog import build_scene
-from robots.g1.joints import ARM_JOINTS, HAND_BODIES, HAND_JOINTS, PALM_BODY, WAIST_JOINTS, hand_closure_targets
+from robots.g1.joints import ARM_JOINTS, BASE_GAINS, BASE_JOINTS, BASE_LIMITS, HAND_BODIES, HAND_JOINTS, PALM_BODY, WAIST_JOINTS, hand_closure_targets
 
 __all__ = ["MujocoBackend", "make_backend", "lfo_bt_register_backends"]
 
@@ -57,15 +68,17 @@ class MujocoBackend:
         timestep: float = 0.004,
         control_rate: float = 125.0,
         settle_time: float = 0.2,
+        mount: str = "fixed",
     ):
         substeps = round(1.0 / (control_rate * timestep))
         if substeps < 1 or abs(substeps * timestep * control_rate - 1.0) > 1e-6:
             raise ValueError(f"control period 1/{control_rate} s is not a multiple of the timestep {timestep} s")
         self.scene = scene
+        self.mount = check_mount(mount)
         self.control_rate = float(control_rate)
         self.substeps = substeps
         self.settle_time = settle_time  # [s] physics run at reset so objects rest on their supports
-        self.built = build_scene(scene, seed=seed, randomize=randomize, timestep=timestep)
+        self.built = build_scene(scene, seed=seed, randomize=randomize, timestep=timestep, mount=mount)
         self.model: mujoco.MjModel = self.built.model
         self.data = mujoco.MjData(self.model)
         self.compile_time = self.built.compile_time
@@ -86,9 +99,17 @@ class MujocoBackend:
     def _index(self) -> None:
         m = self.model
         self._act: dict[str, int] = {}
+        self._base_act = np.zeros(0, dtype=int)  # actuators of base_x, base_y, base_yaw
         for a in range(m.nu):
             j = int(m.actuator_trnid[a, 0])
             self._act[mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j)] = a
+        if self.mount == "mobile":
+            self._base_act = np.array([self._act.pop(n) for n in BASE_JOINTS])
+            self._base_q = np.array([int(m.jnt_qposadr[m.joint(n).id]) for n in BASE_JOINTS])
+            self._base_v = np.array([int(m.jnt_dofadr[m.joint(n).id]) for n in BASE_JOINTS])
+            #: velocity feed-forward gain kv/kp per base joint [s]
+            self._base_ff = np.array([BASE_GAINS[n].kv / BASE_GAINS[n].kp for n in BASE_JOINTS])
+        self._pelvis_id = m.body("pelvis").id
         self._joint_names = tuple(self._act)
         self._jq = {n: int(m.jnt_qposadr[m.joint(n).id]) for n in self._joint_names}
         self._jv = {n: int(m.jnt_dofadr[m.joint(n).id]) for n in self._joint_names}
@@ -116,6 +137,12 @@ class MujocoBackend:
         self._art = {a.name: (a, int(m.jnt_qposadr[m.joint(a.joint).id]), int(m.jnt_dofadr[m.joint(a.joint).id])) for a in self.environment.articulations}
         self._closure = {"right": 0.0, "left": 0.0}
         self._force_buf = np.zeros(6)
+        self._reset_base()
+
+    def _reset_base(self) -> None:
+        self._base_cmd = np.zeros(3)  # (forward, left, turn) after the walking limits
+        self._base_vel = np.zeros(3)  # the ramped command being executed, heading frame
+        self._base_target = np.zeros(3)  # base joint targets (x, y in the mount frame, yaw)
 
     # --- protocol -------------------------------------------------------------------------
     def joint_names(self) -> tuple[str, ...]:
@@ -154,6 +181,7 @@ class MujocoBackend:
             d.ctrl[a] = min(max(0.0, lo), hi)
             d.qpos[self._jq[n]] = d.ctrl[a]
         self._closure = {"right": 0.0, "left": 0.0}
+        self._reset_base()
         mujoco.mj_forward(m, d)
         for _ in range(int(round(self.settle_time / m.opt.timestep))):
             mujoco.mj_step(m, d)
@@ -190,7 +218,46 @@ class MujocoBackend:
             hands=self._hand_contacts(),
             palms=palms,
             object_contacts=self._object_contacts(),
+            base=self.base_state(),
         )
+
+    # --- the planar base --------------------------------------------------------------------
+    def base_state(self) -> BaseState:
+        d = self.data
+        R = d.xmat[self._pelvis_id].reshape(3, 3)
+        p = d.xpos[self._pelvis_id]
+        pose = np.array([p[0], p[1], math.atan2(R[1, 0], R[0, 0])])
+        if self.mount == "mobile":
+            v = d.qvel[self._base_v]
+            m_yaw = pose[2] - d.qpos[self._base_q[2]]  # the mount's heading
+            c, s_ = math.cos(m_yaw), math.sin(m_yaw)
+            vel = np.array([c * v[0] - s_ * v[1], s_ * v[0] + c * v[1], v[2]])
+        else:
+            vel = np.zeros(3)
+        return BaseState(self.mount, pose, vel, self._base_cmd.copy(), float(p[2]))  # type: ignore[arg-type]
+
+    def set_base_velocity(self, forward: float, left: float, turn: float) -> None:
+        if self.mount != "mobile":
+            raise TaskFailure("the robot is on a fixed mount: it cannot walk (run with --mount mobile)")
+        cmd = np.array([forward, left, turn], float)
+        if not np.all(np.isfinite(cmd)):
+            raise ValueError(f"base velocity must be finite, got {cmd!r}")
+        lim = np.asarray(BASE_LIMITS.velocity)
+        self._base_cmd = np.clip(cmd, -lim, lim)
+
+    def _drive_base(self, dt: float) -> None:
+        """One control period of the locomotion model: ramp, integrate, feed forward."""
+        if self.mount != "mobile":
+            return
+        a = np.asarray(BASE_LIMITS.acceleration) * dt
+        self._base_vel += np.clip(self._base_cmd - self._base_vel, -a, a)
+        f, l_, w = self._base_vel
+        yaw = self._base_target[2]
+        c, s_ = math.cos(yaw), math.sin(yaw)
+        v_joint = np.array([c * f - s_ * l_, s_ * f + c * l_, w])  # rates of base_x, base_y, base_yaw
+        lo, hi = self.model.actuator_ctrlrange[self._base_act].T
+        self._base_target = np.clip(self._base_target + v_joint * dt, lo, hi)
+        self.data.ctrl[self._base_act] = np.clip(self._base_target + self._base_ff * v_joint, lo, hi)
 
     def _object_contacts(self) -> dict[str, dict[str, float]]:
         """Normal force [N] between each free object and every non-hand body it touches."""
@@ -274,7 +341,9 @@ class MujocoBackend:
         """Like :meth:`step` without building a :class:`WorldState` (fast streaming)."""
         m, d = self.model, self.data
         t0 = time.perf_counter()
+        dt = 1.0 / self.control_rate
         for _ in range(int(n)):
+            self._drive_base(dt)
             for _ in range(self.substeps):
                 mujoco.mj_step(m, d)
             if self._video is not None and d.time + 1e-9 >= self._next_frame_t:
@@ -342,7 +411,7 @@ class MujocoBackend:
 
 
 def make_backend(scene: str = "kitchen", **options) -> MujocoBackend:
-    """Backend factory: ``make_backend("kitchen", seed=3, randomize=True)``."""
+    """Backend factory: ``make_backend("kitchen", seed=3, randomize=True, mount="mobile")``."""
     return MujocoBackend(scene, **options)
 
 

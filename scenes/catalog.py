@@ -16,12 +16,13 @@ def _kitchen(**kw: Any):
     return build_kitchen(**kw)
 
 
-#: scene name -> builder(seed=..., randomize=..., timestep=...) -> scenes.kitchen.BuiltScene
+#: scene name -> builder(seed=..., randomize=..., timestep=..., mount=...) -> scenes.kitchen.BuiltScene
 SCENES: dict[str, Callable[..., Any]] = {"kitchen": _kitchen}
 
 
-def build_scene(name: str, seed: int | None = None, randomize: bool = False, timestep: float = 0.004):
-    """Build scene ``name``; an unknown name is bad input (exit code 2 on the CLI)."""
+def build_scene(name: str, seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed"):
+    """Build scene ``name`` with the robot on ``mount`` ("fixed" or "mobile"); an unknown name
+    is bad input (exit code 2 on the CLI)."""
     if name not in SCENES:
         raise UnknownPlugin("scene", name, list(SCENES))
-    return SCENES[name](seed=seed, randomize=randomize, timestep=timestep)
+    return SCENES[name](seed=seed, randomize=randomize, timestep=timestep, mount=mount)

@@ -24,6 +24,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--backend", default="mujoco", help="backend plugin (default: mujoco)")
     p.add_argument("--seed", type=int, default=None, help="seed of the scene's randomization")
     p.add_argument("--randomize", action="store_true", help="randomize object start poses and furniture offsets")
+    p.add_argument(
+        "--mount", choices=["mobile", "fixed"], default="mobile",
+        help="the robot on its planar walking base (default) or bolted to a stand; see docs/mobile-base.md",
+    )
     p.add_argument("--report", metavar="FILE", help="write a JSON report (outcome, reason, nodes, final world state)")
     p.add_argument("--video", metavar="FILE", help="render the run offscreen to an MP4")
     p.add_argument("--force", type=float, metavar="N", help="override every task's force magnitude [N]")
@@ -44,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
         if path and not os.path.isdir(os.path.dirname(os.path.abspath(path))):
             raise BadInput(f"--{flag}", f"directory of {path!r} does not exist")
     factory = get_registry().backend(args.backend)
-    backend = factory(args.scene, seed=args.seed, randomize=args.randomize)
+    backend = factory(args.scene, seed=args.seed, randomize=args.randomize, mount=args.mount)
     from lfo_bt.decoder import execute
     from lfo_bt.decoder.report import write_report
 
@@ -69,6 +73,6 @@ def run(args: argparse.Namespace) -> int:
             viewer.close()
         backend.close()
     if args.report:
-        ex.report.update(task_model=args.file, scene=args.scene, seed=args.seed, randomize=args.randomize, force_override=args.force)
+        ex.report.update(task_model=args.file, scene=args.scene, mount=args.mount, seed=args.seed, randomize=args.randomize, force_override=args.force)
         write_report(ex.report, args.report)
     return 0 if ex.result.outcome == "success" else 1

@@ -26,6 +26,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--size", default="960x720", metavar="WxH", help="PNG size in pixels (default 960x720)")
     p.add_argument("--seed", type=int, default=None, help="seed for --randomize")
     p.add_argument("--randomize", action="store_true", help="randomize object start poses and furniture offsets")
+    p.add_argument("--mount", choices=["mobile", "fixed"], default="mobile", help="robot on its planar walking base (default) or on a stand")
     p.set_defaults(func=run)
 
 
@@ -38,12 +39,12 @@ def run(args: argparse.Namespace) -> int:
     if args.png:
         from plugins.mujoco_backend import MujocoBackend
 
-        backend = MujocoBackend(args.name, seed=args.seed, randomize=args.randomize)
+        backend = MujocoBackend(args.name, seed=args.seed, randomize=args.randomize, mount=args.mount)
         built = backend.built
     else:
         from scenes.catalog import build_scene
 
-        built = build_scene(args.name, seed=args.seed, randomize=args.randomize)
+        built = build_scene(args.name, seed=args.seed, randomize=args.randomize, mount=args.mount)
     try:
         print(f"scene {built.name}: {built.model.nbody} bodies, {built.model.nu} actuators, compiled in {built.compile_time:.2f} s")
         if args.save:

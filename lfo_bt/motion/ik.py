@@ -57,7 +57,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -90,6 +90,7 @@ __all__ = [
     "collect_result",
     "solve_ik",
     "WholeBodyIK",
+    "base_q_from_world",
     "rotation_angle",
 ]
 
@@ -516,28 +517,52 @@ def solve_ik(
     return result
 
 
+def base_q_from_world(T_world_mount: np.ndarray, pose_world: Sequence[float]) -> np.ndarray:
+    """Planar base joints (x, y in the mount's frame [m], yaw [rad]) that put the pelvis at the
+    planar world pose ``pose_world`` (x [m], y [m], yaw [rad]), for a mount at ``T_world_mount``."""
+    x, y, yaw = (float(v) for v in pose_world)
+    R = T_world_mount[:3, :3]
+    d = R.T @ (np.array([x, y, T_world_mount[2, 3]]) - T_world_mount[:3, 3])
+    mount_yaw = math.atan2(R[1, 0], R[0, 0])
+    return np.array([d[0], d[1], (yaw - mount_yaw + math.pi) % (2 * math.pi) - math.pi])
+
+
 class WholeBodyIK:
-    """Stateful wrapper: one model, a fixed pelvis pose, warm starts between solves."""
+    """Stateful wrapper: one model, its base pose, warm starts between solves.
+
+    ``base_source`` (a mobile mount): a callable returning the planar world pose (x, y, yaw)
+    of the pelvis as measured now; every :meth:`set_q` / solve starts from it, so plans
+    start where the robot stands (the base may have walked, or been pushed by a door).
+    """
 
     def __init__(
         self,
         T_world_base: np.ndarray | None = None,
         options: IKOptions = IKOptions(),
         kinematics: RobotKinematics | None = None,
+        base_source: Callable[[], Sequence[float]] | None = None,
     ):
         self.kin = kinematics if kinematics is not None else load_kinematics()
         if T_world_base is not None:
             self.kin.set_T_world_base(T_world_base)
         self.options = options
+        self.base_source = base_source if self.kin.base_joints else None
 
     @property
     def q(self) -> np.ndarray:
         """Current (last solved) controlled-joint positions [rad]."""
         return self.kin.q()
 
+    def sync_base(self) -> None:
+        """Put the model's planar base where ``base_source`` says the robot stands."""
+        if self.base_source is not None:
+            self.kin.set_base_q(base_q_from_world(self.kin.T_world_base, self.base_source()))
+
     def set_q(self, q: Mapping[str, float] | np.ndarray) -> None:
-        """Set the warm start, e.g. to the measured joint state before planning."""
+        """Set the warm start, e.g. to the measured joint state before planning (the base
+        from ``base_source``)."""
         self.kin.set_q(q)
+        self.sync_base()
 
     def solve(
         self,

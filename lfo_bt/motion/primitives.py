@@ -31,7 +31,7 @@ from lfo_bt.backend import Backend, WorldState
 from lfo_bt.errors import PlanningError
 from lfo_bt.motion.cartesian import interpolate_poses
 from lfo_bt.motion.ik import HandTarget, IKOptions, PostureTarget, WholeBodyIK
-from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, limits_arrays, pose_matrix
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, limits_arrays, load_kinematics, pose_matrix
 from lfo_bt.motion.online import stop_trajectory
 from lfo_bt.motion.timing import time_parameterize
 
@@ -175,7 +175,15 @@ class Primitives:
         self.backend = backend
         mount = backend.environment.robot
         self.T_world_base = pose_matrix(mount.base_position, mount.base_quaternion)
-        self.ik = WholeBodyIK(T_world_base=self.T_world_base, options=ik_options or path_ik_options())
+        #: "mobile": the IK model has the planar base, set from the measured base at every plan
+        self.mount = getattr(backend, "mount", "fixed")
+        base_source = (lambda: backend.base_state().pose) if self.mount == "mobile" else None  # type: ignore[attr-defined]
+        self.ik = WholeBodyIK(
+            T_world_base=self.T_world_base,
+            options=ik_options or path_ik_options(),
+            kinematics=load_kinematics(mount=self.mount),
+            base_source=base_source,
+        )
         self.velocity_scale = velocity_scale
         self.acceleration_scale = acceleration_scale
         self.guard_every = max(1, int(guard_every))

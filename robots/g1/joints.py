@@ -160,12 +160,15 @@ def actuator_gains(joint: str) -> Gains | None:
     return None
 
 
-#: The planar base's position actuators (NOTES, "A planar mobile base"): stiff enough to
-#: stand still (0 drift in 5 s), force-limited so contact can push the robot back.
+#: The planar base's position actuators, force-limited so contact beyond the limit pushes
+#: the robot back.  Stiffer than the prototype's 3000 N/m, 300 N·m/rad (NOTES, "A planar
+#: mobile base"): with those the reaction of the arm's own swings moved the base 9 mm and
+#: 2.6° during a sponge grasp, and the fingers never stalled (NOTES, "Base gains kept").
+#: Damping near critical for the 20 kg upper body (kv ≈ 2·√(kp·m)) and ~0.7 kg·m² about z.
 BASE_GAINS: dict[str, Gains] = {
-    "base_x": Gains(3000.0, 400.0, BASE_LIMITS.force[0], 0.0),
-    "base_y": Gains(3000.0, 400.0, BASE_LIMITS.force[1], 0.0),
-    "base_yaw": Gains(300.0, 25.0, BASE_LIMITS.force[2], 0.0),
+    "base_x": Gains(20000.0, 1200.0, BASE_LIMITS.force[0], 0.0),
+    "base_y": Gains(20000.0, 1200.0, BASE_LIMITS.force[1], 0.0),
+    "base_yaw": Gains(2000.0, 80.0, BASE_LIMITS.force[2], 0.0),
 }
 
 #: Closed-hand finger angles [rad] for the right hand; the left hand is mirrored (sign flip).

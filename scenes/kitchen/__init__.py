@@ -33,19 +33,19 @@ class BuiltScene:
     compile_time: float  # [s] spec build + compile
 
 
-def build_kitchen_spec(seed: int | None = None, randomize: bool = False, timestep: float = 0.004) -> tuple[mujoco.MjSpec, KitchenLayout]:
-    """The kitchen ``MjSpec`` (robot included) for one reset, and its layout."""
+def build_kitchen_spec(seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed") -> tuple[mujoco.MjSpec, KitchenLayout]:
+    """The kitchen ``MjSpec`` (robot included, on ``mount``) for one reset, and its layout."""
     layout = sample_layout(seed, randomize)
     env = environment_model(layout)
-    spec = build_g1_spec(env.robot.base_position, env.robot.base_quaternion, timestep=timestep)
+    spec = build_g1_spec(env.robot.base_position, env.robot.base_quaternion, timestep=timestep, mount=mount)
     spec.modelname = "lfo_bt_kitchen"
     add_kitchen(spec, layout)
     return spec, layout
 
 
-def build_kitchen(seed: int | None = None, randomize: bool = False, timestep: float = 0.004) -> BuiltScene:
+def build_kitchen(seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed") -> BuiltScene:
     """Build and compile the kitchen; ``randomize`` uses ``seed`` for object and furniture offsets."""
     t0 = time.perf_counter()
-    spec, layout = build_kitchen_spec(seed, randomize, timestep)
+    spec, layout = build_kitchen_spec(seed, randomize, timestep, mount)
     model = spec.compile()
     return BuiltScene("kitchen", spec, model, layout, environment_model(layout), time.perf_counter() - t0)
