@@ -47,6 +47,7 @@ class Registry:
     backends: dict[str, Callable[..., Any]] = field(default_factory=dict)
     recording_formats: dict[str, Any] = field(default_factory=dict)
     robots: dict[str, Any] = field(default_factory=dict)  #: name -> lfo_bt.robot.RobotDescription
+    scenes: dict[str, Any] = field(default_factory=dict)  #: name -> :class:`lfo_bt.scene.Scene`
     plugins: list[PluginInfo] = field(default_factory=list)
     failures: list[tuple[str, str]] = field(default_factory=list)  #: (entry point, error)
     _task_plugins: dict[str, Any] = field(default_factory=dict)
@@ -69,16 +70,18 @@ class Registry:
             raise UnknownPlugin("backend", name, list(self.backends)) from None
 
     def robot(self, name: str) -> Any:
+        """The robot description registered as ``name`` (a :class:`lfo_bt.robot.RobotDescription`)."""
         try:
             return self.robots[name]
         except KeyError:
             raise UnknownPlugin("robot", name, list(self.robots)) from None
 
-    def recording_format(self, name: str) -> Any:
+    def scene(self, name: str) -> Any:
+        """The scene plugin registered as ``name`` (a :class:`lfo_bt.scene.Scene`)."""
         try:
-            return self.recording_formats[name]
+            return self.scenes[name]
         except KeyError:
-            raise UnknownPlugin("recording format", name, list(self.recording_formats)) from None
+            raise UnknownPlugin("scene", name, list(self.scenes)) from None
 
 
 def make_plugin_manager(extra: list[Any] = (), load_entry_points: bool = True) -> Registry:  # type: ignore[assignment]
@@ -124,6 +127,7 @@ def make_plugin_manager(extra: list[Any] = (), load_entry_points: bool = True) -
     pm.hook.lfo_bt_register_backends(register=lambda name, factory: reg.backends.setdefault(name, factory))
     pm.hook.lfo_bt_register_robots(register=lambda desc: reg.robots.setdefault(desc.name, desc))
     pm.hook.lfo_bt_register_recording_formats(register=lambda name, reader: reg.recording_formats.setdefault(name, reader))
+    pm.hook.lfo_bt_register_scenes(register=lambda name, scene: reg.scenes.setdefault(name, scene))
     return reg
 
 
