@@ -47,6 +47,8 @@ class DecoderContext:
       :meth:`move`, :meth:`command_hand`, :meth:`command_joints`, ``robot.step()`` /
       ``robot.wait(s)`` (one control period / some seconds of the script's time), ``dt``;
     * parameters: :meth:`force` (``--force`` or the model's), ``posture_weight``;
+    * retargeting: :meth:`plan_reachable` (the reachable part of a path), ``retargeted``
+      (append ``lfo_bt.motion.retarget.Retargeted(...).as_dict()``: ``report.retargeted``);
     * the report: ``notes`` — a dict of measurements that goes into ``--report`` as
       ``notes`` (for a person to read; a postcondition judges its behaviour's ``outcome``,
       never ``notes``).
@@ -79,6 +81,8 @@ class DecoderContext:
         self.failures: list[tuple[str, str]] = []
         self.planned: list[tuple[str, float, float]] = []  #: (what, toppra duration, executed duration) [s]
         self.notes: dict[str, Any] = {}  #: per-run measurements tasks leave for the report
+        #: what was executed short of the demonstration, and why (``report.retargeted``)
+        self.retargeted: list[dict[str, Any]] = []
         self._world: WorldState | None = None
         self._lim = limits_arrays(CONTROLLED_JOINTS)
         self.max_limit_violation = 0.0  #: largest excursion of a measured joint past its limit [rad]
@@ -137,6 +141,7 @@ class DecoderContext:
         Velocity is clipped to the limits first: a finite-difference estimate of a jump
         (e.g. the first target of a new trajectory) is not a real speed.
         """
+        self.primitives.stop_base()
         dq = np.clip(self._dq_cmd, -self._lim["velocity"], self._lim["velocity"])
         try:
             stop = stop_trajectory(self._q_cmd, dq)
@@ -179,8 +184,10 @@ class DecoderContext:
         what: str = "move",
         orientation: str = "full",
         tolerance: float = 0.002,
+        move_base: bool = True,
     ) -> np.ndarray:
-        """Joint path (N × CONTROLLED_JOINTS) [rad] putting the tool on each of ``poses``.
+        """Joint path (N × CONTROLLED_JOINTS, then the base joints when it moves the base)
+        [rad, m] putting the tool on each of ``poses``.
 
         Starts from the *commanded* joints (the arm may still be settling onto them), so a
         new path joins the previous one without a step.  ``orientation="upright"``
@@ -188,23 +195,54 @@ class DecoderContext:
         stays upright while the yaw about the vertical is left to the IK (a cylinder does
         not care, and a fixed yaw over a long carry runs the wrist into its limits).
         ``tolerance`` [m]: the IK's position tolerance per sample, millimetres at contact,
-        looser in free space.  Raises :class:`PlanningError` (a TaskFailure).
+        looser in free space.  On a mobile mount the planar base is in the IK (heavily
+        weighted: it moves only when the arm alone cannot reach), unless ``move_base`` is
+        False (a force-regulated slide streams its own arm-only path).  Raises
+        :class:`PlanningError` (a TaskFailure).
         """
+        Q, stop = self.plan_reachable(side, poses, p_palm_tool, postures, what, orientation, tolerance, move_base)
+        if stop is not None:
+            raise PlanningError(f"{what}: no motion: {stop[1]}")
+        return Q
+
+    def plan_reachable(
+        self,
+        side: str,
+        poses: Sequence[np.ndarray],
+        p_palm_tool: Sequence[float],
+        postures: Sequence[PostureTarget] | Sequence[Sequence[PostureTarget]] = (),
+        what: str = "move",
+        orientation: str = "full",
+        tolerance: float = 0.002,
+        move_base: bool = True,
+        base_weight: float | None = None,
+        base_goals: Any = None,
+    ) -> tuple[np.ndarray, tuple[int, str] | None]:
+        """Like :meth:`plan`, but a path that cannot be followed to its end gives the part that
+        can: (joint path from the start through the last reachable pose, (index of the first
+        pose out of reach, why)), or (whole path, None).  For retargeting.  ``base_weight``
+        replaces the base's regularization (lighter: the base steps along, e.g. back from a
+        swinging door); ``base_goals`` per waypoint where it pulls (see
+        :meth:`lfo_bt.motion.ik.WholeBodyIK.solve_path_prefix`)."""
         if not poses:
             raise PlanningError(f"{what}: empty path")
-        q0 = self._q_cmd
-        self.primitives.ik.set_q(dict(zip(CONTROLLED_JOINTS, q0)))
+        ik = self.primitives.ik
+        opts = dataclasses.replace(ik.options, position_tolerance=tolerance, move_base=ik.options.move_base and move_base)
+        if base_weight is not None:
+            opts = dataclasses.replace(opts, base_regularization=base_weight)
+        ik.set_q(dict(zip(CONTROLLED_JOINTS, self._q_cmd)))
+        q0 = ik.path_q(opts)  # with the measured base when plans move it
         if orientation == "upright":
             up = self.tool_pose(side, p_palm_tool)[:3, 2]
             wps = [[HandTarget(side, T[:3, 3], "axis", axis_palm=np.array([0.0, 0.0, 1.0]), axis_world=up, p_palm_tool=tuple(p_palm_tool))] for T in poses]
         else:
             wps = [[HandTarget.from_pose(side, T, p_palm_tool)] for T in poses]
-        opts = dataclasses.replace(self.primitives.ik.options, position_tolerance=tolerance)
-        try:
-            Q = self.primitives.ik.solve_path(wps, postures, max_joint_step=0.35, options=opts)
-        except PlanningError as exc:
-            raise PlanningError(f"{what}: no motion: {exc}") from None
-        return np.vstack([q0, Q])
+        Q, stop = ik.solve_path_prefix(wps, postures, max_joint_step=0.35, options=opts, base_goals=base_goals)
+        return np.vstack([q0, Q]), stop
+
+    def path_joints(self, Q: np.ndarray) -> tuple[str, ...]:
+        """The joints of a planned path's columns (controlled joints, then the base's if any)."""
+        return self.primitives.path_names(Q)
 
     def execute(self, Q: np.ndarray, what: str, guard: Guard | None = None, speed: float = 1.0, settle: float = 0.1) -> PrimitiveResult:
         """Time a joint path with toppra and stream it (a script call: it takes ticks).

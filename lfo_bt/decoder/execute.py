@@ -57,6 +57,7 @@ def world_report(backend: Any) -> dict[str, Any]:
         "articulations": {n: {"kind": a.kind, "value": a.value, "range": a.range, "fraction_open": a.fraction_open} for n, a in w.articulations.items()},
         "areas": {a.name: {"center": a.center, "size": a.size} for a in env.areas},
         "hands": {s: {"force": h.force, "contacts": sorted(h.bodies), "closure": h.closure} for s, h in w.hands.items()},
+        **({"base": {"mount": w.base.mount, "pose": w.base.pose, "velocity": w.base.velocity}} if w.base is not None else {}),
     }
 
 
@@ -108,6 +109,7 @@ def execute(
         world_report(backend),
         planned=[{"what": w, "toppra_s": d, "executed_s": e} for w, d, e in context.planned],
         notes=context.notes,
+        retargeted=context.retargeted,
         failures=[{"node": n, "reason": r} for n, r in context.failures],
         safety={
             "max_limit_violation_rad": context.max_limit_violation,

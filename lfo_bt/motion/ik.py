@@ -135,6 +135,7 @@ class IKProblem:
     use_collisions: bool = False
     saved_limits: dict[str, tuple[float, float]] = field(default_factory=dict)
     moves_base: bool = False
+    base_goal: np.ndarray | None = None  # where the base's regularization pulls (x, y, yaw); default: where it is
 
     def update_tasks(self) -> None:
         """Re-aim every task at the current configuration (after a step or a reseed)."""
@@ -229,7 +230,8 @@ def _add_regularization(pb: IKProblem) -> None:
     pb.arm_task.configure("arm_regularization", "soft", o.arm_regularization)
     if pb.moves_base:
         pb.base_task = pb.solver.add_joints_task()
-        pb.base_task.set_joints({j: float(kin.robot.get_joint(j)) for j in kin.base_joints})
+        goal = pb.base_goal if pb.base_goal is not None else kin.base_q()
+        pb.base_task.set_joints(dict(zip(kin.base_joints, map(float, goal))))
         pb.base_task.configure("base_regularization", "soft", o.base_regularization)
 
 
@@ -266,13 +268,16 @@ def build_problem(
     hands: Sequence[HandTarget],
     postures: Sequence[PostureTarget] = (),
     options: IKOptions = IKOptions(),
+    base_goal: Sequence[float] | None = None,
 ) -> IKProblem:
     """Assemble the placo problem on ``kin`` at its current configuration (limits tightened:
-    pair with :func:`solve_problem`, which restores them)."""
+    pair with :func:`solve_problem`, which restores them).  ``base_goal`` (x, y, yaw in the
+    mount's frame): where the base's regularization pulls when it moves (default: where it is)."""
     _check_targets(hands, postures)
     active = sorted({t.side for t in hands} | {p.side for p in postures})
     pb = IKProblem(kin, _new_solver(kin, options, active), list(hands), list(postures), options, active)
     pb.moves_base = bool(kin.base_joints) and options.move_base
+    pb.base_goal = None if base_goal is None else np.asarray(base_goal, float)
     _add_hand_tasks(pb)
     _add_posture_tasks(pb)
     _add_regularization(pb)
@@ -499,6 +504,7 @@ def solve_ik(
     postures: Sequence[PostureTarget] = (),
     q_start: Mapping[str, float] | np.ndarray | None = None,
     options: IKOptions = IKOptions(),
+    base_goal: Sequence[float] | None = None,
 ) -> IKResult:
     """Solve whole-body IK on ``kin`` (its base pose must already be set): build, solve, collect.
 
@@ -509,7 +515,7 @@ def solve_ik(
     """
     if q_start is not None:
         kin.set_q(q_start)
-    pb = build_problem(kin, hands, postures, options)
+    pb = build_problem(kin, hands, postures, options, base_goal)
     it, converged = solve_problem(pb)
     result = collect_result(pb, it, converged)
     if options.raise_on_failure and not result.reached:
@@ -570,9 +576,39 @@ class WholeBodyIK:
         postures: Sequence[PostureTarget] = (),
         q_start: Mapping[str, float] | np.ndarray | None = None,
         options: IKOptions | None = None,
+        base_goal: Sequence[float] | None = None,
     ) -> IKResult:
         """:func:`solve_ik` from ``q_start`` or from the last solution."""
-        return solve_ik(self.kin, hands, postures, q_start, options or self.options)
+        return solve_ik(self.kin, hands, postures, q_start, options or self.options, base_goal)
+
+    def moves_base(self, options: IKOptions | None = None) -> bool:
+        """Whether plans with ``options`` (default: this solver's) move the planar base (a
+        mobile mount with ``move_base``)."""
+        return bool(self.kin.base_joints) and (options or self.options).move_base
+
+    def path_joints(self, options: IKOptions | None = None) -> tuple[str, ...]:
+        """The columns of :meth:`solve_path`'s answer: the controlled joints, then the base
+        joints when plans move the base."""
+        return self.kin.controlled_joints + (self.kin.base_joints if self.moves_base(options) else ())
+
+    def path_q(self, options: IKOptions | None = None) -> np.ndarray:
+        """The model's configuration in :meth:`path_joints` order."""
+        q = self.kin.q()
+        return np.concatenate([q, self.kin.base_q()]) if self.moves_base(options) else q
+
+    def _solve_waypoint(self, wp, pst, options: IKOptions, base_goal: Sequence[float] | None = None) -> IKResult:
+        """One waypoint: with the base heavily regularized first (a reach the arm can make
+        does not walk); if that misses, again from the same start with the base's lighter
+        weight (the arm alone cannot reach: step)."""
+        if not self.moves_base(options):
+            return self.solve(wp, pst, None, options)
+        q0, b0 = self.kin.q(), self.kin.base_q()
+        res = self.solve(wp, pst, None, dataclasses.replace(options, raise_on_failure=False), base_goal)
+        if res.reached:
+            return res
+        self.kin.set_q(q0)
+        self.kin.set_base_q(b0)
+        return self.solve(wp, pst, None, dataclasses.replace(options, base_regularization=min(options.base_regularization, options.base_regularization_reach)), base_goal)
 
     def solve_path(
         self,
@@ -585,30 +621,63 @@ class WholeBodyIK:
         """IK along a Cartesian path: one solve per waypoint, each warm-started by the last.
 
         ``postures`` is either one list for the whole path or one list per waypoint.
-        Returns joint positions (len(waypoints) × controlled joints) [rad], ready for
+        Returns joint positions (len(waypoints) × :attr:`path_joints`) [rad, m], ready for
         :func:`lfo_bt.motion.timing.time_parameterize`.  Raises :class:`PlanningError` when
         a waypoint fails or two neighbours differ by more than ``max_joint_step`` [rad] (a
         branch flip that a joint-space interpolation would turn into a sweep).
         """
+        Q, stop = self.solve_path_prefix(waypoints, postures, q_start, max_joint_step, options)
+        if stop is not None:
+            raise PlanningError(stop[1])
+        return Q
+
+    def solve_path_prefix(
+        self,
+        waypoints: Sequence[Sequence[HandTarget]],
+        postures: Sequence[PostureTarget] | Sequence[Sequence[PostureTarget]] = (),
+        q_start: Mapping[str, float] | np.ndarray | None = None,
+        max_joint_step: float = 0.5,
+        options: IKOptions | None = None,
+        base_goals: Sequence[Sequence[float]] | Callable[[int, np.ndarray], Sequence[float]] | None = None,
+    ) -> tuple[np.ndarray, tuple[int, str] | None]:
+        """Like :meth:`solve_path`, but a path that cannot be followed to its end returns the
+        part that can: (joint path of the first k waypoints, (k, why)) — what a retargeted
+        motion executes "as far as it safely goes".  ``None`` as the second item: complete.
+        ``base_goals``: per waypoint, where the base's regularization pulls (x, y, yaw in the
+        mount's frame) — a list, or a function of (waypoint index, base now)."""
         if q_start is not None:
-            self.kin.set_q(q_start)
+            self.set_q(q_start)
         per_wp = len(postures) == len(waypoints) and all(isinstance(p, Sequence) for p in postures)
         first = options or self.options
         # after the first waypoint every solve is warm-started next to its answer: restarts
         # and posture seeding could only jump to another arm branch between two samples
         following = dataclasses.replace(first, restarts=0, posture_seed_iterations=0)
-        out = []
-        prev = self.kin.q()
+        out: list[np.ndarray] = []
+        prev = self.path_q(first)
+        names = self.path_joints(first)
         for i, wp in enumerate(waypoints):
             pst = postures[i] if per_wp else postures  # type: ignore[index]
             try:
-                res = self.solve(wp, pst, None, first if i == 0 else following)  # type: ignore[arg-type]
+                goal = None
+                if base_goals is not None and self.moves_base(first):
+                    goal = base_goals(i, self.kin.base_q()) if callable(base_goals) else base_goals[i]
+                self._solve_waypoint(wp, pst, first if i == 0 else following, goal)  # type: ignore[arg-type]
             except PlanningError as e:
-                raise PlanningError(f"waypoint {i}/{len(waypoints)}: {e}") from e
-            jump = float(np.max(np.abs(res.q_array - prev)))
+                return self._prefix(out, prev, i, f"waypoint {i}/{len(waypoints)}: {e}", first)
+            q = self.path_q(first)
+            jump = float(np.max(np.abs(q - prev)))
             if i > 0 and jump > max_joint_step:
-                j = self.kin.controlled_joints[int(np.argmax(np.abs(res.q_array - prev)))]
-                raise PlanningError(f"waypoint {i}: joint {j} jumps {jump:.2f} rad (> {max_joint_step}); path too coarse or branch flip")
-            out.append(res.q_array)
-            prev = res.q_array
-        return np.array(out)
+                j = names[int(np.argmax(np.abs(q - prev)))]
+                why = f"waypoint {i}: joint {j} jumps {jump:.2f} (> {max_joint_step}); path too coarse or branch flip"
+                return self._prefix(out, prev, i, why, first)
+            out.append(q)
+            prev = q
+        return np.array(out).reshape(len(out), len(names)), None
+
+    def _prefix(self, out: list[np.ndarray], prev: np.ndarray, i: int, why: str, options: IKOptions) -> tuple[np.ndarray, tuple[int, str]]:
+        """Leave the model at the last good waypoint and return the path up to it."""
+        k = len(self.kin.controlled_joints)
+        self.kin.set_q(prev[:k])
+        if self.moves_base(options):
+            self.kin.set_base_q(prev[k:])
+        return np.array(out).reshape(len(out), len(self.path_joints(options))), (i, why)

@@ -299,11 +299,13 @@ class IKOptions:
     move_other_arm: bool = False  # an arm without hand target or posture keeps its pose
     lock_waist: bool = False  # keep the 3 waist joints where they are
     move_base: bool = False  # on a mobile mount: let the IK move the planar base
-    #: pulls the base toward where it started, per joint (x, y [1/m²], yaw [1/rad²]) relative
-    #: to the hand task: heavy enough that a reach the arm can make does not walk
-    #: (robots/g1/NOTES.md: 1e-2 let the base step 0.25 m at a 90° door; ≥ 1 sent the waist
-    #: to its limits), light enough that a door swing steps back.
-    base_regularization: float = 0.05
+    #: pulls the base toward where it started (x, y [m], yaw [rad]) relative to the hand task:
+    #: tried first, heavy, so a reach the arm can make does not walk (robots/g1/NOTES.md:
+    #: weights ≥ 1 keep the base within centimetres).
+    base_regularization: float = 1.0
+    #: the base's weight when the heavy one leaves the hand short (the arm alone cannot
+    #: reach): the 1e-2 that let the door open to 110° in NOTES
+    base_regularization_reach: float = 1e-2
     base_max_step_m: float = 0.03  # largest base change per QP step [m] (and rad for yaw)
     restarts: int = 3  # extra tries from canonical arm seeds when the hand misses (≤ 3)
     raise_on_failure: bool = True

@@ -30,7 +30,7 @@ import numpy as np
 from lfo_bt.backend import Backend, WorldState
 from lfo_bt.errors import PlanningError
 from lfo_bt.motion.cartesian import interpolate_poses
-from lfo_bt.motion.ik import HandTarget, IKOptions, PostureTarget, WholeBodyIK
+from lfo_bt.motion.ik import HandTarget, IKOptions, PostureTarget, WholeBodyIK, base_q_from_world
 from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, limits_arrays, load_kinematics, pose_matrix
 from lfo_bt.motion.online import stop_trajectory
 from lfo_bt.motion.timing import time_parameterize
@@ -48,6 +48,10 @@ __all__ = [
 ]
 
 log = logging.getLogger("lfo_bt.motion.primitives")
+
+#: How strongly the base's velocity command corrects its pose error while following a plan
+#: [1/s]: an error of 1 cm adds 2 cm/s, well inside the 0.3 m/s walking limit.
+BASE_TRACKING_GAIN_PER_S = 2.0
 
 #: A guard reads the world and returns ``None`` while all is well, else the reason to stop.
 Guard = Callable[[WorldState], "str | None"]
@@ -180,7 +184,7 @@ class Primitives:
         base_source = (lambda: backend.base_state().pose) if self.mount == "mobile" else None  # type: ignore[attr-defined]
         self.ik = WholeBodyIK(
             T_world_base=self.T_world_base,
-            options=ik_options or path_ik_options(),
+            options=ik_options or path_ik_options(move_base=self.mount == "mobile"),
             kinematics=load_kinematics(mount=self.mount),
             base_source=base_source,
         )
@@ -222,11 +226,37 @@ class Primitives:
         world: WorldState | None = None,
     ) -> np.ndarray:
         """Joint path (N × CONTROLLED_JOINTS) [rad] putting the tool on each pose, from the measured state."""
-        q0 = self.commanded_q(world)
-        self.ik.set_q(dict(zip(CONTROLLED_JOINTS, q0)))
+        self.ik.set_q(dict(zip(CONTROLLED_JOINTS, self.commanded_q(world))))
+        q0 = self.ik.path_q()
         wps = [[HandTarget.from_pose(side, T, p_palm_tool)] for T in poses]
         Q = self.ik.solve_path(wps, postures, max_joint_step=0.5)
         return np.vstack([q0, Q])
+
+    def path_names(self, Q: np.ndarray) -> tuple[str, ...]:
+        """The joints of a path's columns: the controlled joints, and the base's when it has them."""
+        names = tuple(CONTROLLED_JOINTS)
+        if Q.shape[1] == len(names) + len(self.ik.kin.base_joints) and self.ik.kin.base_joints:
+            return names + self.ik.kin.base_joints
+        if Q.shape[1] != len(names):
+            raise PlanningError(f"a joint path has {Q.shape[1]} columns; expected {len(names)} (or {len(names) + 3} with the base)")
+        return names
+
+    def command_base(self, q_base: np.ndarray, dq_base: np.ndarray) -> None:
+        """Drive the planar base along its planned joint trajectory the way a walking robot is
+        driven: a velocity command (planned rate + feedback on the measured pose) in the
+        robot's heading frame."""
+        st = self.backend.base_state()  # type: ignore[attr-defined]
+        meas = base_q_from_world(self.T_world_base, st.pose)
+        err = np.asarray(q_base, float) - meas
+        err[2] = (err[2] + math.pi) % (2 * math.pi) - math.pi
+        v = np.asarray(dq_base, float) + BASE_TRACKING_GAIN_PER_S * err
+        c, s_ = math.cos(meas[2]), math.sin(meas[2])
+        self.backend.set_base_velocity(c * v[0] + s_ * v[1], -s_ * v[0] + c * v[1], v[2])  # type: ignore[attr-defined]
+
+    def stop_base(self) -> None:
+        """Command the base to stand (the locomotion ramps down within its limits)."""
+        if self.mount == "mobile":
+            self.backend.set_base_velocity(0.0, 0.0, 0.0)  # type: ignore[attr-defined]
 
     def execute(self, Q: np.ndarray, guard: Guard | None = None, what: str = "move", settle: float = 0.15) -> PrimitiveResult:
         """Time ``Q`` with toppra and stream it; stop safely if ``guard`` objects."""
@@ -237,17 +267,23 @@ class Primitives:
         except PlanningError as exc:
             return PrimitiveResult(False, f"{what}: timing failed: {exc}", b.world(), 0.0)
         ts, q, dq = traj.at_rate(self.rate)
-        names = CONTROLLED_JOINTS
+        names = tuple(CONTROLLED_JOINTS)
+        k = len(names)
+        with_base = Q.shape[1] > k
         for i in range(1, len(ts)):
-            b.set_joint_targets(dict(zip(names, q[i].tolist())))
+            b.set_joint_targets(dict(zip(names, q[i, :k].tolist())))
+            if with_base:
+                self.command_base(q[i, k:], dq[i, k:])
             b.advance(1) if hasattr(b, "advance") else b.step(1)
             if guard is not None and i % self.guard_every == 0:
                 w = b.world()
                 why = guard(w)
                 if why is not None:
-                    self._brake(q[i], dq[i])
+                    self._brake(q[i, :k], dq[i, :k])
                     w = b.world()
                     return PrimitiveResult(False, f"{what}: stopped at {ts[i]:.2f}/{traj.duration:.2f} s: {why}", w, w.time - t0)
+        if with_base:
+            self.stop_base()
         if settle > 0:
             b.wait(settle)
         w = b.world()
@@ -255,7 +291,7 @@ class Primitives:
             why = guard(w)
             if why is not None:
                 return PrimitiveResult(False, f"{what}: {why}", w, w.time - t0)
-        err = float(np.max(np.abs(w.q(names) - q[-1])))
+        err = float(np.max(np.abs(w.q(names) - q[-1, :k])))
         return PrimitiveResult(True, f"{what}: done in {traj.duration:.2f} s", w, w.time - t0, {"tracking_error": err, "planned": traj.duration})
 
     def _time(self, Q: np.ndarray):
@@ -268,7 +304,8 @@ class Primitives:
         * Near a joint limit (the IK keeps only 0.01 rad) the spline overshoots it and
           toppra refuses.  Retry with the samples pulled 0.04 rad inside the limits.
         """
-        lim = limits_arrays(CONTROLLED_JOINTS)
+        names = self.path_names(Q)
+        lim = limits_arrays(names)
         v = lim["velocity"] * self.velocity_scale
         t_min = float(np.sum(np.max(np.abs(np.diff(Q, axis=0)) / v, axis=1)))  # lower bound [s]
         Qc = np.clip(Q, lim["lower"] + 0.04, lim["upper"] - 0.04)
@@ -276,7 +313,7 @@ class Primitives:
         last: Exception | None = None
         for W, smoothing in ((Q, 0.0), (Q, 0.01), (Qc, 0.0), (Qc, 0.01)):
             try:
-                traj = time_parameterize(W, CONTROLLED_JOINTS, self.velocity_scale, self.acceleration_scale, smoothing=smoothing)
+                traj = time_parameterize(W, names, self.velocity_scale, self.acceleration_scale, smoothing=smoothing)
             except PlanningError as exc:
                 last = exc
                 continue
@@ -289,6 +326,7 @@ class Primitives:
 
     def _brake(self, q: np.ndarray, dq: np.ndarray) -> None:
         """Jerk-limited stop from the commanded state (ruckig), streamed at the control rate."""
+        self.stop_base()
         try:
             stop = stop_trajectory(q, dq)
         except PlanningError:

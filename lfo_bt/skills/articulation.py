@@ -18,6 +18,7 @@ from lfo_bt.backend import WorldState
 from lfo_bt.errors import TaskFailure
 from lfo_bt.model.environment import Articulation
 from lfo_bt.motion.primitives import arc_poses, line_poses
+from lfo_bt.motion.retarget import MIN_SHARE, PANEL_CLEARANCE_M, Retargeted, step_away_goal, swept_panel_clearance
 from lfo_bt.skills.grasping import HAND_TURN, grasp_point, handle_point
 
 if TYPE_CHECKING:
@@ -45,6 +46,9 @@ OVERSHOOT_M = 0.01
 ARC_STEP_M = 0.01  #: [m] spacing of an arc's samples
 LINE_STEP_M = 0.008  #: [m] spacing of a rail's samples
 MIN_RAIL_ALIGNMENT = 0.5  #: cosine: a demonstrated direction further off the rail is refused
+#: The base's IK weight while a door swings: light, so the robot steps back and turns with it
+#: (robots/g1/NOTES.md: 1e-2 opened the door to 110° with a 0.25 m step at 90°).
+DOOR_BASE_WEIGHT = 1e-2
 
 
 @dataclass(frozen=True)
@@ -107,9 +111,10 @@ def _follows(ctx: DecoderContext, side: str, name: str, point):
 
 
 def drive_handle(ctx: DecoderContext, side: str, name: str, point: Sequence[float], poses: Sequence[np.ndarray], target: float, what: str,
-                 progress: Progress, speed: float)  -> None:
-    """Stream the hand along ``poses`` until the joint of ``name`` reads ``target``; stop
-    early (a failure) if the part does not follow the hand."""
+                 progress: Progress, speed: float, Q: np.ndarray | None = None) -> None:
+    """Stream the hand along ``poses`` (or the joint path ``Q`` already planned for them) until
+    the joint of ``name`` reads ``target``; stop early (a failure) if the part does not follow
+    the hand."""
     value = ctx.world().articulations[name].value
     reached = (lambda v: v >= target) if target > value else (lambda v: v <= target)
     follows = _follows(ctx, side, name, point)
@@ -122,7 +127,8 @@ def drive_handle(ctx: DecoderContext, side: str, name: str, point: Sequence[floa
             return "reached"
         return follows(w)
 
-    Q = ctx.plan(side, poses, point, what=what, tolerance=DRIVE_TOLERANCE_M)
+    if Q is None:
+        Q = ctx.plan(side, poses, point, what=what, tolerance=DRIVE_TOLERANCE_M)
     try:
         ctx.execute(Q, what, guard=guard, speed=speed, settle=0.1)
     except TaskFailure:
@@ -132,17 +138,47 @@ def drive_handle(ctx: DecoderContext, side: str, name: str, point: Sequence[floa
 
 
 def turn_handle(ctx: DecoderContext, side: str, name: str, center: Sequence[float], axis: Sequence[float], target: float, what: str,
-                progress: Progress, speed: float = DRIVE_SPEED) -> None:
+                progress: Progress, speed: float = DRIVE_SPEED, task: str = "RV-RV", demonstrated: float | None = None) -> float:
     """Carry the held handle about the hinge (``center``, ``axis`` in the joint's sense) until
-    the joint reads ``target`` [rad]; the door's measured angle ends the motion."""
-    sweep = target - ctx.world().articulations[name].value
+    the joint reads ``target`` [rad]; the door's measured angle ends the motion.
+
+    Retargeting: the arc is executed as far as the body reaches it (IK, base included) and as
+    far as the swinging panel stays clear of the robot's trunk and idle arm; a shorter turn
+    than asked is recorded in ``ctx.retargeted`` (``demonstrated`` [rad]: the sweep the person
+    showed, default the asked one).  Returns the joint value driven toward [rad]."""
+    start = ctx.world().articulations[name].value
+    sweep = target - start
     if abs(sweep) < MIN_SWEEP_RAD:
-        return
+        return target
     point = grasp_point(ctx, side, name)
     T0 = ctx.tool_pose(side, point)
     # the hand turns less than the door (it rotates about the bar), keeping the wrist in range
-    poses = arc_poses(T0, center, axis, sweep + math.copysign(OVERSHOOT_RAD, sweep), step=ARC_STEP_M, turn=HAND_TURN)[1:]
-    drive_handle(ctx, side, name, point, poses, target, what, progress, speed)
+    total = sweep + math.copysign(OVERSHOOT_RAD, sweep)
+    poses = arc_poses(T0, center, axis, total, step=ARC_STEP_M, turn=HAND_TURN)[1:]
+    # the base steps along as the door swings (a person steps back and turns)
+    idle = "left" if side == "right" else "right"
+    kin = ctx.primitives.ik.kin
+    edges = [T[:3, 3] for T in poses]  # the handle, near the free edge, stands for the panel's end
+    goals = lambda i, base: step_away_goal(kin, idle, center, axis, edges[i])  # noqa: E731
+    Q, stop = ctx.plan_reachable(side, poses, point, what=what, tolerance=DRIVE_TOLERANCE_M, base_weight=DOOR_BASE_WEIGHT, base_goals=goals)
+    why = f"out of reach: {stop[1]}" if stop is not None else ""
+    # Q[0] is the start; Q[i] reaches poses[i-1]
+    safe = swept_panel_clearance(kin, Q[1:], ctx.path_joints(Q), idle, center, axis, edges)
+    if safe < len(Q) - 1:
+        why = f"the door would come within {PANEL_CLEARANCE_M * 100:.0f} cm of the robot's body or {idle} arm"
+        Q = Q[: safe + 1]
+    n = len(Q) - 1  # arc samples kept
+    if n < len(poses):
+        reach = total * n / len(poses)  # the arc's angle at the last kept sample
+        new_target = start + (reach - math.copysign(OVERSHOOT_RAD, sweep) if abs(reach) > OVERSHOOT_RAD else 0.0)
+        asked = abs(demonstrated) if demonstrated is not None else abs(sweep)
+        if n == 0 or abs(new_target - start) < MIN_SHARE * asked:
+            raise TaskFailure(f"{what}: no motion: {why}")
+        ctx.retargeted.append(Retargeted(task, math.degrees(asked), math.degrees(abs(new_target - start)), "deg", why).as_dict())
+        target = new_target
+        poses = poses[:n]
+    drive_handle(ctx, side, name, point, poses, target, what, progress, speed, Q=Q)
+    return target
 
 
 def slide_handle(ctx: DecoderContext, side: str, name: str, direction: Sequence[float], target: float, what: str,

@@ -68,12 +68,12 @@ def regulated_slide(ctx: DecoderContext, side: str, obj: str, poses: Sequence[np
     press = np.asarray(press_axis, float) / np.linalg.norm(press_axis)
     T0 = ctx.tool_pose(side, point)
     path = waypoint_poses([T0, *poses], step=PATH_STEP_M)[1:]
-    Q = ctx.plan(side, path, point, what=label, tolerance=PATH_TOLERANCE_M)
+    Q = ctx.plan(side, path, point, what=label, tolerance=PATH_TOLERANCE_M, move_base=False)  # the admittance streams arm joints
     mid = path[len(path) // 2]
     deeper = mid.copy()
     deeper[:3, 3] += PRESS_PROBE_M * press
-    q_mid = ctx.plan(side, [mid], point, what="press direction")[-1]
-    q_deep = ctx.plan(side, [mid, deeper], point, what="press direction")[-1]
+    q_mid = ctx.plan(side, [mid], point, what="press direction", move_base=False)[-1]
+    q_deep = ctx.plan(side, [mid, deeper], point, what="press direction", move_base=False)[-1]
     D = (q_deep - q_mid) / PRESS_PROBE_M
     p = ctx.primitives
     traj = time_parameterize(Q, CONTROLLED_JOINTS, p.velocity_scale * SLIDE_SPEED, p.acceleration_scale * SLIDE_SPEED)

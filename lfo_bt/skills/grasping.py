@@ -265,7 +265,8 @@ def open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float = 
         straight[:3, 3] -= HANDLE_STRAIGHT_BACK_M * T[:3, 0]
         for path in ([away, back], [away], [straight]):
             try:
-                ctx.move(side, path, (0.0, 0.0, 0.0), "retreat", speed=RETREAT_SPEED, tolerance=0.012)
+                # the arm alone: a stepping base beside a wide-open door knocks it with the idle arm
+                ctx.move(side, path, (0.0, 0.0, 0.0), "retreat", speed=RETREAT_SPEED, tolerance=0.012, move_base=False)
                 return
             except TaskFailure as exc:
                 ctx.notes.setdefault("retreat_failed", []).append(str(exc)[:200])

@@ -1,4 +1,11 @@
-"""RV-RV (turn a door): the demonstrated arc about the hinge, by its angle."""
+"""RV-RV (turn a door): the demonstrated arc about the hinge, by its angle.
+
+Postcondition (the task's purpose, issue 13): the door swept at least
+``min(OPEN_ENOUGH_RAD, REACHED × demonstrated)`` — 60°, or 90 % of the demonstrated angle,
+whichever is smaller.  A demonstrated angle the robot cannot reach (beyond the door's stop,
+out of the body's reach, or where the door would swing into the robot) is executed as far as
+it safely goes and reported under ``report.retargeted``.
+"""
 
 from __future__ import annotations
 
@@ -8,12 +15,15 @@ from typing import Any
 import numpy as np
 
 from lfo_bt.model.environment import Articulation
+from lfo_bt.motion.retarget import Retargeted
 from lfo_bt.skills import ArticulationAim, Check, TaskBehaviour, held_articulation, turn_handle
 
 SNAP_DISTANCE_M = 0.05  #: a taught hinge this near the scene's joint ...
 SNAP_ANGLE_RAD = math.radians(10)  #: ... and this parallel to it is snapped onto the joint
-#: The door must reach this share of the demonstrated sweep.
+#: The door must reach this share of the demonstrated sweep ...
 REACHED = 0.9
+#: ... or this much, whichever is smaller: a fridge opened 60° is open.
+OPEN_ENOUGH_RAD = math.radians(60.0)
 STOP_MARGIN_RAD = math.radians(2.0)  #: stay this far from a joint stop [rad]
 
 
@@ -42,18 +52,34 @@ class ArcBehaviour(TaskBehaviour):
         center, axis, sign = hinge_on_site(art, s.center, s.hinge_axis)
         value = ctx.world().articulations[name].value
         lo, hi = art.range
-        target = float(np.clip(value + sign * s.angle, lo + STOP_MARGIN_RAD, hi - STOP_MARGIN_RAD))
-        self.outcome = ArticulationAim(name, value, target)
-        turn_handle(ctx, side, name, center, axis, target, f"turn {name}", self.progress)
+        asked = value + sign * s.angle
+        target = float(np.clip(asked, lo + STOP_MARGIN_RAD, hi - STOP_MARGIN_RAD))
+        if abs(target - asked) > math.radians(0.5):
+            ctx.retargeted.append(
+                Retargeted("RV-RV", math.degrees(abs(s.angle)), math.degrees(abs(target - value)), "deg",
+                           f"the {name} stops at {math.degrees(hi if asked > hi else lo):.0f}°").as_dict()
+            )
+        # the aim keeps the demonstrated sweep: the postcondition judges against what was shown
+        self.outcome = ArticulationAim(name, value, value + sign * s.angle)
+        turn_handle(ctx, side, name, center, axis, target, f"turn {name}", self.progress, task="RV-RV", demonstrated=s.angle)
 
 
 def behaviour(task: Any, context: Any) -> ArcBehaviour:
     return ArcBehaviour(task, context)
 
 
+def required_sweep(demonstrated_rad: float) -> float:
+    """The sweep that counts as done [rad]: 60°, or 90 % of the demonstrated one, whichever is smaller."""
+    return min(OPEN_ENOUGH_RAD, REACHED * abs(demonstrated_rad))
+
+
 def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
-    """Still RV, and the door swept at least 90 % of the demonstrated angle."""
+    """Still RV, and the door swept at least 60° or 90 % of the demonstrated angle, whichever
+    is smaller (in the demonstrated sense)."""
     if not isinstance(outcome, ArticulationAim) or outcome.name not in world.articulations:
         return Check(False, "the door did not turn")
     value = world.articulations[outcome.name].value
-    return Check(outcome.share_reached(value) >= REACHED, f"{outcome.name} at {math.degrees(value):.0f}° (target {math.degrees(outcome.target):.0f}°)")
+    want = outcome.target - outcome.start
+    swept = (value - outcome.start) * (1.0 if want >= 0 else -1.0)
+    need = required_sweep(want)
+    return Check(swept >= need - 1e-6, f"{outcome.name} at {math.degrees(value):.0f}°: swept {math.degrees(swept):.0f}° of {math.degrees(abs(want)):.0f}° shown (needs {math.degrees(need):.0f}°)")
