@@ -161,6 +161,9 @@ class MujocoBackend:
             d.qpos[self._jq[n]] = d.ctrl[a]
         self._closure = {"right": 0.0, "left": 0.0}
         self._reset_base()
+        if self.mount == "mobile":  # the scene may start the robot off its mount: hold it there
+            self._base_target = d.qpos[self._base_q].copy()
+            d.ctrl[self._base_act] = self._base_target
         mujoco.mj_forward(m, d)
         for _ in range(int(round(self.settle_time / m.opt.timestep))):
             mujoco.mj_step(m, d)

@@ -5,6 +5,7 @@
     {-} <instruction>                          operations in order
         {-} operation 0: pick-carry-place cup
             --> precondition: cup in table-top, right hand free
+            --> stance                         (mobile mount: choose where to stand, walk there)
             --> grasp                          (task plugin's behaviour)
             --> grasp done?                    (task plugin's postcondition)
             -^- holding cup                    (guard: contact read from the world)
@@ -27,6 +28,7 @@ from typing import Any
 import py_trees
 
 from lfo_bt.decoder.guards import Condition, HoldingGuard
+from lfo_bt.decoder.stance import StanceBehaviour
 from lfo_bt.errors import BadInput
 from lfo_bt.model.taskmodel import TaskModelDocument
 from lfo_bt.plugins import Registry, get_registry
@@ -88,9 +90,12 @@ def build_tree(doc: TaskModelDocument, context: Any, registry: Registry | None =
         )
         grasp_node = _behaviour(registry, grasp, context, f"operations[{i}].tasks[0]")
         release_node = _behaviour(registry, release, context, f"operations[{i}].tasks[{len(op.tasks) - 1}]")
+        # a walking robot first picks where to stand for the whole operation
+        stance = [StanceBehaviour(op, context, i)] if getattr(getattr(context, "primitives", None), "mount", "fixed") == "mobile" else []
         seq.add_children(
             [
                 pre,
+                *stance,
                 grasp_node,
                 _postcondition(registry, grasp, grasp_node, context, "grasp"),
                 guard,

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 from typing import Any
 
 import mujoco
@@ -17,7 +18,7 @@ import mujoco
 from lfo_bt import hookimpl
 from lfo_bt.model.environment import EnvironmentModel
 from lfo_bt.scene import BuiltScene
-from scenes.g1 import build_g1_spec
+from scenes.g1 import BASE_JOINTS, build_g1_spec
 from scenes.kitchen.furniture import add_kitchen
 from scenes.kitchen.layout import KitchenLayout, environment_model, sample_layout
 
@@ -43,20 +44,39 @@ def build_kitchen(seed: int | None = None, randomize: bool = False, timestep: fl
 
 
 class KitchenScene:
-    """The kitchen as a :class:`lfo_bt.scene.Scene`."""
+    """The kitchen as a :class:`lfo_bt.scene.Scene`.
+
+    ``layout`` overrides fields of every sampled :class:`KitchenLayout` (e.g.
+    ``KitchenScene(cabinet_offset=(0.08, 0, 0), robot_start=(0, 0, 0.26))`` in a user's scene
+    file): a kitchen arranged differently, for tests and for a user's own kitchen.
+    """
 
     name = "kitchen"
 
+    def __init__(self, **layout: Any):
+        self.overrides = layout
+
+    def layout(self, seed: int | None = None, randomize: bool = False) -> KitchenLayout:
+        lay = sample_layout(seed, randomize)
+        return replace(lay, **self.overrides) if self.overrides else lay
+
     def environment(self, seed: int | None = None, randomize: bool = False) -> EnvironmentModel:
-        return environment_model(sample_layout(seed, randomize))
+        return environment_model(self.layout(seed, randomize))
 
     def build(self, seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed") -> BuiltScene:
-        return build_kitchen(seed, randomize, timestep, mount)
+        t0 = time.perf_counter()
+        layout = self.layout(seed, randomize)
+        env = environment_model(layout)
+        spec = build_g1_spec(env.robot.base_position, env.robot.base_quaternion, timestep=timestep, mount=mount)
+        spec.modelname = "lfo_bt_kitchen"
+        add_kitchen(spec, layout)
+        model = spec.compile()
+        return BuiltScene("kitchen", spec, model, layout, env, time.perf_counter() - t0)
 
     def reset(self, model: Any, data: Any, seed: int | None = None, randomize: bool = False) -> tuple[EnvironmentModel, KitchenLayout]:
         """Furniture offsets (static bodies' ``body_pos``), then ``mj_resetData``, then the cup and
         the sponge on their free joints."""
-        layout = sample_layout(seed, randomize)
+        layout = self.layout(seed, randomize)
         offsets = {
             "table": layout.table_offset,
             "shelf": tuple(a + b for a, b in zip(layout.table_offset, layout.shelf_offset)),
@@ -70,6 +90,10 @@ class KitchenScene:
             qa = int(model.jnt_qposadr[model.body(name).jntadr[0]])
             data.qpos[qa:qa + 3] = p
             data.qpos[qa + 3:qa + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+        # a walking robot starts where the layout says: its base joints carry it there
+        if all(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) >= 0 for n in BASE_JOINTS):
+            for n, v in zip(BASE_JOINTS, layout.robot_start):
+                data.qpos[model.jnt_qposadr[model.joint(n).id]] = v
         return environment_model(layout), layout
 
 

@@ -118,6 +118,10 @@ class KitchenLayout:
     table_offset: Vec3 = (0.0, 0.0, 0.0)
     shelf_offset: Vec3 = (0.0, 0.0, 0.0)
     cabinet_offset: Vec3 = (0.0, 0.0, 0.0)  # moves cabinet, drawer and fridge together
+    #: where the robot starts, relative to its mount: (x [m], y [m], yaw [rad]) in the mount's
+    #: frame.  Only a mobile mount can start elsewhere (its base joints carry it); a fixed
+    #: stand stays at the mount.
+    robot_start: tuple[float, float, float] = (0.0, 0.0, 0.0)
     seed: int | None = None
     meta: dict = field(default_factory=dict, compare=False)
 
