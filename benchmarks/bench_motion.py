@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import statistics
 import subprocess
 import sys
@@ -116,6 +117,41 @@ def main() -> int:
     solve_ik(kin, [path_targets[0]], pst, q_start=zero)
     k = iter(path_targets[1:] * 10)
     rows["IK solve, warm-started along a 2 mm-step path [s]"] = stats(timed(lambda: solve_ik(kin, [next(k)], pst), reps, 3))
+
+    # whole-body IK on the mobile mount: base + waist + arm in one problem, per waypoint
+    # along a path (the base heavily weighted), and along a door arc where it must step
+    from lfo_bt.motion.ik import WholeBodyIK as _WB
+    from lfo_bt.motion.primitives import arc_poses, path_ik_options
+
+    kin_m = load_kinematics(mount="mobile")
+    kin_m.set_T_world_base(pose_matrix([0.0, 0.0, 0.793]))
+    wb = _WB(kinematics=kin_m, options=path_ik_options(move_base=True))
+    wb.set_q(zero)
+    per_wp: list[float] = []
+    for rep in range(2 if args.quick else 5):
+        wb.set_q(zero)
+        kin_m.set_base_q([0.0, 0.0, 0.0])
+        t0 = time.perf_counter()
+        wb.solve_path([[t] for t in path_targets[:100]], pst)
+        per_wp.append((time.perf_counter() - t0) / 100)
+    rows["whole-body IK (base+waist+arm) per waypoint, 2 mm path [s]"] = stats(per_wp)
+    # a door arc: the hand on a bar 0.36 m from a hinge in front-right, swept 90°
+    from lfo_bt.motion.ik import GRASP_POINT_BAR
+
+    hinge = np.array([0.50, -0.09, 1.13])
+    T0 = pose_matrix([0.40, -0.44, 1.13], [0.7071, 0.0, 0.0, -0.7071])
+    arc = arc_poses(T0, hinge, [0.0, 0.0, -1.0], math.radians(90), step=0.01)[1:]
+    arc_wp: list[float] = []
+    reached: list[int] = []
+    for rep in range(2 if args.quick else 4):
+        wb.set_q(zero)
+        kin_m.set_base_q([0.0, 0.0, 0.0])
+        t0 = time.perf_counter()
+        Qa, stop = wb.solve_path_prefix([[HandTarget.from_pose("right", T, GRASP_POINT_BAR["right"])] for T in arc], max_joint_step=0.35)
+        arc_wp.append((time.perf_counter() - t0) / max(1, len(Qa)))
+        reached.append(len(Qa))
+    rows["whole-body IK per waypoint, 90° door arc [s]"] = stats(arc_wp)
+    figures["door arc waypoints reached (of %d)" % len(arc)] = min(reached)
 
     # toppra on a 100-waypoint IK path
     from lfo_bt.motion.ik import WholeBodyIK

@@ -15,7 +15,11 @@ script's IK/ruckig work in that tick), median and p95 [ms]; real-time factor wit
 off; executed motion duration over toppra's time-optimal duration for the same path and
 limits, per planned motion (median and max).
 
-Usage: ``python benchmarks/bench_run.py [--seeds 20] [--jobs 2] [--only cup,fridge] [--json]``;
+Launch time: wall time from spawning ``lfo-bt run`` (the cup example) to the first motion
+command the backend receives (a joint target or a base command), median of
+``--launch-runs`` fresh processes.
+
+Usage: ``python benchmarks/bench_run.py [--seeds 20] [--jobs 2] [--only cup,fridge] [--mount mobile|fixed] [--launch-runs 3] [--json]``;
 with ``--json`` the last line of output is one JSON object of named figures.
 """
 
@@ -80,12 +84,44 @@ CASES = {
 }
 
 
-def run_one(example: Path, seed: int, workdir: Path) -> dict:
+def run_one(example: Path, seed: int, workdir: Path, mount: str = "mobile") -> dict:
     report = workdir / f"{example.stem}-{seed}.json"
-    cmd = [sys.executable, "-m", "lfo_bt", "run", str(example), "--randomize", "--seed", str(seed), "--report", str(report), "--display", "quiet"]
+    cmd = [sys.executable, "-m", "lfo_bt", "run", str(example), "--randomize", "--seed", str(seed), "--report", str(report),
+           "--display", "quiet", "--mount", mount]
     p = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "MUJOCO_GL": "egl"})
     r = json.loads(report.read_text()) if report.exists() else None
     return {"seed": seed, "rc": p.returncode, "report": r, "stderr": p.stderr[-400:]}
+
+
+_PROBE = r"""
+import sys, time
+import plugins.mujoco_backend as mb
+sent = []
+def first(orig):
+    def wrapped(self, *a, **k):
+        if not sent:
+            sent.append(time.time())
+            print("FIRST_COMMAND", sent[0], flush=True)
+        return orig(self, *a, **k)
+    return wrapped
+mb.MujocoBackend.set_joint_targets = first(mb.MujocoBackend.set_joint_targets)
+mb.MujocoBackend.set_base_velocity = first(mb.MujocoBackend.set_base_velocity)
+from lfo_bt.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def launch_to_first_command(example: Path, mount: str) -> float:
+    """Seconds from spawning a fresh ``lfo-bt run`` to its first motion command [s]."""
+    import time
+
+    t0 = time.time()
+    p = subprocess.run([sys.executable, "-c", _PROBE, "run", str(example), "--display", "quiet", "--mount", mount, "--max-time", "3"],
+                       capture_output=True, text=True, env={**os.environ, "MUJOCO_GL": "egl"}, cwd=ROOT)
+    for line in p.stdout.splitlines():
+        if line.startswith("FIRST_COMMAND"):
+            return float(line.split()[1]) - t0
+    raise RuntimeError(f"no motion command seen: {p.stderr[-400:]}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -93,6 +129,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=20, help="seeds 1..N per example (default 20)")
     ap.add_argument("--jobs", type=int, default=2, help="runs in parallel (default 2)")
     ap.add_argument("--only", default=",".join(CASES), help=f"comma-separated subset of {','.join(CASES)}")
+    ap.add_argument("--mount", choices=["mobile", "fixed"], default="mobile", help="robot mount (default mobile)")
+    ap.add_argument("--launch-runs", type=int, default=3, help="fresh processes timed from launch to the first motion command (0: skip)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     names = [n for n in args.only.split(",") if n]
@@ -108,7 +146,7 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(args.jobs) as pool:
         for name in names:
             file, judge = CASES[name]
-            runs = list(pool.map(lambda s: run_one(EXAMPLES / file, s, Path(tmp)), range(1, args.seeds + 1)))
+            runs = list(pool.map(lambda s: run_one(EXAMPLES / file, s, Path(tmp), args.mount), range(1, args.seeds + 1)))
             ok = exit0 = 0
             sims, walls = [], []
             for run in runs:
@@ -134,7 +172,12 @@ def main(argv: list[str] | None = None) -> int:
             figures[f"{name}_success_rate"] = ok / n if n else 0.0
             figures[f"{name}_exit0_rate"] = exit0 / n if n else 0.0
             figures[f"{name}_rtf_median"] = statistics.median(rtfs.get(name, [0]))
+    if args.launch_runs:
+        launch = [launch_to_first_command(EXAMPLES / CASES["cup"][0], args.mount) for _ in range(args.launch_runs)]
+        figures["launch_to_first_command_s_median"] = statistics.median(launch)
+        figures["launch_to_first_command_s_max"] = max(launch)
     print()
+    print(f"mount: {args.mount}; seeds 1..{args.seeds}, --randomize")
     print(f"{'example':<14}{'runs':>5}{'exit 0':>8}{'success':>9}{'sim s':>8}{'wall s':>8}{'RTF':>6}")
     for name, n, e0, ok, sim, wall, rtf in rows:
         print(f"{name:<14}{n:>5}{e0:>8}{ok:>6}/{n:<2}{sim:>8.1f}{wall:>8.1f}{rtf:>6.1f}")
@@ -146,6 +189,8 @@ def main(argv: list[str] | None = None) -> int:
         figures["executed_over_toppra_max"] = max(ratios)
     print()
     print(f"engine overhead per control cycle (median over runs of the per-run median): {figures.get('tick_ms_median', 0):.3f} ms")
+    if "launch_to_first_command_s_median" in figures:
+        print(f"launch → first motion command: median {figures['launch_to_first_command_s_median']:.2f} s, max {figures['launch_to_first_command_s_max']:.2f} s ({args.launch_runs} runs)")
     print(f"executed / toppra duration per motion: median {figures.get('executed_over_toppra_median', 0):.3f}, max {figures.get('executed_over_toppra_max', 0):.3f}")
     if args.json:
         print(json.dumps({k: round(v, 4) for k, v in figures.items()}))

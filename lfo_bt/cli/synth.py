@@ -16,18 +16,36 @@ from lfo_bt.fileio import atomic_write
 __all__ = ["register", "run"]
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:
-    from lfo_bt.synth import OPERATIONS
-    from lfo_bt.synth.noise import NOISE_LEVELS
+class _LazyChoices:
+    """argparse choices read from a module only when this verb's arguments are parsed: the
+    demonstrator imports scipy.optimize, and every ``lfo-bt`` launch builds every verb's
+    parser (profiled: a third of ``lfo-bt run``'s launch went here)."""
 
+    def __init__(self, module: str, name: str):
+        self.module, self.name = module, name
+
+    def _names(self) -> list[str]:
+        import importlib
+
+        return list(getattr(importlib.import_module(self.module), self.name))
+
+    def __contains__(self, x: object) -> bool:
+        return x in self._names()
+
+    def __iter__(self):
+        return iter(self._names())
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("synth", help="synthesize a demonstration with ground truth", description=__doc__,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("operation", choices=list(OPERATIONS), metavar="OPERATION",
-                   help=f"one of: {', '.join(OPERATIONS)}")
+    p.add_argument("operation", choices=_LazyChoices("lfo_bt.synth", "OPERATIONS"), metavar="OPERATION",
+                   help="a synthetic operation, e.g. pick-carry-place-cup, open-fridge-door (a wrong name lists them all)")
     p.add_argument("--seed", type=int, default=0, help="random seed (person, timing, placement, noise)")
     p.add_argument("-o", "--output", required=True, help="recording to write (Azure Kinect JSON)")
     p.add_argument("--truth", help="ground truth to write (JSON)")
-    p.add_argument("--noise", default="nominal", choices=list(NOISE_LEVELS), help="body-tracker noise (default nominal)")
+    p.add_argument("--noise", default="nominal", choices=_LazyChoices("lfo_bt.synth.noise", "NOISE_LEVELS"), metavar="LEVEL",
+                   help="body-tracker noise: none, nominal or high (default nominal)")
     p.add_argument("--scene", default="kitchen", help="scene name or environment.json path (default kitchen)")
     p.add_argument("--duration", type=float, default=None, metavar="S", help="pad the clip to this length [s]")
     p.set_defaults(func=run)
