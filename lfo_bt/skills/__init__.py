@@ -9,6 +9,8 @@ internals (``lfo_bt.decoder.*``, ``lfo_bt.motion.*``, ``lfo_bt.encoder.*``).
   rail until the joint reads its target, guarded against a part that does not follow.
 * **Force regulation** (:mod:`lfo_bt.skills.force`): slide under an admittance-regulated force.
 * **Encoding** (:mod:`lfo_bt.skills.encoding`): segments, fits, force directions, fit scores.
+* **Retargeting**: :class:`Retargeted` — append ``.as_dict()`` to ``context.retargeted`` when a
+  task executes less than was demonstrated (``report.retargeted``).
 * **Motion** helpers for tool paths: :func:`line_poses`, :func:`arc_poses`,
   :func:`waypoint_poses`, :func:`rotation_about`.
 
@@ -22,6 +24,7 @@ from lfo_bt.errors import PlanningError, TaskFailure
 from lfo_bt.model.skills import SkillParameters, UnitVec3
 from lfo_bt.model.states import ContactState
 from lfo_bt.motion.primitives import arc_poses, line_poses, rotation_about, waypoint_poses
+from lfo_bt.motion.retarget import Retargeted
 from lfo_bt.skills.articulation import ArticulationAim, articulation_feedback, drive_handle, held_articulation, slide_handle, turn_handle
 from lfo_bt.skills.contact import CONTACT_FORCE_N, SurfaceContact, move_until_contact, surface_force
 from lfo_bt.skills.force import ForceTrace, regulated_slide
@@ -54,6 +57,8 @@ __all__ = [
     "move_until_contact",
     "surface_force",
     "CONTACT_FORCE_N",
+    # retargeting (report.retargeted)
+    "Retargeted",
     # articulations
     "ArticulationAim",
     "held_articulation",

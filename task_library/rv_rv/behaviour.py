@@ -15,8 +15,7 @@ from typing import Any
 import numpy as np
 
 from lfo_bt.model.environment import Articulation
-from lfo_bt.motion.retarget import Retargeted
-from lfo_bt.skills import ArticulationAim, Check, TaskBehaviour, held_articulation, turn_handle
+from lfo_bt.skills import ArticulationAim, Check, Retargeted, TaskBehaviour, held_articulation, turn_handle
 
 SNAP_DISTANCE_M = 0.05  #: a taught hinge this near the scene's joint ...
 SNAP_ANGLE_RAD = math.radians(10)  #: ... and this parallel to it is snapped onto the joint
