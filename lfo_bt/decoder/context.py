@@ -193,7 +193,9 @@ class DecoderContext:
         new path joins the previous one without a step.  ``orientation="upright"``
         constrains only the palm's spread axis to its current world direction — a held cup
         stays upright while the yaw about the vertical is left to the IK (a cylinder does
-        not care, and a fixed yaw over a long carry runs the wrist into its limits).
+        not care, and a fixed yaw over a long carry runs the wrist into its limits);
+        ``orientation="bar"`` leaves the roll about a held bar handle (the palm's z) free
+        within ±30° (:meth:`lfo_bt.motion.ik.HandTarget.bar`).
         ``tolerance`` [m]: the IK's position tolerance per sample, millimetres at contact,
         looser in free space.  On a mobile mount the planar base is in the IK (heavily
         weighted: it moves only when the arm alone cannot reach), unless ``move_base`` is
@@ -235,6 +237,8 @@ class DecoderContext:
         if orientation == "upright":
             up = self.tool_pose(side, p_palm_tool)[:3, 2]
             wps = [[HandTarget(side, T[:3, 3], "axis", axis_palm=np.array([0.0, 0.0, 1.0]), axis_world=up, p_palm_tool=tuple(p_palm_tool))] for T in poses]
+        elif orientation == "bar":  # a held bar handle: the roll about the bar is free within ±30°
+            wps = [[HandTarget.bar(side, T, p_palm_tool)] for T in poses]
         else:
             wps = [[HandTarget.from_pose(side, T, p_palm_tool)] for T in poses]
         Q, stop = ik.solve_path_prefix(wps, postures, max_joint_step=0.35, options=opts, base_goals=base_goals)

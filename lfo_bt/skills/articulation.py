@@ -160,7 +160,8 @@ def turn_handle(ctx: DecoderContext, side: str, name: str, center: Sequence[floa
     kin = ctx.primitives.ik.kin
     edges = [T[:3, 3] for T in poses]  # the handle, near the free edge, stands for the panel's end
     goals = lambda i, base: step_away_goal(kin, idle, center, axis, edges[i])  # noqa: E731
-    Q, stop = ctx.plan_reachable(side, poses, point, what=what, tolerance=DRIVE_TOLERANCE_M, base_weight=DOOR_BASE_WEIGHT, base_goals=goals)
+    Q, stop = ctx.plan_reachable(side, poses, point, what=what, orientation="bar", tolerance=DRIVE_TOLERANCE_M,
+                                 base_weight=DOOR_BASE_WEIGHT, base_goals=goals)
     why = f"out of reach: {stop[1]}" if stop is not None else ""
     # Q[0] is the start; Q[i] reaches poses[i-1]
     safe = swept_panel_clearance(kin, Q[1:], ctx.path_joints(Q), idle, center, axis, edges)
