@@ -65,9 +65,17 @@ def test_unreachable_target_exits_1(tmp_path):
     f = tmp_path / "far.json"
     f.write_text(json.dumps(doc))
     report = tmp_path / "r.json"
-    p = subprocess.run([sys.executable, "-m", "lfo_bt", "run", str(f), "--report", str(report), "--display", "lines"], capture_output=True, text=True, timeout=600)
+    p = subprocess.run([sys.executable, "-m", "lfo_bt", "run", str(f), "--report", str(report), "--display", "lines", "--mount", "fixed"],
+                       capture_output=True, text=True, timeout=600)
     assert p.returncode == 1, p.stdout[-1500:]
     r = json.loads(report.read_text())
     assert r["outcome"] == "failure" and "NC-NC" in r["reason"] and "no motion" in r["reason"]
     assert r["safety"]["max_limit_violation_rad"] < 0.02
     assert "FAILURE: NC-NC" in p.stdout
+    # a walking robot finds no place to stand for it, and says so before anything moves
+    p = subprocess.run([sys.executable, "-m", "lfo_bt", "run", str(f), "--report", str(report), "--display", "lines", "--mount", "mobile"],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 1, p.stdout[-1500:]
+    r = json.loads(report.read_text())
+    assert "stance" in r["reason"] and "no stance reaches the whole operation" in r["reason"]
+    assert r["timing"]["sim_time"] < 1.0
