@@ -25,22 +25,37 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=None, help="seed of the scene's randomization")
     p.add_argument("--randomize", action="store_true", help="randomize object start poses and furniture offsets")
     p.add_argument(
-        "--mount", choices=["mobile", "fixed"], default="mobile",
-        help="the robot on its planar walking base (default) or bolted to a stand; see docs/mobile-base.md",
+        "--mount", choices=["mobile", "fixed"], default=None,
+        help="the robot on its planar walking base (default, where the backend has one) or bolted to a stand; see docs/mobile-base.md",
     )
     p.add_argument("--report", metavar="FILE", help="write a JSON report (outcome, reason, nodes, final world state)")
     p.add_argument("--video", metavar="FILE", help="render the run offscreen to an MP4")
     p.add_argument("--force", type=float, metavar="N", help="override every task's force magnitude [N]")
     p.add_argument("--viewer", action="store_true", help="watch in the MuJoCo viewer (needs a display), at real time")
+    p.add_argument("--posture-weight", type=float, default=0.1, metavar="W",
+                   help="weight of the demonstrated arm posture in the IK (0: ignore it; default 0.1)")
     p.add_argument("--max-time", type=float, default=120.0, metavar="S", help="give up after S seconds of robot time")
     p.add_argument("--display", choices=["auto", "live", "lines", "quiet"], default="auto", help="tree display (auto: live on a TTY)")
     p.set_defaults(func=run)
+
+
+def _takes(factory, name: str) -> bool:
+    """Whether a backend factory accepts the keyword ``name`` (explicitly or through ``**kw``)."""
+    import inspect
+
+    try:
+        params = inspect.signature(factory).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    return any(p.name == name or p.kind is inspect.Parameter.VAR_KEYWORD for p in params)
 
 
 def run(args: argparse.Namespace) -> int:
     doc = load_task_model(args.file)
     if args.force is not None and not (0.0 <= args.force <= 200.0):
         raise BadInput("--force", f"{args.force} N is outside 0..200 N")
+    if not (0.0 <= args.posture_weight <= 10.0):
+        raise BadInput("--posture-weight", f"{args.posture_weight} is outside 0..10")
     if args.viewer and not os.environ.get("DISPLAY") and sys.platform.startswith("linux"):
         raise BadInput("--viewer", "no display (DISPLAY is not set); use --video FILE to render offscreen")
     for flag in ("report", "video"):
@@ -48,29 +63,25 @@ def run(args: argparse.Namespace) -> int:
         if path and not os.path.isdir(os.path.dirname(os.path.abspath(path))):
             raise BadInput(f"--{flag}", f"directory of {path!r} does not exist")
     factory = get_registry().backend(args.backend)
-    backend = factory(args.scene, seed=args.seed, randomize=args.randomize, mount=args.mount)
+    options = {"viewer": True} if args.viewer else {}  # a backend that has no viewer refuses the option
+    if args.mount is not None or _takes(factory, "mount"):  # a backend without mounts (the fake one) keeps its own robot
+        options["mount"] = args.mount or "mobile"
+    try:
+        backend = factory(args.scene, seed=args.seed, randomize=args.randomize, **options)
+    except TypeError as exc:
+        raise BadInput("--viewer" if args.viewer else "--mount", f"the {args.backend} backend does not take {sorted(options)} ({exc})") from None
+    args.mount = getattr(backend, "mount", options.get("mount", "fixed"))
     from lfo_bt.decoder import execute
     from lfo_bt.decoder.report import write_report
 
-    viewer = None
     try:
         if args.video:
             backend.start_recording(args.video)
-        on_cycle = None
-        if args.viewer:
-            import mujoco.viewer
-
-            viewer = mujoco.viewer.launch_passive(backend.model, backend.data)
-            on_cycle = lambda ctx: viewer.sync()  # noqa: E731
-        ex = execute(
-            doc, backend, force=args.force, display=args.display, max_time=args.max_time,
-            realtime=args.viewer, on_cycle=on_cycle, source=args.file,
-        )
+        ex = execute(doc, backend, force=args.force, display=args.display, max_time=args.max_time,
+                     realtime=args.viewer, source=args.file, posture_weight=args.posture_weight)
         if args.video:
             backend.stop_recording()
     finally:
-        if viewer is not None:
-            viewer.close()
         backend.close()
     if args.report:
         ex.report.update(task_model=args.file, scene=args.scene, mount=args.mount, seed=args.seed, randomize=args.randomize, force_override=args.force)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -20,9 +20,10 @@ from lfo_bt.backend import Backend, WorldState
 from lfo_bt.errors import PlanningError, TaskFailure
 from lfo_bt.model.posture import PostureSequence
 from lfo_bt.motion.ik import PostureTarget
-from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, limits_arrays
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, limits_arrays, load_kinematics
 from lfo_bt.motion.online import stop_trajectory
 from lfo_bt.decoder.bridge import LockStep, SteppedBackend
+from lfo_bt.decoder.posture_watch import PostureWatch
 from lfo_bt.motion.ik import HandTarget
 from lfo_bt.motion.primitives import Guard, PrimitiveResult, Primitives
 from lfo_bt.tasks import Check
@@ -61,6 +62,7 @@ class DecoderContext:
         velocity_scale: float = 0.5,
         acceleration_scale: float = 0.5,
         posture_weight: float = 0.1,
+        on_cycle: Callable[[DecoderContext], None] | None = None,
     ):
         self.backend = backend
         self.environment = backend.environment
@@ -69,6 +71,11 @@ class DecoderContext:
         self.velocity_scale = velocity_scale
         self.acceleration_scale = acceleration_scale
         self.posture_weight = posture_weight  #: scale of the demonstrated posture's IK weight
+        self.on_cycle = on_cycle  #: called after every control period (a disturbance in a test, a viewer's sync)
+        #: how closely the manipulating arm takes the demonstrated posture (``report.posture``);
+        #: its own kinematics instance, so measuring never disturbs the planner's
+        self.posture_watch = PostureWatch(load_kinematics(with_collisions=False))
+        self.posture_targeted: dict[str, bool] = {}  #: node label → the planner was given the demonstrated posture
         self.running: LockStep | None = None  #: the behaviour script being stepped now
         #: the backend as scripts see it: ``step()`` waits for the tree's next tick
         self.robot = SteppedBackend(backend, lambda: self.running, self.world, self.command_joints, self.command_hand)
@@ -104,15 +111,15 @@ class DecoderContext:
         """Advance the backend one control period (the tree's side of the cycle), and watch
         the measured joints against their limits."""
         self._world = None
-        if hasattr(self.backend, "advance"):
-            self.backend.advance(1)
-        else:
-            self.backend.step(1)
+        self.backend.advance(1)
         q = self.world().q(CONTROLLED_JOINTS)
         over = np.maximum(self._lim["lower"] - q, q - self._lim["upper"])
         k = int(np.argmax(over))
         if over[k] > self.max_limit_violation:
             self.max_limit_violation, self.worst_joint = float(over[k]), CONTROLLED_JOINTS[k]
+        self.posture_watch.sample(self.world())
+        if self.on_cycle is not None:
+            self.on_cycle(self)
 
     # --- commands -------------------------------------------------------------------------
     def command_joints(self, q: Mapping[str, float]) -> None:
@@ -282,6 +289,8 @@ class DecoderContext:
             postures = self.posture_targets(task.posture, side, len(path), task.t_end) if task is not None else []
         try:
             Q = self.plan(side, path, p_palm_tool, postures, what=what, **plan_kw)
+            if postures and self.running is not None and self.posture_weight > 0:
+                self.posture_targeted[self.running.name] = True
         except PlanningError as exc:
             if not postures:
                 raise
@@ -309,7 +318,7 @@ class DecoderContext:
                 return o.body
         for a in self.environment.articulations:
             if a.name == name:
-                return getattr(a, "body", None) or a.name.replace("-", "_")
+                return a.body or a.name.replace("-", "_")
         known = [o.name for o in self.environment.objects] + [a.name for a in self.environment.articulations]
         raise TaskFailure(f"no object or articulation {name!r} in scene {self.environment.scene!r}; known: {', '.join(known)}")
 

@@ -10,12 +10,21 @@ it safely goes and reported under ``report.retargeted``.
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
 from lfo_bt.model.environment import Articulation
-from lfo_bt.skills import ArticulationAim, Check, Retargeted, TaskBehaviour, held_articulation, turn_handle
+from lfo_bt.skills import (
+    ArticulationAim,
+    Check,
+    Retargeted,
+    DecoderContext,
+    Task,
+    TaskBehaviour,
+    WorldState,
+    held_articulation,
+    turn_handle,
+)
 
 SNAP_DISTANCE_M = 0.05  #: a taught hinge this near the scene's joint ...
 SNAP_ANGLE_RAD = math.radians(10)  #: ... and this parallel to it is snapped onto the joint
@@ -63,7 +72,7 @@ class ArcBehaviour(TaskBehaviour):
         turn_handle(ctx, side, name, center, axis, target, f"turn {name}", self.progress, task="RV-RV", demonstrated=s.angle)
 
 
-def behaviour(task: Any, context: Any) -> ArcBehaviour:
+def behaviour(task: Task, context: DecoderContext) -> ArcBehaviour:
     return ArcBehaviour(task, context)
 
 
@@ -72,7 +81,7 @@ def required_sweep(demonstrated_rad: float) -> float:
     return min(OPEN_ENOUGH_RAD, REACHED * abs(demonstrated_rad))
 
 
-def postcondition(task: Any, world: Any, context: Any, outcome: Any = None) -> Check:
+def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
     """Still RV, and the door swept at least 60° or 90 % of the demonstrated angle, whichever
     is smaller (in the demonstrated sense)."""
     if not isinstance(outcome, ArticulationAim) or outcome.name not in world.articulations:
