@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from lfo_bt.decoder.behaviour import TaskBehaviour
+from lfo_bt.decoder.bridge import LockStep
 from lfo_bt.errors import TaskFailure
 from lfo_bt.motion.stance import choose_stance, walk_plan
 from lfo_bt.skills.grasping import grasp_point, handle_point
@@ -58,6 +59,13 @@ class StanceBehaviour(TaskBehaviour):
     def __init__(self, operation: Any, context: Any, index: int):
         super().__init__(operation, context, name="stance")
         self.index = index
+
+    def initialise(self) -> None:
+        """Start the script; not a task of the model, so no posture is watched."""
+        self.feedback_message = ""
+        self.outcome = None
+        self._ls = LockStep(self.run, self.name)
+        self.context.running = self._ls
 
     def run(self) -> None:
         ctx = self.context
