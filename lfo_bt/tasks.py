@@ -54,6 +54,11 @@ class TaskSpec:
     verbs: dict[str, tuple[tuple[str, ...], ...]] = field(default_factory=dict)
     control: str = "position"  #: position | force | hybrid | grasp (Sec. III-C)
     summary: str = ""
+    #: ``False``: the task needs no grasp (an open-hand push).  An operation of such tasks has
+    #: no grasp and no release; its skill model then names ``object``, ``hand`` and
+    #: ``location`` itself (the precondition reads them), and the tree guards it with a
+    #: contact condition (the object stays supported and upright) instead of the holding guard.
+    prehensile: bool = True
     #: What the task can act on — any of :data:`TARGET_KINDS` (``free``: a free object;
     #: ``revolute``/``prismatic``: an articulation of that kind).  Empty: anything.  The task
     #: detector drops a verb's candidate sequence whose tasks cannot act on the target the

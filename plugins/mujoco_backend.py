@@ -403,9 +403,9 @@ class MujocoBackend:
         self.close()
 
 
-def make_backend(scene: str = "kitchen", **options) -> MujocoBackend:
+def make_backend(scene: str = "kitchen", mount: str = "fixed", **options) -> MujocoBackend:
     """Backend factory: ``make_backend("kitchen", seed=3, randomize=True, mount="mobile")``."""
-    return MujocoBackend(scene, **options)
+    return MujocoBackend(scene, mount=mount, **options)
 
 
 @hookimpl

@@ -39,8 +39,8 @@ def preflight(doc: TaskModelDocument, env: EnvironmentModel, source: str = "task
             loc = getattr(t.skill, "location", None)
             if loc is not None and loc not in areas:
                 problems.append((f"operations[{i}].tasks[{j}].skill.location", f"no area {loc!r} in scene {env.scene!r}; areas: {', '.join(sorted(areas))}"))
-            obj = getattr(t.skill, "object", None) if t.type == "grasp" else None
-            if obj is not None and obj not in things:
+            obj = getattr(t.skill, "object", None)  # a grasp's, or a non-prehensile task's
+            if isinstance(obj, str) and obj not in things:
                 problems.append((f"operations[{i}].tasks[{j}].skill.object", f"no object {obj!r} in scene {env.scene!r}; objects: {', '.join(sorted(things))}"))
     if doc.scene and doc.scene != env.scene:
         problems.append(("scene", f"the model was taught in scene {doc.scene!r}, not {env.scene!r}"))
@@ -116,4 +116,7 @@ def execute(
         {"operation": i, "type": t.type, "skill": dict(describe(t.skill))}
         for i, op in enumerate(doc.operations) for t in op.tasks
     ]
+    backend_report = getattr(backend, "report", None)
+    if callable(backend_report):  # a hardware backend's link and safety figures
+        report["backend"] = backend_report()
     return Execution(result, report, context, monitor)

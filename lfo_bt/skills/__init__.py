@@ -25,12 +25,13 @@ from lfo_bt.errors import PlanningError, TaskFailure
 from lfo_bt.model.skills import SkillParameters, UnitVec3
 from lfo_bt.model.taskmodel import Task
 from lfo_bt.model.states import ContactState
+from lfo_bt.motion.ik import PALM_NORMAL
 from lfo_bt.motion.primitives import arc_poses, line_poses, rotation_about, waypoint_poses
 from lfo_bt.motion.retarget import Retargeted
 from lfo_bt.skills.articulation import ArticulationAim, articulation_feedback, drive_handle, held_articulation, slide_handle, turn_handle
 from lfo_bt.skills.contact import CONTACT_FORCE_N, SurfaceContact, move_until_contact, surface_force
 from lfo_bt.skills.force import ForceTrace, regulated_slide
-from lfo_bt.skills.grasping import HAND_TURN, GraspPlan, grasp_plan, grasp_point, handle_point, open_and_retreat, reach_and_grasp
+from lfo_bt.skills.grasping import HAND_TURN, Displacement, GraspPlan, where_is, grasp_plan, grasp_point, handle_point, open_and_retreat, reach_and_grasp
 from lfo_bt.tasks import TRANSITION_TRAVEL_M, Check, TaskPlugin, TaskSpec
 
 __all__ = [
@@ -56,6 +57,9 @@ __all__ = [
     "reach_and_grasp",
     "open_and_retreat",
     "HAND_TURN",
+    "PALM_NORMAL",
+    "Displacement",
+    "where_is",
     # contact moves
     "SurfaceContact",
     "move_until_contact",

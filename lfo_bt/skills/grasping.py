@@ -12,6 +12,7 @@ straight in (moving and rotating at once near an object swept the fingers throug
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from collections.abc import Callable
@@ -22,7 +23,7 @@ import numpy as np
 from lfo_bt.errors import PlanningError, TaskFailure
 from lfo_bt.motion.ik import GRASP_POINT_BAR, GRASP_POINT_CUP, PALM_NORMAL, HandTarget, PostureTarget
 from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, SEGMENT_POINT_FRAMES
-from lfo_bt.motion.primitives import rotation_about
+from lfo_bt.motion.primitives import line_poses, rotation_about
 
 if TYPE_CHECKING:
     from lfo_bt.decoder.context import DecoderContext
@@ -36,6 +37,8 @@ __all__ = [
     "reach_and_grasp",
     "open_and_retreat",
     "HAND_TURN",
+    "Displacement",
+    "where_is",
 ]
 
 Progress = Callable[[str], None]
@@ -47,14 +50,51 @@ MAX_REACH_YAW_RAD = 0.8  # [rad] hand yaw toward the target, from the shoulder
 
 
 @dataclass(frozen=True)
+class Displacement:
+    """How far a grasp or a release moved what the hand touched: a free object's position
+    [m, world] before and after, or an articulation's joint value [rad or m] (``before`` and
+    ``after`` then hold one number).  ``moved`` is the distance (a free object's, in 3-D) or
+    the joint value's change, in ``unit``."""
+
+    object: str
+    before: tuple[float, ...]
+    after: tuple[float, ...]
+    moved: float
+    unit: str  #: "m" | "rad"
+
+    def note(self) -> dict:
+        """The figures as they go into ``ctx.notes`` (and so into ``--report``)."""
+        return {"object": self.object, "moved": round(self.moved, 5), "unit": self.unit,
+                "before": [round(x, 5) for x in self.before], "after": [round(x, 5) for x in self.after]}
+
+
+def where_is(ctx: DecoderContext, obj: str) -> tuple[float, ...]:
+    """A free object's position [m], or an articulation's joint value [rad or m], now."""
+    w = ctx.world()
+    if ctx.is_articulation(obj):
+        return (float(w.articulations[obj].value),)
+    return tuple(float(x) for x in w.objects[obj].position)
+
+
+def _displacement(ctx: DecoderContext, obj: str, before: tuple[float, ...]) -> Displacement:
+    after = where_is(ctx, obj)
+    moved = float(np.linalg.norm(np.subtract(after, before)))
+    art = ctx.environment.articulation(obj) if ctx.is_articulation(obj) else None
+    unit = "m" if art is None or art.kind == "prismatic" else "rad"
+    return Displacement(obj, before, after, moved, unit)
+
+
+@dataclass(frozen=True)
 class GraspPlan:
-    """Where the tool point goes and how it gets there [world]."""
+    """Where the tool point goes and how it gets there [world]; after the grasp, how far
+    reaching and closing moved the object (``moved``)."""
 
     side: str
     body: str
     T_goal: np.ndarray  # 4×4 tool pose at the grasp
     p_palm_tool: tuple[float, float, float]
     approach: np.ndarray  # unit direction of the final straight motion
+    moved: Displacement | None = None
 
 
 #: Where a bar handle sits in the palm frame [m] (G1-NOTES; ``scenes.kitchen.scripted``).
@@ -67,13 +107,20 @@ HANDLE_APPROACH_M = 0.16  #: [m] straight approach to a handle along the fingers
 HANDLE_HEIGHT_M = (0.09, 0.52)  #: grasp a bar this far above its lower end [m], at most this share of its length
 
 
+#: Where the closed Dex3 hand holds a cup's centre, in the palm frame [m] (measured: the
+#: fingers pull a cup from :data:`GRASP_POINT_CUP` 3.1 cm along the fingers and 0.6 cm toward
+#: the palm as they close).  The hand reaches the cup with this point on its centre, so closing
+#: leaves a resting cup where it stands instead of dragging it into the palm.
+HELD_CUP_POINT: dict[str, tuple[float, float, float]] = {"right": (0.054, 0.0456, 0.0), "left": (0.054, -0.0456, 0.0)}
+
+
 def grasp_point(ctx: DecoderContext, side: str, obj: str) -> tuple[float, float, float]:
     """The palm-frame tool point that holds ``obj``: where it was grasped, else a handle's
-    bar or a cup-like body's centre."""
+    bar or where the closed hand holds a cup-like body's centre."""
     held = ctx.tool_points.get((side, obj))
     if held is not None:
         return held
-    return tuple(HANDLE_POINT[side] if ctx.is_articulation(obj) else GRASP_POINT_CUP[side])
+    return tuple(HANDLE_POINT[side] if ctx.is_articulation(obj) else HELD_CUP_POINT[side])
 
 
 def _shoulder_xy(ctx: DecoderContext, side: str) -> np.ndarray:
@@ -168,9 +215,12 @@ def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None
 
 def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda m: None) -> GraspPlan:
     """Open, reach the pre-grasp pose (via a point above it when coming from below),
-    approach straight in, close until the object is pinched and the fingers stall."""
+    approach straight in, close until the object is pinched and the fingers stall.  How far
+    all that moved the object (its position, or a handle's joint value, from before the
+    reach to the closed grip) is the returned plan's ``moved`` and ``ctx.notes["grasp"]``."""
     s = task.skill
     side = s.hand
+    before = where_is(ctx, s.object) if (ctx.is_articulation(s.object) or s.object in ctx.world().objects) else None
     area = ctx.environment.area(s.location)
     plan = grasp_plan(ctx, side, s.object, surface_z=area.center[2] - area.size[2] / 2)
     prims = ctx.primitives
@@ -222,10 +272,16 @@ def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda
         raise TaskFailure(r.reason)
     ctx.held[side] = s.object
     ctx.tool_points[(side, s.object)] = plan.p_palm_tool
+    R = ctx.tool_pose(side, (0.0, 0.0, 0.0))[:3, :3]
+    ctx.grasp_approaches[(side, s.object)] = tuple(float(x) for x in R.T @ plan.approach)
     ctx.active_hand = side
     ctx.grasp_positions[s.object] = np.asarray(ctx.world().objects[s.object].position if s.object in ctx.world().objects else plan.T_goal[:3, 3], float)
     progress(r.reason)
-    return plan
+    if before is None:
+        return plan
+    moved = _displacement(ctx, s.object, before)
+    ctx.notes.setdefault("grasp", []).append(moved.note())
+    return dataclasses.replace(plan, moved=moved)
 
 
 #: Off a released object: first this far along the palm normal, away from it [m] ...
@@ -235,14 +291,68 @@ RELEASE_BACK_M = 0.10  #: then back along the fingers [m]
 HANDLE_BACK_M = 0.05  #: off a handle: back along the fingers after the sideways step [m]
 HANDLE_STRAIGHT_BACK_M = 0.06  #: off a handle, the last way out: straight back [m]
 RELEASE_TIMEOUT_S = 1.5  #: the fingers must have left the object within this [s]
+#: A free object is let go while the hand backs out this far the way it came in [m], the
+#: fingers opening in step with the hand's measured travel: a closed Dex3 hand holds a cup
+#: in the wedge between thumb and palm, and opening in place squeezed it 1.1 cm out along
+#: the fingers (the release dragged what it let go of).
+OPEN_BACK_M = 0.03
+OPEN_SPEED = 0.15  #: share of the planner's limits while opening and backing out
 RETREAT_SPEED = 0.7  #: share of the planner's limits while retreating
 
 
-def open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float = RELEASE_BACK_M, progress: Progress = lambda m: None) -> None:
-    """Open the hand until it touches ``obj`` no more, then back out along the palm's x
-    axis (the way it came in) and up a little, keeping the palm level."""
+def open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float = RELEASE_BACK_M, progress: Progress = lambda m: None) -> Displacement:
+    """Open the hand until it touches ``obj`` no more, then retreat the way that frees the
+    fingers: a free object first along −palm normal (off its side; the open fingertips never
+    sweep back across it) and up a little, then back along the fingers; a handle sideways
+    off the bar, then back.  Returns how far letting go moved ``obj`` (its position, or the
+    joint value, before opening vs after the retreat), also in ``ctx.notes["release"]``."""
+    before = where_is(ctx, obj)
+    try:
+        _open_and_retreat(ctx, side, obj, retreat, progress)
+    finally:
+        moved = _displacement(ctx, obj, before)
+        ctx.notes.setdefault("release", []).append(moved.note())
+    return moved
+
+
+def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
+    """Open the hand while it backs out :data:`OPEN_BACK_M` the way that frees the fingers —
+    off a free object opposite to the way the hand came in to grasp it, off a drawer's handle
+    sideways (−palm normal: backing along the fingers drags a drawer with the thumb) — the closure
+    tied to the measured travel (a blocked arm keeps the hand closed; the plain release
+    after this opens it)."""
+    c0 = ctx.world().hands[side].closure
+    T0 = ctx.tool_pose(side, (0.0, 0.0, 0.0))
+    if ctx.is_articulation(obj):
+        if ctx.environment.articulation(obj).kind != "prismatic":
+            # a door's bar: opening while backing off sideways (with or without the arc's
+            # tangent projected out) moved the door more on some seeds and left the hand on
+            # the bar on one (benchmarks/bench_release.py): doors keep the plain release
+            return
+        # off a drawer's bar straight along −normal: 0.3 mm of drawer travel instead of 7.3 mm
+        back = -(T0[:3, :3] @ np.asarray(PALM_NORMAL[side], float))
+    else:
+        approach = ctx.grasp_approaches.get((side, obj))
+        if approach is None or abs(approach[2]) > 0.5:  # a flat object taken from above: lifting off would carry it
+            return
+        back = -(T0[:3, :3] @ np.asarray(approach, float))
+    T1 = T0.copy()
+    T1[:3, 3] += OPEN_BACK_M * back
+    start = np.asarray(ctx.world().palms[side][:3, 3], float)
+
+    def opening(w) -> None:
+        travel = float((np.asarray(w.palms[side][:3, 3]) - start) @ back)
+        ctx.command_hand(side, c0 * float(np.clip(1.0 - travel / OPEN_BACK_M, 0.0, 1.0)))
+        return None
+
+    Q = ctx.plan(side, line_poses(T0, T1, 0.002)[1:], (0.0, 0.0, 0.0), what="open, backing out", tolerance=0.002)
+    ctx.execute(Q, "open, backing out", guard=opening, speed=OPEN_SPEED, settle=0.1)
+
+
+def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, progress: Progress) -> None:
     body = ctx.body_of(obj)
     progress(f"letting go of {obj}")
+    _open_backing_out(ctx, side, obj)
     r = ctx.primitives.release(side, body, timeout=RELEASE_TIMEOUT_S)
     if not r and ctx.world().hands[side].thumb_and_finger(body):
         raise TaskFailure(r.reason)
