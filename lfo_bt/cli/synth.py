@@ -18,19 +18,38 @@ from lfo_bt.fileio import atomic_write
 __all__ = ["register", "run"]
 
 
+class _LazyChoices:
+    """argparse choices read from a module only when this verb's arguments are parsed."""
+
+    def __init__(self, module: str, name: str):
+        self.module, self.name = module, name
+
+    def _names(self) -> list[str]:
+        import importlib
+
+        return list(getattr(importlib.import_module(self.module), self.name))
+
+    def __contains__(self, x: object) -> bool:
+        return x in self._names()
+
+    def __iter__(self):
+        return iter(self._names())
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from lfo_bt.synth import OPERATIONS
-    from lfo_bt.synth.noise import NOISE_LEVELS
+    # no import of the demonstrator here: every ``lfo-bt`` launch builds every verb's parser,
+    # and the demonstrator brings scipy.optimize (0.5 s of ``lfo-bt run``'s launch, profiled)
+    NOISE_LEVELS = _LazyChoices("lfo_bt.synth.noise", "NOISE_LEVELS")
 
     p = subparsers.add_parser("synth", help="synthesize a demonstration with ground truth", description=__doc__,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("operation", nargs="?", metavar="OPERATION",
-                   help=f"built in: {', '.join(OPERATIONS)}; plus any an installed plugin adds (--list)")
+                   help="e.g. pick-carry-place-cup, open-fridge, open-drawer, wipe-table; --list gives every one, with who provides it")
     p.add_argument("--list", action="store_true", help="list every operation that can be synthesized, and who provides it")
     p.add_argument("--seed", type=int, default=0, help="random seed (person, timing, placement, noise)")
     p.add_argument("-o", "--output", help="recording to write (Azure Kinect JSON; required with OPERATION)")
     p.add_argument("--truth", help="ground truth to write (JSON)")
-    p.add_argument("--noise", default="nominal", choices=list(NOISE_LEVELS), help="body-tracker noise (default nominal)")
+    p.add_argument("--noise", default="nominal", choices=NOISE_LEVELS, metavar="LEVEL", help="body-tracker noise: none, nominal or high (default nominal)")
     p.add_argument("--scene", default="kitchen", help="scene name or environment.json path (default kitchen)")
     p.add_argument("--duration", type=float, default=None, metavar="S", help="pad the clip to this length [s]")
     p.set_defaults(func=run)
