@@ -42,6 +42,7 @@ import functools
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -60,6 +61,7 @@ __all__ = [
     "BODY_FRAME",
     "SEGMENT_POINT_FRAMES",
     "JointLimits",
+    "kinematics_urdf",
     "joint_limits",
     "limits_arrays",
     "RobotKinematics",
@@ -84,6 +86,11 @@ PALM_FRAME: Mapping[str, str] = ROBOT.palm_frame
 BODY_FRAME: str = ROBOT.body_frame
 #: Frames whose origins are the shoulder, elbow and wrist points of each arm.
 SEGMENT_POINT_FRAMES: Mapping[str, tuple[str, str, str]] = ROBOT.segment_point_frames
+
+
+def kinematics_urdf(mount: str = "fixed", robot: RobotDescription = ROBOT) -> Path:
+    """The robot's mesh-free URDF for ``mount`` (``collisions.json`` beside it), from its description."""
+    return robot.kinematics_urdf(check_mount(mount))
 
 
 @dataclass(frozen=True)
