@@ -13,7 +13,6 @@ That is the one moment poses are written; from then on only physics moves anythi
 from __future__ import annotations
 
 import importlib.util
-import json
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -99,17 +98,26 @@ def get_scene(name_or_path: str) -> Scene:
     return get_registry().scene(name_or_path)
 
 
-def load_environment(scene_or_path: str | Path) -> EnvironmentModel:
+def load_environment(scene_or_path: str | Path, source: str | None = None, where: str = "") -> EnvironmentModel:
     """A scene's nominal environment model, by scene name or scene file, or an environment
-    model JSON file (``*.json``)."""
+    model JSON file (``*.json``).
+
+    ``source`` / ``where``: the file and JSON path that named the scene (a recording's
+    ``lfo_bt.scene``, or ``--scene``), so an unknown scene is reported there."""
+    from lfo_bt.fileio import read_json
+    from lfo_bt.model.taskmodel import format_loc
+
     p = str(scene_or_path)
     if not p.endswith(".json"):
-        return get_scene(p).environment()
+        try:
+            return get_scene(p).environment()
+        except UnknownPlugin as exc:
+            if source is None:
+                raise
+            raise BadInput(source, [(where, msg) for _, msg in exc.problems]) from None
     path = Path(p)
+    data = read_json(path)
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
         return EnvironmentModel.model_validate(data)
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise BadInput(str(path), str(exc)) from None
     except ValidationError as exc:
-        raise BadInput(str(path), [(".".join(map(str, e["loc"])), e["msg"]) for e in exc.errors()]) from None
+        raise BadInput(str(path), [(format_loc(tuple(e["loc"])), str(e["msg"])) for e in exc.errors()]) from None

@@ -57,6 +57,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from lfo_bt.errors import BadInput
+    from lfo_bt.fileio import check_output_path
     from lfo_bt.scene import load_environment
     from lfo_bt.synth import OPERATIONS, demonstrators, synthesize
 
@@ -72,10 +73,10 @@ def run(args: argparse.Namespace) -> int:
         raise BadInput("lfo-bt synth", f"unknown operation {args.operation!r}; known: {', '.join(known)}")
     if not args.output:
         raise BadInput("lfo-bt synth", "-o/--output is required: the recording to write")
-    out = Path(args.output)
-    if not out.parent.exists():
-        raise BadInput(str(out), "the output folder does not exist")
-    env = load_environment(args.scene)
+    out = check_output_path(Path(args.output), "-o")
+    if args.truth:
+        check_output_path(Path(args.truth), "--truth")
+    env = load_environment(args.scene, "--scene")
     syn = synthesize(args.operation, env, seed=args.seed, noise=args.noise, duration_s=args.duration)
     rec = json.dumps(syn.recording, separators=(",", ":"))
     truth = json.dumps(syn.truth, indent=1) if args.truth else None

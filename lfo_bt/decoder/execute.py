@@ -24,13 +24,15 @@ from lfo_bt.decoder.runner import RunResult, run_tree
 from lfo_bt.errors import BadInput
 from lfo_bt.model.display import describe
 from lfo_bt.model.environment import EnvironmentModel
+from lfo_bt.model.scene_bounds import point_problems
 from lfo_bt.model.taskmodel import TaskModelDocument
 
 __all__ = ["preflight", "world_report", "Execution", "execute"]
 
 
 def preflight(doc: TaskModelDocument, env: EnvironmentModel, source: str = "task model") -> None:
-    """Every area, object and articulation the model names exists in the scene."""
+    """Every area, object and articulation the model names exists in the scene, and every
+    world point it names lies in the scene (:mod:`lfo_bt.model.scene_bounds`)."""
     areas = {a.name for a in env.areas}
     things = {o.name for o in env.objects} | {a.name for a in env.articulations}
     problems = []
@@ -44,6 +46,7 @@ def preflight(doc: TaskModelDocument, env: EnvironmentModel, source: str = "task
                 problems.append((f"operations[{i}].tasks[{j}].skill.object", f"no object {obj!r} in scene {env.scene!r}; objects: {', '.join(sorted(things))}"))
     if doc.scene and doc.scene != env.scene:
         problems.append(("scene", f"the model was taught in scene {doc.scene!r}, not {env.scene!r}"))
+    problems += point_problems(doc, env)
     if problems:
         raise BadInput(source, problems)
 
@@ -60,6 +63,36 @@ def world_report(backend: Any) -> dict[str, Any]:
         "hands": {s: {"force": h.force, "contacts": sorted(h.bodies), "closure": h.closure} for s, h in w.hands.items()},
         **({"base": {"mount": w.base.mount, "pose": w.base.pose, "velocity": w.base.velocity}} if w.base is not None else {}),
     }
+
+
+#: An object's path is counted in steps of at least this [m], so contact jitter (tens of µm
+#: per control period) does not add up to a distance it never went.
+TRAVEL_STEP_M = 0.002
+
+
+class ObjectTravel:
+    """How far each free object went during a run, measured from the simulation every control
+    period: ``start`` and the length of its path (in :data:`TRAVEL_STEP_M` steps).  Lets a
+    test or an evaluator check what happened to an object between reset and the end — a wiped
+    sponge that slid along its stroke — without trusting what a behaviour says it did."""
+
+    def __init__(self, world: Any):
+        self.start = {n: np.asarray(o.position, float) for n, o in world.objects.items()}
+        self._last = {n: p.copy() for n, p in self.start.items()}
+        self.path_m = {n: 0.0 for n in self.start}
+
+    def update(self, world: Any) -> None:
+        for n, o in world.objects.items():
+            if n not in self._last:
+                continue
+            p = np.asarray(o.position, float)
+            d = float(np.linalg.norm(p - self._last[n]))
+            if d >= TRAVEL_STEP_M:
+                self.path_m[n] += d
+                self._last[n] = p
+
+    def report(self) -> dict[str, dict[str, Any]]:
+        return {n: {"start": self.start[n], "path_m": self.path_m[n]} for n in self.start}
 
 
 @dataclass
@@ -82,25 +115,40 @@ def execute(
     stream: Any = None,
     registry: Any = None,
     posture_weight: float = 0.1,
+    interrupt: Callable[[], str | None] | None = None,
 ) -> Execution:
     """Run ``doc`` on a freshly reset ``backend``; never raises for a robot failure.
 
     ``on_cycle(context)`` is called after every control period (a viewer's sync, a test's
-    disturbance); ``registry`` overrides the installed plugins (tests)."""
+    disturbance); ``registry`` overrides the installed plugins (tests); ``interrupt()``,
+    polled every control period, stops the run with a ruckig brake and outcome
+    ``"interrupted"`` when it returns a reason (``lfo-bt run`` on SIGINT / SIGTERM)."""
     preflight(doc, backend.environment, source)
-    context = DecoderContext(backend, force_override=force, on_cycle=on_cycle, posture_weight=posture_weight)
+    travel: ObjectTravel | None = None
+
+    def cycle(ctx: DecoderContext) -> None:  # the world is built every cycle anyway (joint limits)
+        if travel is not None:
+            travel.update(ctx.world())
+        if on_cycle is not None:
+            on_cycle(ctx)
+
+    context = DecoderContext(backend, force_override=force, on_cycle=cycle, posture_weight=posture_weight)
     root = build_tree(doc, context, registry)
     root.setup_with_descendants()
     monitor = TreeMonitor(root)
     live = {"auto": None, "live": True, "lines": False, "quiet": False}[display]
+    travel = ObjectTravel(context.world())
     with TreeDisplay(monitor, stream=stream, live=live, quiet=display == "quiet") as shown:
-        result = run_tree(root, context, monitor, max_time=max_time, realtime=realtime)
+        result = run_tree(root, context, monitor, max_time=max_time, realtime=realtime, interrupt=interrupt)
     if display != "quiet":
         print(f"{result.outcome.upper()}" + (f": {result.reason}" if result.reason else ""), file=shown.stream)
+    world = world_report(backend)
+    for name, moved in travel.report().items():
+        world["objects"].setdefault(name, {}).update(moved)
     report = build_report(
         result,
         monitor,
-        world_report(backend),
+        world,
         planned=[{"what": w, "toppra_s": d, "executed_s": e} for w, d, e in context.planned],
         notes=context.notes,
         retargeted=context.retargeted,

@@ -16,14 +16,15 @@ in one place for every sensor, what is repairable:
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from collections.abc import Callable
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from lfo_bt.errors import BadInput
+from lfo_bt.errors import TOP_LEVEL, BadInput
+from lfo_bt.fileio import read_json
+from lfo_bt.model.bounds import MAX_COORDINATE_M
 from lfo_bt.model.demonstration import (
     AZURE_KINECT_JOINTS,
     BODY_JOINTS,
@@ -40,6 +41,8 @@ __all__ = [
     "MAX_GAP_S",
     "OUTLIER_M",
     "camera_pose",
+    "numbers",
+    "check_in_scene",
     "assemble_demonstration",
     "recording_formats",
     "read_recording",
@@ -66,7 +69,34 @@ class RecordingReader(Protocol):
         ...
 
 
-def camera_pose(path: Path, embedded: list[list[float]] | None) -> tuple[np.ndarray, str]:
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def numbers(value: Any, shape: tuple[int | None, ...], source: str, where: str, what: str) -> np.ndarray:
+    """``value`` as a float array of ``shape`` (``None`` = any length), or ``BadInput`` at
+    ``where`` saying ``what`` was expected.  Strict: JSON numbers only — a string ``"1"``, a
+    boolean or ``null`` is refused, not coerced (numpy would turn ``"1"`` and ``true`` into 1.0)."""
+    def ok(v: Any, dims: tuple[int | None, ...]) -> bool:
+        if not dims:
+            return _is_number(v)
+        n, rest = dims[0], dims[1:]
+        if not isinstance(v, list) or (n is not None and len(v) != n):
+            return False
+        if not rest:
+            return all(_is_number(x) for x in v)
+        return all(ok(x, rest) for x in v)
+
+    if not ok(value, shape):
+        got = type(value).__name__ if not isinstance(value, list) else f"a list of {len(value)}"
+        raise BadInput(source, [(where, f"expected {what} (got {got})")])
+    arr = np.array(value, float)
+    if arr.size == 0:
+        arr = arr.reshape([0 if d is None else d for d in shape])
+    return arr
+
+
+def camera_pose(path: Path, embedded: Any, where: str = "lfo_bt.T_world_camera") -> tuple[np.ndarray, str]:
     """The camera-to-world transform (4×4, metres) of a recording, and where it came from.
 
     Looked up in order: the recording's own ``lfo_bt.T_world_camera`` extension field (the
@@ -76,23 +106,31 @@ def camera_pose(path: Path, embedded: list[list[float]] | None) -> tuple[np.ndar
     skill parameters.
     """
     if embedded is not None:
-        return _check_pose(np.asarray(embedded, float), str(path), "lfo_bt.T_world_camera"), "recording"
+        return _check_pose(embedded, str(path), where), "recording"
     side = path.with_name(path.name + ".camera.json")
     if side.exists():
-        try:
-            data = json.loads(side.read_text())
-            return _check_pose(np.asarray(data["T_world_camera"], float), str(side), "T_world_camera"), str(side)
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            raise BadInput(str(side), f"T_world_camera: {exc}") from exc
+        data = read_json(side)
+        if not isinstance(data, dict) or "T_world_camera" not in data:
+            raise BadInput(str(side), [("T_world_camera", "missing: a camera sidecar is {\"T_world_camera\": [[4×4]]}")])
+        return _check_pose(data["T_world_camera"], str(side), "T_world_camera"), str(side)
     return np.eye(4), "identity"
 
 
-def _check_pose(T: np.ndarray, source: str, where: str) -> np.ndarray:
-    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+def _check_pose(value: Any, source: str, where: str) -> np.ndarray:
+    """A 4×4 rigid transform in metres, or ``BadInput`` at ``where``."""
+    T = numbers(value, (4, 4), source, where, "a 4×4 matrix of numbers [m]")
+    if not np.all(np.isfinite(T)):
         raise BadInput(source, [(where, "need a finite 4×4 matrix")])
     R = T[:3, :3]
     if not np.allclose(R @ R.T, np.eye(3), atol=1e-3) or np.linalg.det(R) < 0:
         raise BadInput(source, [(where, "rotation part is not a proper rotation")])
+    if not np.allclose(T[3], [0, 0, 0, 1]):
+        raise BadInput(source, [(where, "last row must be [0, 0, 0, 1]")])
+    d = float(np.linalg.norm(T[:3, 3]))
+    if d > MAX_COORDINATE_M:
+        hint = " — it looks like millimetres" if d > 100 else ""
+        raise BadInput(source, [(where, f"the camera is {d:.4g} m from the world origin; T_world_camera is in metres"
+                                        f"{hint}, and a camera of a scene is within {MAX_COORDINATE_M:g} m")])
     return T
 
 
@@ -151,17 +189,22 @@ def assemble_demonstration(
     scene: str | None,
     objects: list[ObjectTrack] | None = None,
     place: Callable[[int], str] | None = None,
+    joints_place: str = "joint_names",
+    max_gap_s: float = MAX_GAP_S,
 ) -> Demonstration:
     """Validate, repair and convert one recording's arrays into a :class:`Demonstration`.
 
     ``positions_camera_m`` is (T, J, 3) in metres in the camera frame, NaN where a joint
     is missing; ``confidence`` (T, J) in [0, 1], 0 meaning not tracked.  ``place``
-    names frame ``i`` in messages (default ``frames[i]``; a CSV reader says ``line i+1``).
+    names frame ``i`` in messages (default ``frames[i]``; a CSV reader says ``line i+1``),
+    ``joints_place`` where the joint set comes from.  ``max_gap_s`` is the longest gap bridged
+    (a video reader, whose body detections drop for seconds, passes ``math.inf``: every gap is
+    then interpolated, listed in ``repairs`` and left at confidence 0).
     """
     where = place or (lambda i: f"frames[{i}]")
     t = np.asarray(times_s, float)
     if t.size == 0:
-        raise BadInput(source, "empty recording: no frames")
+        raise BadInput(source, [(TOP_LEVEL, "empty recording: no frames")])
     bad = np.flatnonzero(~np.isfinite(t))
     if bad.size:
         raise BadInput(source, [(where(int(bad[0])), "timestamp is not a finite number")])
@@ -175,11 +218,11 @@ def assemble_demonstration(
         )
     missing = [j for j in BODY_JOINTS if j not in joint_names]
     if missing:
-        raise BadInput(source, f"not a body: the joint set lacks {', '.join(missing)} "
-                               f"(got {', '.join(joint_names[:8])}{'…' if len(joint_names) > 8 else ''})")
+        raise BadInput(source, [(joints_place, f"not a body: the joint set lacks {', '.join(missing)} "
+                               f"(got {', '.join(joint_names[:8])}{'…' if len(joint_names) > 8 else ''})")])
     unknown = [j for j in joint_names if j not in AZURE_KINECT_JOINTS]
     if unknown:
-        raise BadInput(source, f"not a body: unknown joints {', '.join(unknown)}")
+        raise BadInput(source, [(joints_place, f"not a body: unknown joints {', '.join(unknown)}")])
 
     P = np.array(positions_camera_m, float)  # (T, J, 3)
     C = np.array(confidence, float)
@@ -205,9 +248,9 @@ def assemble_demonstration(
     no_body = ~np.any(np.isfinite(P[:, body_idx, 0]), axis=1)
     for a, b in _runs(no_body):
         dur = (t[min(b, T - 1)] - t[max(a - 1, 0)]) if T > 1 else 0.0
-        if b - a == T or dur > MAX_GAP_S + 1e-9:
+        if b - a == T or dur > max_gap_s + 1e-9:
             raise BadInput(source, [(where(a), f"no body tracked in frames {a}..{b - 1} "
-                                     f"(t = {t[a]:.3f}–{t[b - 1]:.3f} s), longer than the {MAX_GAP_S} s the reader "
+                                     f"(t = {t[a]:.3f}–{t[b - 1]:.3f} s), longer than the {max_gap_s} s the reader "
                                      "repairs")])
     for j, name in enumerate(joint_names):
         gone = ~np.isfinite(P[:, j, 0])
@@ -217,10 +260,10 @@ def assemble_demonstration(
         for a, b in _runs(gone):
             lo, hi = a - 1, b  # neighbours
             span = (t[min(hi, T - 1)] - t[max(lo, 0)]) if T > 1 else 0.0
-            if valid.size == 0 or span > MAX_GAP_S + 1e-9:
+            if valid.size == 0 or span > max_gap_s + 1e-9:
                 if name in BODY_JOINTS:
                     raise BadInput(source, [(where(a), f"joint {name} missing in frames {a}..{b - 1} "
-                                             f"(t = {t[a]:.3f}–{t[b - 1]:.3f} s), longer than the {MAX_GAP_S} s "
+                                             f"(t = {t[a]:.3f}–{t[b - 1]:.3f} s), longer than the {max_gap_s} s "
                                              "the reader repairs")])
                 keep[j] = False
                 repairs.append(f"{name}: dropped (missing in frames {a}..{b - 1})")
@@ -255,6 +298,38 @@ def assemble_demonstration(
     for n, j in zip(names, range(len(names))):
         demo._cache[("p", n)] = Pk[:, j].copy()
     return demo
+
+
+def check_in_scene(demo: Demonstration, env: EnvironmentModel) -> None:
+    """Refuse a demonstration whose positions cannot belong to ``env``'s scene.
+
+    The pelvis (a person stands in the scene) and every object-track sample must lie within
+    the scene's workspace (:meth:`EnvironmentModel.workspace`).  The usual cause is the
+    camera transform (in millimetres, or of another rig), so that is where the message points.
+    """
+    src = demo.sensor.source
+    pose = demo.sensor.camera_pose_source
+    where, blame = {
+        "recording": ("lfo_bt.T_world_camera", "check the recording's T_world_camera (metres, camera → world)"),
+        "identity": ("", "the recording has no camera pose, so positions are in the camera frame: "
+                         f"give {Path(src).name}.camera.json with T_world_camera"),
+    }.get(pose, ("T_world_camera", f"check T_world_camera in {pose}"))
+    if pose not in ("recording", "identity"):
+        src = pose
+    lo, hi = env.workspace()
+    box = f"({', '.join(f'{a:.1f}' for a in lo)})–({', '.join(f'{b:.1f}' for b in hi)}) m"
+    pelvis = np.median(demo.positions("PELVIS"), axis=0)
+    far = env.outside(pelvis)
+    if far > 0:
+        raise BadInput(src, [(where, f"the person stands {far:.4g} m outside scene {env.scene!r} (pelvis at "
+                                     f"({', '.join(f'{x:.4g}' for x in pelvis)}) m, the scene spans {box}); {blame}")])
+    for k, tr in enumerate(demo.objects):
+        d = [env.outside(p) for p in tr.positions]
+        if d and max(d) > 0:
+            i = int(np.argmax(d))
+            raise BadInput(demo.sensor.source, [(f"lfo_bt.object_tracks[{k}].positions[{i}]",
+                                                 f"{tr.name!r} is {max(d):.4g} m outside scene {env.scene!r} "
+                                                 f"(the scene spans {box}); {blame}")])
 
 
 def recording_formats() -> dict[str, RecordingReader]:
@@ -293,8 +368,15 @@ def read_recording(path: str | Path, environment: EnvironmentModel | None = None
             from lfo_bt.errors import UnknownPlugin
 
             raise UnknownPlugin("recording format", fmt, list(formats))
-        return formats[fmt].read(p, environment)
+        demo = formats[fmt].read(p, environment)
+        if environment is not None:
+            check_in_scene(demo, environment)
+        return demo
     for reader in formats.values():
         if reader.sniff(p):
-            return reader.read(p, environment)
-    raise BadInput(str(p), f"not a recording in any known format ({', '.join(sorted(formats)) or 'none'})")
+            demo = reader.read(p, environment)
+            if environment is not None:
+                check_in_scene(demo, environment)
+            return demo
+    raise BadInput(str(p), [(TOP_LEVEL, f"not a recording in any known format ({', '.join(sorted(formats)) or 'none'}); "
+                                        "name one with --format")])

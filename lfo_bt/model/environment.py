@@ -11,18 +11,16 @@ Units: metres, radians; positions and box centres in the world frame; quaternion
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
-from lfo_bt.errors import BadInput
+from lfo_bt.model.bounds import SCENE_MARGIN_M, Number
 
 __all__ = ["Area", "ObjectInfo", "Articulation", "RobotMount", "EnvironmentModel"]
 
-Vec3 = tuple[float, float, float]
+Vec3 = tuple[Number, Number, Number]
 
 
 class _Strict(BaseModel):
@@ -49,7 +47,7 @@ class ObjectInfo(_Strict):
     attributes: dict[str, str] = Field(default_factory=dict, description="e.g. {'color': 'red'}")
     area: str = Field(description="the area it starts in")
     body: str = Field(description="MuJoCo body name")
-    position: tuple[float, float, float] | None = Field(
+    position: Vec3 | None = Field(
         default=None, description="where it starts in this reset [m, world], when the scene knows (a demonstrator reads it)")
 
 
@@ -62,7 +60,7 @@ class Articulation(_Strict):
     handle_area: str
     axis: Vec3 = Field(description="joint axis, unit [world]")
     anchor: Vec3 = Field(description="a point on the joint axis [m, world] (revolute)")
-    range: tuple[float, float] = Field(description="closed stop, open stop [rad or m]")
+    range: tuple[Number, Number] = Field(description="closed stop, open stop [rad or m]")
     body: str | None = Field(default=None, description="the moving MuJoCo body (default: the name with '-' as '_')")
 
 
@@ -70,7 +68,7 @@ class RobotMount(_Strict):
     """Where the robot's pelvis is fixed in the world."""
 
     base_position: Vec3 = Field(description="pelvis origin [m, world]")
-    base_quaternion: tuple[float, float, float, float] = Field(default=(1.0, 0.0, 0.0, 0.0), description="[w, x, y, z]")
+    base_quaternion: tuple[Number, Number, Number, Number] = Field(default=(1.0, 0.0, 0.0, 0.0), description="[w, x, y, z]")
 
 
 class EnvironmentModel(_Strict):
@@ -78,7 +76,7 @@ class EnvironmentModel(_Strict):
 
     scene: str
     robot: RobotMount
-    areas: list[Area]
+    areas: list[Area] = Field(min_length=1, description="at least one: grasp and release locations name areas")
     objects: list[ObjectInfo] = Field(default_factory=list)
     articulations: list[Articulation] = Field(default_factory=list)
 
@@ -99,6 +97,21 @@ class EnvironmentModel(_Strict):
             if a.name == name:
                 return a
         raise KeyError(f"no articulation {name!r} in scene {self.scene!r}")
+
+    def workspace(self, margin: float = SCENE_MARGIN_M) -> tuple[np.ndarray, np.ndarray]:
+        """The box [m, world] a position must lie in to belong to this scene: every area and
+        the robot mount, grown by ``margin`` (see :data:`lfo_bt.model.bounds.SCENE_MARGIN_M`)."""
+        c = np.array([a.center for a in self.areas], float)
+        h = np.array([a.size for a in self.areas], float) / 2
+        lo = np.minimum((c - h).min(axis=0), self.robot.base_position)
+        hi = np.maximum((c + h).max(axis=0), self.robot.base_position)
+        return lo - margin, hi + margin
+
+    def outside(self, p: np.ndarray | Vec3, margin: float = SCENE_MARGIN_M) -> float:
+        """How far ``p`` [m, world] lies outside :meth:`workspace` (0 inside) [m]."""
+        lo, hi = self.workspace(margin)
+        q = np.asarray(p, float)
+        return float(np.linalg.norm(np.maximum(lo - q, 0) + np.maximum(q - hi, 0)))
 
     def area_at(self, p: np.ndarray | Vec3, margin: float = 0.05) -> str | None:
         """Name of the area containing ``p`` (the smallest one if several do), else the

@@ -58,16 +58,20 @@ def residual_score(rms_m: float) -> float:
     return -0.5 * (rms_m / RESIDUAL_SCALE_M) ** 2
 
 
-def _rest(ctx: EncoderContext, frame: int) -> np.ndarray:
-    """Where the hand rests in the pause around ``frame`` [m]."""
-    h = REST_WINDOW_FRAMES // 2
-    return np.median(ctx.hand.p[max(0, frame - h):frame + h + 1], axis=0)
+def _rest_edge(ctx: EncoderContext, frame: int, before: bool) -> np.ndarray:
+    """Where the hand rests at the edge of a pause (the last :data:`REST_WINDOW_FRAMES` frames
+    before the motion starts, or the first after it ends) [m]: a long pause (a person settling
+    the grip for seconds) may drift, and the transition starts from where the hand is when it
+    moves, not from the pause's middle."""
+    n = REST_WINDOW_FRAMES
+    p = ctx.hand.p
+    return np.median(p[max(0, frame - n + 1):frame + 1] if before else p[frame:frame + n], axis=0)
 
 
 def force_direction(seg: Segment, ctx: EncoderContext) -> tuple[float, float, float]:
     """Force direction of a contact transition: the hand's acceleration integrated twice over
-    the segment, from rest (head) or to rest (tail) — its displacement from (to) the resting
-    point of the grasp (release) pause.
+    the segment, from rest (head) or to rest (tail) — its displacement from (to) where the
+    hand rests at the edge of the grasp (release) pause.
 
     Integrating once (Δv, the paper's "acceleration of the hand") over the few frames of a
     transition is dominated by tracker jitter on a slow pull; the double integral keeps the
@@ -75,9 +79,9 @@ def force_direction(seg: Segment, ctx: EncoderContext) -> tuple[float, float, fl
     median position averages the jitter out.
     """
     if seg.role == "head":
-        disp = seg.p[-1] - _rest(ctx, ctx.grasp_frame)
+        disp = seg.p[-1] - _rest_edge(ctx, ctx.manipulation[0], before=True)
     elif seg.role == "tail":
-        disp = _rest(ctx, ctx.release_frame) - seg.p[0]
+        disp = _rest_edge(ctx, ctx.manipulation[1], before=False) - seg.p[0]
     else:
         disp = seg.p[-1] - seg.p[0]
     if np.linalg.norm(disp) < 1e-4:
