@@ -109,7 +109,8 @@ def run(args: argparse.Namespace) -> int:
     except TypeError as exc:
         if not opts:
             raise
-        raise BadInput("--backend", f"backend {args.backend!r} does not take {', '.join(sorted(opts))}: {exc}") from None
+        given = sorted(k for k in opts if k != "mount" or args.mount is not None)  # the default mount is not the user's
+        raise BadInput("--backend", f"backend {args.backend!r} does not take {', '.join(given or sorted(opts))}: {exc}") from None
     except TaskFailure as exc:  # a robot that cannot start (no state, far from the start pose)
         print(f"error: {exc}", file=sys.stderr)
         return 1
