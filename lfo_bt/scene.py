@@ -48,8 +48,10 @@ class Scene(Protocol):
         """The environment model of the reset with this seed (the nominal one without ``randomize``)."""
         ...
 
-    def build(self, seed: int | None = None, randomize: bool = False, timestep: float = 0.004) -> BuiltScene:
-        """The MJCF world, robot included, compiled."""
+    def build(self, seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed") -> BuiltScene:
+        """The MJCF world, robot included, compiled; the robot on ``mount`` (``"fixed"``: a
+        stand; ``"mobile"``: a planar base, see ``docs/mobile-base.md``).  A scene that only
+        offers the fixed mount may omit the argument."""
         ...
 
     def reset(self, model: Any, data: Any, seed: int | None = None, randomize: bool = False) -> tuple[EnvironmentModel, Any]:

@@ -32,7 +32,7 @@ def test_robot_keeps_palms_and_head_and_drops_legs():
     assert np.all(m.body_gravcomp[robot] == 1.0)
     assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
-    # G1-NOTES gains: shoulder kp 200, finger kp 3 with 1.4 N m limit
+    # robots/g1/NOTES.md gains: shoulder kp 200, finger kp 3 with 1.4 N m limit
     a = m.actuator("right_shoulder_pitch")
     assert a.gainprm[0] == pytest.approx(200.0) and a.forcerange[1] == pytest.approx(25.0)
     f = m.actuator("right_hand_index_1")
@@ -97,7 +97,8 @@ def test_saved_mjcf_loads_in_plain_mujoco_and_png_is_not_blank(tmp_path, monkeyp
     xml, png = tmp_path / "k.xml", tmp_path / "k.png"
     assert main(["scene", "kitchen", "--save", str(xml), "--png", str(png), "--size", "320x240", "--seed", "2", "--randomize"]) == 0
     m = mujoco.MjModel.from_xml_path(str(xml))
-    assert m.nu == 31 and m.body("cup").id > 0 and m.joint("fridge_door_hinge").id > 0
+    assert m.nu == 31 + 3 and m.joint("base_yaw").id > 0  # the default mobile mount: 31 robot actuators and the base
+    assert m.body("cup").id > 0 and m.joint("fridge_door_hinge").id > 0
     assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
     d = mujoco.MjData(m)
     mujoco.mj_step(m, d, 10)

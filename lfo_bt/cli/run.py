@@ -29,6 +29,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--backend", default="mujoco", help="backend plugin (default: mujoco)")
     p.add_argument("--seed", type=int, default=None, help="seed of the scene's randomization")
     p.add_argument("--randomize", action="store_true", help="randomize object start poses and furniture offsets")
+    p.add_argument(
+        "--mount", choices=["mobile", "fixed"], default=None,
+        help="the robot on its planar walking base (default, where the backend has one) or bolted to a stand; see docs/mobile-base.md",
+    )
     p.add_argument("--report", metavar="FILE", help="write a JSON report (outcome, reason, nodes, final world state)")
     p.add_argument("--video", metavar="FILE", help="render the run offscreen to an MP4")
     p.add_argument("--force", type=float, metavar="N", help=f"override every task's force magnitude [N], 0..{MAX_HAND_FORCE_N:g} (what the hand exerts)")
@@ -44,6 +48,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     hw.add_argument("--backend-option", action="append", default=[], metavar="KEY=VALUE",
                     help="any other backend option, e.g. watchdog_ms=50 or weight_ramp_s=2 (repeatable)")
     p.set_defaults(func=run)
+
+
+def _takes(factory, name: str) -> bool:
+    """Whether a backend factory names the keyword ``name`` in its signature (a factory that
+    only passes ``**options`` through is not assumed to)."""
+    import inspect
+
+    try:
+        params = inspect.signature(factory).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    return any(p.name == name for p in params)
 
 
 def backend_options(args: argparse.Namespace) -> dict:
@@ -86,15 +102,19 @@ def run(args: argparse.Namespace) -> int:
     opts = backend_options(args)
     if args.viewer:
         opts["viewer"] = True  # a backend that has no viewer refuses the option
+    if args.mount is not None or _takes(factory, "mount"):  # a backend without mounts (the fake one) keeps its own robot
+        opts["mount"] = args.mount or "mobile"
     try:
         backend = factory(args.scene, seed=args.seed, randomize=args.randomize, **opts)
     except TypeError as exc:
         if not opts:
             raise
-        raise BadInput("--backend", f"backend {args.backend!r} does not take {', '.join(sorted(opts))}: {exc}") from None
+        given = sorted(k for k in opts if k != "mount" or args.mount is not None)  # the default mount is not the user's
+        raise BadInput("--backend", f"backend {args.backend!r} does not take {', '.join(given or sorted(opts))}: {exc}") from None
     except TaskFailure as exc:  # a robot that cannot start (no state, far from the start pose)
         print(f"error: {exc}", file=sys.stderr)
         return 1
+    args.mount = getattr(backend, "mount", opts.get("mount", "fixed"))
     from lfo_bt.decoder import execute
     from lfo_bt.decoder.report import write_report
 
@@ -110,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
         finally:
             backend.close()
         if args.report:
-            ex.report.update(task_model=args.file, scene=args.scene, seed=args.seed, randomize=args.randomize,
+            ex.report.update(task_model=args.file, scene=args.scene, mount=args.mount, seed=args.seed, randomize=args.randomize,
                              force_override=args.force)
             if ex.result.outcome == "interrupted":
                 ex.report["interrupt"] = {"signal": stop.signal_name, "exit_code": stop.exit_code}

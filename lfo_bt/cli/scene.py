@@ -26,6 +26,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--size", default="960x720", metavar="WxH", help="PNG size in pixels (default 960x720)")
     p.add_argument("--seed", type=int, default=None, help="seed for --randomize")
     p.add_argument("--randomize", action="store_true", help="randomize object start poses and furniture offsets")
+    p.add_argument("--mount", choices=["mobile", "fixed"], default="mobile", help="robot on its planar walking base (default) or on a stand")
     p.set_defaults(func=run)
 
 
@@ -43,8 +44,8 @@ def run(args: argparse.Namespace) -> int:
     from lfo_bt.plugins import get_registry
     from lfo_bt.scene import get_scene
 
-    built = get_scene(args.name).build(seed=args.seed, randomize=args.randomize)
-    backend = get_registry().backend("mujoco")(args.name, seed=args.seed, randomize=args.randomize) if args.png else None
+    built = get_scene(args.name).build(seed=args.seed, randomize=args.randomize, mount=args.mount)
+    backend = get_registry().backend("mujoco")(args.name, seed=args.seed, randomize=args.randomize, mount=args.mount) if args.png else None
     try:
         print(f"scene {built.name}: {built.model.nbody} bodies, {built.model.nu} actuators, compiled in {built.compile_time:.2f} s")
         if args.save:

@@ -486,7 +486,7 @@ class G1DdsBackend:
                 self._target = self.limiter.clip_position(new)
 
     def set_hand(self, side: str, closure: float | str) -> None:
-        from scenes.g1 import hand_closure_targets  # the one closure table (moves with the robot description)
+        from robots.g1.joints import hand_closure_targets  # the one closure table (robots/g1)
 
         c = hand_closure(closure)
         self._closure[side] = c

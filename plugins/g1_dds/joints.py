@@ -6,7 +6,7 @@ Motor slots of ``LowCmd_``/``LowState_`` for the 29-DoF G1 (Unitree's joint inde
 arm-SDK topic reads its ``q`` as the blend weight — and 30–34 spare.  A Dex3 hand has 7
 motors in its own messages: thumb 0–2, middle 0–1, index 0–1 (our ``HAND_JOINTS`` order).
 
-Gains are the ones the MuJoCo scene's position actuators use (``scenes.g1``), so a run over
+Gains are the ones the MuJoCo scene's position actuators use (``robots.g1.joints``), so a run over
 DDS and a run in MuJoCo command the same stiffness; one place reads them.
 """
 
@@ -37,7 +37,7 @@ class Gains:
 
 def gains(joint: str) -> Gains:
     """Command gains and torque limit of ``joint`` — the scene's actuator values (G1-NOTES)."""
-    from scenes.g1 import _gains  # the one table of G1 gains (moves with the robot description)
+    from robots.g1.joints import actuator_gains as _gains  # the one table of G1 gains (robots/g1)
 
     g = _gains(joint)
     if g is None:
