@@ -30,6 +30,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="root seed: every demonstration and scene seed derives from it (default 0)")
     p.add_argument("--scene", default="kitchen", help="scene (default kitchen)")
     p.add_argument("--backend", default="mujoco", help="backend plugin (default mujoco)")
+    p.add_argument("--mount", choices=["fixed", "mobile"], default=None,
+                   help="the robot's mount, for backends that have one (default: the backend's own, the fixed stand for mujoco)")
     p.add_argument("--workers", type=int, default=None, metavar="K", help="Ray workers (default: the cores, or the cluster's CPUs)")
     p.add_argument("--address", default=None, metavar="ray://HOST:PORT", help="run on a Ray cluster instead of a local instance")
     p.add_argument("--timeout", type=float, default=300.0, metavar="S", help="wall-clock limit per trial [s] (default 300)")
@@ -57,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")
     cfg = EvalConfig(
         models=list(args.models), operations=list(args.one_shot), demos=args.demos or 1, trials=args.trials, seed=args.seed,
-        scene=args.scene, backend=args.backend, max_time_s=args.max_time, timeout_s=args.timeout, workers=args.workers,
+        scene=args.scene, backend=args.backend, backend_options={"mount": args.mount} if args.mount else {}, max_time_s=args.max_time, timeout_s=args.timeout, workers=args.workers,
         address=args.address, out=args.out, resume=args.resume, video_failures=args.video_failures,
     )
     live = {"auto": None, "live": True, "lines": False, "quiet": False}[args.display]

@@ -77,6 +77,7 @@ class RayEngine:
     address: str | None = None
     timeout_s: float = 300.0
     backend: str = "mujoco"
+    backend_options: dict = field(default_factory=dict)  #: for the backend factory (e.g. {"mount": "mobile"})
     #: called as ``on_dispatch(item, pid)`` when an item starts on a worker (tests, tracing)
     on_dispatch: Callable[[Item, int | None], None] | None = None
     started_ray: bool = field(default=False, init=False)
@@ -116,7 +117,7 @@ class RayEngine:
         return self
 
     def _new_slot(self) -> _Slot:
-        actor = self._actor_class.remote(self.backend)
+        actor = self._actor_class.remote(self.backend, "kitchen", self.backend_options)
         return _Slot(actor, actor.ready.remote())
 
     def stop(self) -> None:

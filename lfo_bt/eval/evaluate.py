@@ -37,6 +37,7 @@ class EvalConfig:
     seed: int = 0
     scene: str = "kitchen"
     backend: str = "mujoco"
+    backend_options: dict = field(default_factory=dict)  #: for the backend factory (e.g. {"mount": "mobile"})
     max_time_s: float = 120.0  #: robot time a run may take
     timeout_s: float = 300.0  #: wall time a trial may take on its worker
     workers: int | None = None
@@ -94,7 +95,8 @@ def plan(cfg: EvalConfig) -> Plan:
     get_registry().backend(cfg.backend)  # unknown backend: exit 2 now, not in every worker
     env = load_environment(cfg.scene)
     kinds = _articulation_kinds(env)
-    base = {"seed": cfg.seed, "scene": cfg.scene, "backend": cfg.backend, "trials": cfg.trials, "max_time_s": cfg.max_time_s}
+    base = {"seed": cfg.seed, "scene": cfg.scene, "backend": cfg.backend, "trials": cfg.trials, "max_time_s": cfg.max_time_s,
+            **({"backend_options": dict(cfg.backend_options)} if cfg.backend_options else {})}
     if cfg.scene_seeds is not None and not cfg.models:
         raise BadInput("scene_seeds", "explicit scene seeds are for task-model files only")
     if cfg.models:
@@ -189,7 +191,8 @@ def evaluate(cfg: EvalConfig, stream: TextIO | None = None, live: bool | None = 
     if done:
         shown.note(f"resuming: {len(done)} of {len(p.order)} trials already done in {out.path}")
     if items:
-        engine = RayEngine(workers=cfg.workers, address=cfg.address, timeout_s=cfg.timeout_s, backend=cfg.backend, on_dispatch=on_dispatch)
+        engine = RayEngine(workers=cfg.workers, address=cfg.address, timeout_s=cfg.timeout_s, backend=cfg.backend,
+                           backend_options=cfg.backend_options, on_dispatch=on_dispatch)
         with engine:
             loads = [s.info["load_s"] for s in engine.slots if s.info]
             engine_info.update(workers=engine.workers, worker_load_s=round(max(loads), 3) if loads else None,

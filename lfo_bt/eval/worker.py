@@ -74,12 +74,13 @@ def trial_record(spec: TrialSpec, report: dict[str, Any], trial_wall_s: float) -
 class TrialRunner:
     """One worker's state: the backends (one per scene), the parsed models, the registry."""
 
-    def __init__(self, backend: str = "mujoco", warm_scene: str | None = "kitchen"):
+    def __init__(self, backend: str = "mujoco", warm_scene: str | None = "kitchen", backend_options: dict[str, Any] | None = None):
         os.environ.setdefault("MUJOCO_GL", "egl")
         from lfo_bt.plugins import get_registry
 
         self.registry = get_registry()
         self.factory = self.registry.backend(backend)
+        self.backend_options = dict(backend_options or {})  #: passed to the backend factory (e.g. mount)
         self.backends: dict[str, Any] = {}
         self.docs: dict[str, Any] = {}
         self.worker = f"{socket.gethostname()}:{os.getpid()}"
@@ -104,7 +105,7 @@ class TrialRunner:
         differ in the last bits of the world state.)"""
         b = self.backends.get(scene)
         if b is None:
-            b = self.backends[scene] = self.factory(scene, seed=0, randomize=True)
+            b = self.backends[scene] = self.factory(scene, seed=0, randomize=True, **self.backend_options)
         b.reset(seed, True)
         return b
 
