@@ -14,11 +14,12 @@ from __future__ import annotations
 
 import argparse
 import importlib.metadata as md
-import sys
 
 from lfo_bt.errors import UnknownPlugin
 
 GROUP = "lfo_bt.emulators"
+#: emulators whose entry point failed to load (a missing extra): told only to whoever asks for one
+_FAILED: dict[str, str] = {}
 
 
 def _emulators() -> dict[str, md.EntryPoint]:
@@ -32,8 +33,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     for name, ep in sorted(_emulators().items()):
         try:
             cli = ep.load()
-        except Exception as exc:  # a broken plugin must not take the verb down
-            print(f"warning: emulator {name!r} failed to load: {exc}", file=sys.stderr)
+        except Exception as exc:  # a broken plugin must not take the verb (or every other verb) down
+            _FAILED[name] = f"{type(exc).__name__}: {exc}"
             continue
         rp = robots.add_parser(name, help=getattr(cli, "help", ""))
         cli.add_arguments(rp)
@@ -42,4 +43,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _unknown(args: argparse.Namespace) -> int:
-    raise UnknownPlugin("emulator", getattr(args, "robot", None) or "(none given)", list(_emulators()))
+    robot = getattr(args, "robot", None) or "(none given)"
+    if robot in _FAILED:
+        from lfo_bt.errors import BadInput
+
+        raise BadInput("lfo-bt emulate", f"emulator {robot!r} is installed but failed to load ({_FAILED[robot]}); "
+                                         "for the G1: pip install 'lfo-bt[hardware]'")
+    raise UnknownPlugin("emulator", robot, list(_emulators()))
