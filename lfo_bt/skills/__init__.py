@@ -28,7 +28,7 @@ from lfo_bt.model.states import ContactState
 from lfo_bt.motion.ik import PALM_NORMAL
 from lfo_bt.motion.primitives import arc_poses, line_poses, rotation_about, waypoint_poses
 from lfo_bt.motion.retarget import Retargeted
-from lfo_bt.skills.articulation import ArticulationAim, articulation_feedback, drive_handle, held_articulation, slide_handle, turn_handle
+from lfo_bt.skills.articulation import ArticulationAim, closed_on_stop, articulation_feedback, drive_handle, held_articulation, slide_handle, turn_handle
 from lfo_bt.skills.contact import CONTACT_FORCE_N, SurfaceContact, move_until_contact, surface_force
 from lfo_bt.skills.force import ForceTrace, regulated_slide
 from lfo_bt.skills.grasping import HAND_TURN, Displacement, GraspPlan, where_is, grasp_plan, grasp_point, handle_point, open_and_retreat, reach_and_grasp
@@ -69,6 +69,7 @@ __all__ = [
     "Retargeted",
     # articulations
     "ArticulationAim",
+    "closed_on_stop",
     "held_articulation",
     "articulation_feedback",
     "drive_handle",

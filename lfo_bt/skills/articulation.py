@@ -20,12 +20,14 @@ from lfo_bt.model.environment import Articulation
 from lfo_bt.motion.primitives import arc_poses, line_poses
 from lfo_bt.motion.retarget import MIN_SHARE, PANEL_CLEARANCE_M, Retargeted, step_away_goal, swept_panel_clearance
 from lfo_bt.skills.grasping import HAND_TURN, grasp_point, handle_point
+from lfo_bt.tasks import Check
 
 if TYPE_CHECKING:
     from lfo_bt.decoder.context import DecoderContext
 
 __all__ = [
     "ArticulationAim",
+    "closed_on_stop",
     "held_articulation",
     "articulation_feedback",
     "drive_handle",
@@ -67,6 +69,21 @@ class ArticulationAim:
         return 1.0 if abs(want) < 1e-9 else (value - self.start) / want
 
 _PART = {"revolute": "a hinged part", "prismatic": "a sliding part"}
+
+
+_KIND_NAME = {"revolute": "door", "prismatic": "drawer"}
+
+
+def closed_on_stop(world: WorldState, ctx: DecoderContext, kind: str, tolerance: float, fmt: Callable[[float], str]) -> Check:
+    """A closing task's postcondition: the held articulation is of ``kind`` and rests within
+    ``tolerance`` [rad or m] of its closed stop; ``fmt`` renders its value for the reason."""
+    name = ctx.held_object(ctx.active_hand)
+    if name not in world.articulations:
+        return Check(False, f"no {_KIND_NAME[kind]} held")
+    a = world.articulations[name]
+    if a.kind != kind:
+        return Check(False, f"{name} is not a {_KIND_NAME[kind]} ({a.kind})")
+    return Check(a.value - a.range[0] <= tolerance, f"{name} at {fmt(a.value)}")
 
 
 def held_articulation(ctx: DecoderContext, kind: str, task_type: str) -> tuple[str, str, Articulation]:

@@ -10,6 +10,7 @@ from lfo_bt.skills import (
     Task,
     TaskBehaviour,
     WorldState,
+    closed_on_stop,
     held_articulation,
     slide_handle,
 )
@@ -33,11 +34,5 @@ def behaviour(task: Task, context: DecoderContext) -> AttachPrismaticBehaviour:
 
 
 def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
-    """OP: the drawer rests on its closed stop."""
-    name = context.held_object(context.active_hand)
-    if name not in world.articulations:
-        return Check(False, "no drawer held")
-    a = world.articulations[name]
-    if a.kind != "prismatic":
-        return Check(False, f"{name} is not a drawer ({a.kind})")
-    return Check(a.value - a.range[0] <= CLOSED_M, f"{name} at {a.value * 100:.1f} cm")
+    """OP: the drawer rests on its closed stop (within :data:`CLOSED_M`)."""
+    return closed_on_stop(world, context, "prismatic", CLOSED_M, lambda v: f"{v * 100:.1f} cm")

@@ -13,6 +13,7 @@ from lfo_bt.skills import (
     Task,
     TaskBehaviour,
     WorldState,
+    closed_on_stop,
     held_articulation,
     turn_handle,
 )
@@ -36,11 +37,5 @@ def behaviour(task: Task, context: DecoderContext) -> AttachRevoluteBehaviour:
 
 
 def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
-    """OR: the door rests on its closed stop."""
-    name = context.held_object(context.active_hand)
-    if name not in world.articulations:
-        return Check(False, "no door held")
-    a = world.articulations[name]
-    if a.kind != "revolute":
-        return Check(False, f"{name} is not a door ({a.kind})")
-    return Check(a.value - a.range[0] <= CLOSED_RAD, f"{name} at {math.degrees(a.value):.1f}°")
+    """OR: the door rests on its closed stop (within :data:`CLOSED_RAD`)."""
+    return closed_on_stop(world, context, "revolute", CLOSED_RAD, lambda v: f"{math.degrees(v):.1f}°")
