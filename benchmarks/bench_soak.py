@@ -54,6 +54,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--example", default="pick-carry-place-cup", help="task model in task_library/examples")
     ap.add_argument("--scene", default="kitchen")
     ap.add_argument("--every", type=int, default=10, help="print a row every N episodes")
+    ap.add_argument("--max-wall-s", type=float, default=None,
+                    help="stop after this many seconds (a busy machine); the table says how many episodes ran")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     if args.episodes <= args.warmup:
@@ -61,6 +63,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from lfo_bt.decoder import execute
     from lfo_bt.model.taskmodel import load_task_model
+    from lfo_bt.motion.kinematics import kinematics_builds
     from lfo_bt.plugins import get_registry
 
     doc = load_task_model(EXAMPLES / f"{args.example}.json")
@@ -73,6 +76,9 @@ def main(argv: list[str] | None = None) -> int:
     ok = 0
     try:
         for i in range(1, args.episodes + 1):
+            if args.max_wall_s is not None and i > args.warmup + 1 and time.perf_counter() - t_all > args.max_wall_s:
+                print(f"stopped after {i - 1} episodes: --max-wall-s {args.max_wall_s:g} s reached", flush=True)
+                break
             t = time.perf_counter()
             backend.reset(seed=i, randomize=True)
             ex = execute(doc, backend, display="quiet")
@@ -92,9 +98,12 @@ def main(argv: list[str] | None = None) -> int:
         backend.close()
     assert base is not None
     last = rows[-1]
+    done = last["episode"]
     after = rows[args.warmup - 1:]
     figures = {
-        "episodes": args.episodes,
+        "episodes": done,
+        "episodes_asked": args.episodes,
+        "kinematics_models_built": kinematics_builds(),
         "example": args.example,
         "success": ok,
         "rss_first_mb": rows[0]["rss_mb"],
@@ -116,9 +125,14 @@ def main(argv: list[str] | None = None) -> int:
         leaks.append(f"{last['threads'] - base['threads']} thread(s) left running")
     figures["passed"] = not leaks
     print(f"\nRSS {figures['rss_warmup_mb']:.1f} MB after episode {args.warmup} → {figures['rss_last_mb']:.1f} MB after "
-          f"{args.episodes} ({figures['rss_growth_after_warmup']:+.1%}; limit {RSS_GROWTH_LIMIT:.0%}); "
+          f"{done} ({figures['rss_growth_after_warmup']:+.1%}; limit {RSS_GROWTH_LIMIT:.0%}); "
           f"fds {base['fds']} → {last['fds']}; threads {base['threads']} → {last['threads']}; "
-          f"success {ok}/{args.episodes}; {figures['wall_s_median']:.1f} s per episode (median)")
+          f"success {ok}/{done}; {figures['wall_s_median']:.1f} s per episode (median); "
+          f"placo models built {figures['kinematics_models_built']}")
+    print(f"\n| episodes | success | RSS after {args.warmup} [MB] | RSS end [MB] | growth | fds | threads |")
+    print("|---:|---:|---:|---:|---:|---:|---:|")
+    print(f"| {done} | {ok}/{done} | {base['rss_mb']:.1f} | {last['rss_mb']:.1f} | {figures['rss_growth_after_warmup']:+.1%} "
+          f"| {base['fds']} → {last['fds']} | {base['threads']} → {last['threads']} |")
     print("PASS" if not leaks else "FAIL: " + "; ".join(leaks))
     if args.json:
         print(json.dumps(figures))
