@@ -144,6 +144,11 @@ class HandContact:
     thumb_force_by_body: Mapping[str, float] = field(default_factory=dict)
     finger_force_by_body: Mapping[str, float] = field(default_factory=dict)
     palm_force_by_body: Mapping[str, float] = field(default_factory=dict)
+    #: [N, world frame] per touched body, the net force the hand exerts *on* it: the vector sum
+    #: of every hand–body contact force, normal and friction (a backend that cannot tell leaves
+    #: it empty).  What the force skills read for "the hand's force along an axis"
+    #: (:func:`lfo_bt.skills.force.hand_force_along`).
+    net_force_by_body: Mapping[str, np.ndarray] = field(default_factory=dict)
 
     def touches(self, body: str) -> bool:
         return body in self.bodies

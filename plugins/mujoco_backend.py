@@ -273,6 +273,7 @@ class MujocoBackend:
         thumb = {0: set(), 1: set()}
         finger = {0: set(), 1: set()}
         by_part = {k: ({}, {}, {}) for k in (0, 1)}  # per side: palm/wrist, thumb, finger → body → N
+        net = {0: {}, 1: {}}  # per side: body → force vector the hand exerts on it [N, world]
         n = d.ncon
         if n:
             g1 = d.contact.geom1[:n]
@@ -286,6 +287,10 @@ class MujocoBackend:
                 mujoco.mj_contactForce(m, d, int(i), self._force_buf)
                 f = abs(float(self._force_buf[0]))
                 body = self._body_names[m.geom_bodyid[other_g]]
+                # contact frame rows: normal (geom1 → geom2), two tangents; the force acts on geom2
+                f_on_2 = d.contact.frame[i].reshape(3, 3).T @ self._force_buf[:3]
+                f_on_other = f_on_2 if hand_g == g1[i] else -f_on_2
+                net[side][body] = net[side].get(body, 0.0) + f_on_other
                 acc[side][body] = acc[side].get(body, 0.0) + f
                 kind = self._geom_kind[hand_g]
                 part = by_part[side][kind]
@@ -307,6 +312,7 @@ class MujocoBackend:
                 thumb_force_by_body=by_part[k][1],
                 finger_force_by_body=by_part[k][2],
                 palm_force_by_body=by_part[k][0],
+                net_force_by_body=net[k],
             )
         return out
 

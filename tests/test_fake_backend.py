@@ -20,7 +20,7 @@ from lfo_bt.model.taskmodel import load_task_model
 from lfo_bt.motion.ik import GRASP_POINT_BAR, GRASP_POINT_CUP
 from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, HAND_JOINTS, load_kinematics, pose_matrix
 from lfo_bt.testing import FakeBackend
-from lfo_bt.testing.fake_backend import GRIP_FORCE_N, HANDLE_SLIP_M, OBJECT_MASS_KG, SURFACE_STIFFNESS_N_PER_M
+from lfo_bt.testing.fake_backend import GRAVITY_M_S2, GRIP_FORCE_N, HANDLE_SLIP_M, OBJECT_MASS_KG, SURFACE_STIFFNESS_N_PER_M
 
 REST_M = 0.045  #: the bench cup's centre above its pad [m]
 MOUNT = (0.0, 0.0, 0.793)
@@ -153,7 +153,9 @@ def test_pressing_a_held_object_into_its_surface_is_a_spring(bench):
     depth = z_rest - free_z
     assert depth > 0.005
     assert w.objects["cup"].position[2] == pytest.approx(z_rest)  # stopped on the pad
-    assert w.object_contacts["cup"]["pad"] == pytest.approx(SURFACE_STIFFNESS_N_PER_M * depth)
+    weight = OBJECT_MASS_KG * GRAVITY_M_S2  # the pad bears the cup's weight too
+    assert w.object_contacts["cup"]["pad"] == pytest.approx(SURFACE_STIFFNESS_N_PER_M * depth + weight)
+    assert w.hands["right"].net_force_by_body["cup"] == pytest.approx([0.0, 0.0, -SURFACE_STIFFNESS_N_PER_M * depth])  # the hand pushes down
     assert w.hands["right"].thumb_and_finger("cup")
 
 

@@ -7,6 +7,8 @@ display, and returns the result with the JSON report.
 
 from __future__ import annotations
 
+import dataclasses
+
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -103,6 +105,20 @@ class Execution:
     monitor: TreeMonitor
 
 
+def _task_force(task: Any, forces: dict[int, Any], override: float | None) -> dict[str, Any]:
+    """``{"force": {...}}`` for a task whose skill has a force: what its behaviour recorded
+    (demonstrated, commanded, measured, limit), or — a task that never ran — the demonstrated
+    and commanded force with nothing measured.  ``{}`` for a skill without a force."""
+    rec = forces.get(id(task))
+    if rec is not None:
+        return {"force": dataclasses.asdict(rec)}
+    if not hasattr(task.skill, "force"):
+        return {}
+    demo = float(task.skill.force)
+    return {"force": {"meaning": None, "demonstrated_N": demo, "commanded_N": override if override is not None else demo,
+                      "measured_N": None, "limit_N": None, "within": None}}
+
+
 def execute(
     doc: TaskModelDocument,
     backend: Any,
@@ -143,6 +159,7 @@ def execute(
     if display != "quiet":
         print(f"{result.outcome.upper()}" + (f": {result.reason}" if result.reason else ""), file=shown.stream)
     world = world_report(backend)
+    forces = context.notes.pop("forces", {})  # id(task) → ForceRecord (lfo_bt.skills.force.record_force)
     for name, moved in travel.report().items():
         world["objects"].setdefault(name, {}).update(moved)
     report = build_report(
@@ -161,7 +178,7 @@ def execute(
     )
     report["posture"] = context.posture_watch.report(context.posture_targeted)
     report["tasks"] = [  # what each task was asked to do, in its skill model's own units
-        {"operation": i, "type": t.type, "skill": dict(describe(t.skill))}
+        {"operation": i, "type": t.type, "skill": dict(describe(t.skill)), **_task_force(t, forces, force)}
         for i, op in enumerate(doc.operations) for t in op.tasks
     ]
     backend_report = getattr(backend, "report", None)

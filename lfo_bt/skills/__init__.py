@@ -7,7 +7,8 @@ internals (``lfo_bt.decoder.*``, ``lfo_bt.motion.*``, ``lfo_bt.encoder.*``).
 * **Contact moves** (:mod:`lfo_bt.skills.contact`): move a held object until a surface is felt.
 * **Articulations** (:mod:`lfo_bt.skills.articulation`): drive a held handle along an arc or a
   rail until the joint reads its target, guarded against a part that does not follow.
-* **Force regulation** (:mod:`lfo_bt.skills.force`): slide under an admittance-regulated force.
+* **Force** (:mod:`lfo_bt.skills.force`): slide or press under an admittance-regulated force;
+  limit the hand's force along an axis; record each task's demonstrated and measured force.
 * **Encoding** (:mod:`lfo_bt.skills.encoding`): segments, fits, force directions, fit scores.
 * **Retargeting**: :class:`Retargeted` — append ``.as_dict()`` to ``context.retargeted`` when a
   task executes less than was demonstrated (``report.retargeted``).
@@ -28,9 +29,21 @@ from lfo_bt.model.states import ContactState
 from lfo_bt.motion.ik import PALM_NORMAL
 from lfo_bt.motion.primitives import arc_poses, line_poses, rotation_about, waypoint_poses
 from lfo_bt.motion.retarget import Retargeted
-from lfo_bt.skills.articulation import ArticulationAim, closed_on_stop, articulation_feedback, drive_handle, held_articulation, slide_handle, turn_handle
+from lfo_bt.skills.articulation import ArticulationAim, closed_on_stop, articulation_feedback, drive_handle, force_limit, held_articulation, record_limit, slide_handle, turn_handle
 from lfo_bt.skills.contact import CONTACT_FORCE_N, SurfaceContact, move_until_contact, surface_force
-from lfo_bt.skills.force import ForceTrace, regulated_slide
+from lfo_bt.skills.force import (
+    FORCE_MARGIN,
+    ForceLimit,
+    ForceRecord,
+    ForceTrace,
+    PressTrace,
+    hand_force_along,
+    press_force,
+    press_in_place,
+    record_force,
+    regulated_slide,
+    supported_weight_N,
+)
 from lfo_bt.skills.grasping import HAND_TURN, Displacement, GraspPlan, where_is, grasp_plan, grasp_point, handle_point, open_and_retreat, reach_and_grasp
 from lfo_bt.tasks import TRANSITION_TRAVEL_M, Check, TaskPlugin, TaskSpec
 
@@ -75,9 +88,21 @@ __all__ = [
     "drive_handle",
     "turn_handle",
     "slide_handle",
+    "force_limit",
+    "record_limit",
     # force regulation
     "ForceTrace",
     "regulated_slide",
+    # force: presses, limits, the report's per-task force
+    "FORCE_MARGIN",
+    "ForceLimit",
+    "ForceRecord",
+    "PressTrace",
+    "hand_force_along",
+    "press_force",
+    "press_in_place",
+    "record_force",
+    "supported_weight_N",
     # tool paths
     "line_poses",
     "arc_poses",

@@ -3,6 +3,14 @@ the joint reads its target.
 
 The joint's *measured* value ends the motion, and a guard stops the pull when the part does
 not follow the hand (locked, blocked, or the grip slipped), before the arm strains against it.
+
+**Force limit.**  Given a :class:`lfo_bt.skills.force.ForceLimit` (the task's force, or
+``--force``, + 40 %), the drive also watches the hand's force along the part's motion — the
+net force of the hand's contacts on the part's body (``HandContact.net_force_by_body``)
+projected on the rail, or on the arc's tangent at the measured hand, in the sense of the
+motion — and stops with a failure naming the force when its 0.5 s running mean exceeds the
+limit (a latched door, a stuck drawer).  It reads contact forces and the environment's joint
+geometry, not the joint's reading.
 """
 
 from __future__ import annotations
@@ -19,6 +27,7 @@ from lfo_bt.errors import TaskFailure
 from lfo_bt.model.environment import Articulation
 from lfo_bt.motion.primitives import arc_poses, line_poses
 from lfo_bt.motion.retarget import MIN_SHARE, PANEL_CLEARANCE_M, Retargeted, step_away_goal, swept_panel_clearance
+from lfo_bt.skills.force import ForceLimit, ForceRecord, hand_force_along, record_force
 from lfo_bt.skills.grasping import HAND_TURN, grasp_point, handle_point
 from lfo_bt.tasks import Check
 
@@ -33,6 +42,8 @@ __all__ = [
     "drive_handle",
     "turn_handle",
     "slide_handle",
+    "force_limit",
+    "record_limit",
 ]
 
 Progress = Callable[[str], None]
@@ -127,14 +138,48 @@ def _follows(ctx: DecoderContext, side: str, name: str, point):
 
 
 
+LIMIT_MEANING = "the hand's force along the {part}'s motion (contact forces on it), limited to the force + 40 %"
+
+
+def force_limit(ctx: DecoderContext, task, name: str) -> ForceLimit:
+    """The limit on the hand's force for ``task`` (its skill's force, or ``--force``) driving ``name``."""
+    return ForceLimit(name, ctx.force(task.skill))
+
+
+def record_limit(ctx: DecoderContext, task, limit: ForceLimit, kind: str) -> None:
+    """Put a limited task's force in the report: the model's, the one used, the peak measured."""
+    record_force(ctx, task, ForceRecord(LIMIT_MEANING.format(part=_KIND_NAME[kind]), float(task.skill.force), limit.model_N,
+                                        limit.measured_N, limit.limit_N, limit.peak_N <= limit.limit_N))
+
+
+def _motion_sense(ctx: DecoderContext, side: str, name: str, point, rising: bool) -> Callable[[WorldState], np.ndarray]:
+    """Unit direction the handle moves in for the drive's sense [world]: the rail, or the arc's
+    tangent at the measured tool point (from the environment's hinge, not the joint's reading)."""
+    art = ctx.environment.articulation(name)
+    ja = np.asarray(art.axis, float)
+    sign = 1.0 if rising else -1.0
+    if art.kind == "prismatic":
+        return lambda w: sign * ja
+    o = np.asarray(art.anchor, float)
+
+    def tangent(w) -> np.ndarray:
+        t = np.cross(ja, ctx.measured_tool_pose(side, point)[:3, 3] - o)
+        n = float(np.linalg.norm(t))
+        return sign * t / n if n > 1e-6 else np.zeros(3)
+
+    return tangent
+
+
 def drive_handle(ctx: DecoderContext, side: str, name: str, point: Sequence[float], poses: Sequence[np.ndarray], target: float, what: str,
-                 progress: Progress, speed: float, Q: np.ndarray | None = None) -> None:
+                 progress: Progress, speed: float, Q: np.ndarray | None = None, limit: ForceLimit | None = None) -> None:
     """Stream the hand along ``poses`` (or the joint path ``Q`` already planned for them) until
     the joint of ``name`` reads ``target``; stop early (a failure) if the part does not follow
-    the hand."""
+    the hand, or if the hand's force along the motion exceeds ``limit``."""
     value = ctx.world().articulations[name].value
     reached = (lambda v: v >= target) if target > value else (lambda v: v <= target)
     follows = _follows(ctx, side, name, point)
+    sense = _motion_sense(ctx, side, name, point, target > value)
+    body = [ctx.body_of(name)]
     hit: list[bool] = []
 
     def guard(w) -> str | None:
@@ -142,6 +187,10 @@ def drive_handle(ctx: DecoderContext, side: str, name: str, point: Sequence[floa
         if reached(w.articulations[name].value):
             hit.append(True)
             return "reached"
+        if limit is not None:
+            why = limit.update(hand_force_along(w, side, sense(w), body), w.time)
+            if why is not None:
+                return why
         return follows(w)
 
     if Q is None:
@@ -155,14 +204,16 @@ def drive_handle(ctx: DecoderContext, side: str, name: str, point: Sequence[floa
 
 
 def turn_handle(ctx: DecoderContext, side: str, name: str, center: Sequence[float], axis: Sequence[float], target: float, what: str,
-                progress: Progress, speed: float = DRIVE_SPEED, task: str = "RV-RV", demonstrated: float | None = None) -> float:
+                progress: Progress, speed: float = DRIVE_SPEED, task: str = "RV-RV", demonstrated: float | None = None,
+                limit: ForceLimit | None = None) -> float:
     """Carry the held handle about the hinge (``center``, ``axis`` in the joint's sense) until
     the joint reads ``target`` [rad]; the door's measured angle ends the motion.
 
     Retargeting: the arc is executed as far as the body reaches it (IK, base included) and as
     far as the swinging panel stays clear of the robot's trunk and idle arm; a shorter turn
     than asked is recorded in ``ctx.retargeted`` (``demonstrated`` [rad]: the sweep the person
-    showed, default the asked one).  Returns the joint value driven toward [rad]."""
+    showed, default the asked one).  ``limit``: see :func:`drive_handle`.  Returns the joint
+    value driven toward [rad]."""
     start = ctx.world().articulations[name].value
     sweep = target - start
     if abs(sweep) < MIN_SWEEP_RAD:
@@ -195,14 +246,15 @@ def turn_handle(ctx: DecoderContext, side: str, name: str, center: Sequence[floa
         ctx.retargeted.append(Retargeted(task, math.degrees(asked), math.degrees(abs(new_target - start)), "deg", why).as_dict())
         target = new_target
         poses = poses[:n]
-    drive_handle(ctx, side, name, point, poses, target, what, progress, speed, Q=Q)
+    drive_handle(ctx, side, name, point, poses, target, what, progress, speed, Q=Q, limit=limit)
     return target
 
 
 def slide_handle(ctx: DecoderContext, side: str, name: str, direction: Sequence[float], target: float, what: str,
-                 progress: Progress, speed: float = DRIVE_SPEED) -> None:
+                 progress: Progress, speed: float = DRIVE_SPEED, limit: ForceLimit | None = None) -> None:
     """Carry the held handle along the rail until the joint reads ``target`` [m];
-    ``direction`` (the demonstrated one, world) must run along the rail."""
+    ``direction`` (the demonstrated one, world) must run along the rail.  ``limit``: see
+    :func:`drive_handle`."""
     art = ctx.environment.articulation(name)
     travel = target - ctx.world().articulations[name].value
     if abs(travel) < MIN_TRAVEL_M:
@@ -216,6 +268,6 @@ def slide_handle(ctx: DecoderContext, side: str, name: str, direction: Sequence[
     T0 = ctx.tool_pose(side, point)
     T1 = T0.copy()
     T1[:3, 3] += ja * (travel + math.copysign(OVERSHOOT_M, travel))
-    drive_handle(ctx, side, name, point, line_poses(T0, T1, LINE_STEP_M)[1:], target, what, progress, speed)
+    drive_handle(ctx, side, name, point, line_poses(T0, T1, LINE_STEP_M)[1:], target, what, progress, speed, limit=limit)
 
 

@@ -1,4 +1,24 @@
-"""Force regulation: slide a held object over a surface while holding a normal force.
+"""Force skills: regulate a press (sliding or in place), limit the hand's force along an axis,
+and record, per task, the force demonstrated and the force measured.
+
+**What the measured forces are.**  Every figure here is read from contact forces the backend
+reports, never from commanded-vs-measured joint tracking (no stiffness model is assumed):
+
+* the *press* of a held object on a surface is its normal contact force with everything but
+  the hands (``WorldState.object_contacts``) minus the object's weight share along the press
+  axis (:func:`press_force`); the weight is measured, as the object's total support — the
+  hand's net vertical force on it plus its surface force — while it is still
+  (:func:`supported_weight_N`);
+* the *hand's force along an axis* is the projection of the net force the hand's contacts
+  exert on a body (``HandContact.net_force_by_body``, normal and friction, world frame)
+  (:func:`hand_force_along`).
+
+**Limits** (:class:`ForceLimit`): a detaching or articulation task may strain along its axis
+up to the model's force (or ``--force``) plus :data:`FORCE_MARGIN` (40 %), judged on the
+running mean over :data:`LIMIT_WINDOW_S` (a part accelerating for a moment is not a part
+that needs more); beyond that the task stops and fails, naming the force.
+
+The sliding press:
 
 An admittance loop on the press depth: every control period the filtered contact force of the
 object on the surface (:func:`lfo_bt.skills.contact.surface_force`) is compared with the target,
@@ -20,13 +40,29 @@ import numpy as np
 from lfo_bt.motion.kinematics import CONTROLLED_JOINTS
 from lfo_bt.motion.primitives import waypoint_poses
 from lfo_bt.motion.timing import time_parameterize
+from lfo_bt.backend import WorldState
 from lfo_bt.skills.contact import surface_force
 from lfo_bt.skills.grasping import grasp_point
 
 if TYPE_CHECKING:
     from lfo_bt.decoder.context import DecoderContext
 
-__all__ = ["ForceTrace", "regulated_slide", "ADMITTANCE_M_PER_NS"]
+__all__ = [
+    "ForceTrace",
+    "PressTrace",
+    "ForceLimit",
+    "ForceRecord",
+    "regulated_slide",
+    "press_in_place",
+    "press_force",
+    "supported_weight_N",
+    "hand_force_along",
+    "record_force",
+    "ADMITTANCE_M_PER_NS",
+    "FORCE_MARGIN",
+    "LIMIT_WINDOW_S",
+    "PRESS_BAND",
+]
 
 ADMITTANCE_M_PER_NS = 0.004  #: admittance gain [m/(N s)]: the press depth moves this fast per newton of error
 MAX_PRESS_M = 0.03  #: [m] deepest the tool is commanded below the path
@@ -37,6 +73,114 @@ SLIDE_SPEED = 0.5  #: share of the planner's limits while sliding under force
 PATH_STEP_M = 0.01  #: [m] spacing of the path's samples
 PATH_TOLERANCE_M = 0.003  #: [m] IK tolerance along the path
 PRESS_PROBE_M = 0.01  #: [m] depth of the probe that gives the joint-space press direction
+#: A detaching or articulation task fails when its hand needs more than the model's force
+#: plus this share of it.
+FORCE_MARGIN = 0.4
+LIMIT_WINDOW_S = 0.5  #: [s] a limit judges the running mean of the force over this window
+PRESS_BAND = 0.3  #: NC-PC: the press must be within ± this share of the force ...
+PRESS_BAND_FLOOR_N = 0.3  #: ... or of this many newtons, whichever is larger (a 0 N place)
+PRESS_RAMP_S = 1.2  #: [s] NC-PC: pressing in place before the press is measured
+PRESS_MEASURE_S = 0.4  #: [s] NC-PC: the window the press is measured over
+GRAVITY_M_S2 = 9.81
+UP = np.array([0.0, 0.0, 1.0])
+
+
+def hand_force_along(world: WorldState, side: str, axis: Sequence[float], bodies: Sequence[str] | None = None) -> float:
+    """The net force the ``side`` hand exerts along the unit ``axis`` [N] on ``bodies`` (default:
+    everything it touches), from its contacts' force vectors (``HandContact.net_force_by_body``)."""
+    h = world.hands[side]
+    a = np.asarray(axis, float)
+    a = a / np.linalg.norm(a)
+    f = np.zeros(3)
+    for b, v in h.net_force_by_body.items():
+        if bodies is None or b in bodies:
+            f += np.asarray(v, float)
+    return float(f @ a)
+
+
+def supported_weight_N(world: WorldState, side: str, obj: str, body: str) -> float:
+    """The weight of a still, held ``obj`` (MuJoCo body ``body``) [N]: what holds it up — the
+    hand's net upward force on it plus its normal force on the surfaces under it (a horizontal
+    surface).  Measured, so an object of any mass is pressed and lifted by the same rule."""
+    return max(0.0, hand_force_along(world, side, UP, [body]) + surface_force(world, obj))
+
+
+def press_force(world: WorldState, obj: str, axis: Sequence[float], weight_N: float) -> float:
+    """How hard ``obj`` is pressed onto its surface along ``axis`` (into the surface) [N]: its
+    normal contact force with everything but the hands, minus the share of its weight
+    ``weight_N`` that acts along ``axis`` (all of it for a press straight down)."""
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    return surface_force(world, obj) - weight_N * max(0.0, float(-a @ UP))
+
+
+@dataclass
+class ForceLimit:
+    """A guard on the hand's force along an axis: trips when the running mean over
+    :data:`LIMIT_WINDOW_S` exceeds ``model_N`` × (1 + ``margin``).  ``peak_N`` is the largest
+    running mean over a full window; :attr:`measured_N` is what the report gives."""
+
+    part: str  #: what is pulled (for the reason)
+    model_N: float  #: the model's force, or ``--force``
+    margin: float = FORCE_MARGIN
+    window_s: float = LIMIT_WINDOW_S
+
+    def __post_init__(self) -> None:
+        self._samples: list[tuple[float, float]] = []
+        self._t0: float | None = None
+        self._full = False
+        self._sum, self._n = 0.0, 0
+        self.peak_N = 0.0
+        self.mean_N = 0.0
+
+    @property
+    def limit_N(self) -> float:
+        return self.model_N * (1.0 + self.margin)
+
+    @property
+    def measured_N(self) -> float | None:
+        """The task's measured force [N]: the largest running mean over a full window, or,
+        for a motion shorter than one window, the mean of all it saw (None: nothing seen)."""
+        if self._full:
+            return self.peak_N
+        return self._sum / self._n if self._n else None
+
+    def update(self, force_N: float, t_s: float) -> str | None:
+        """Feed the force along the axis [N] at robot time ``t_s`` [s] (every period or every
+        few); a reason when the mean over the last :attr:`window_s` exceeds the limit."""
+        if not self._samples and self._t0 is None:
+            self._t0 = float(t_s)
+        self._samples.append((float(t_s), float(force_N)))
+        full = t_s - self._t0 >= self.window_s  # a whole window seen since the first sample
+        while self._samples[0][0] < t_s - self.window_s:
+            self._samples.pop(0)
+        self.mean_N = float(np.mean([f for _, f in self._samples]))
+        self._sum, self._n = self._sum + float(force_N), self._n + 1
+        if not full:
+            return None
+        self._full = True
+        self.peak_N = max(self.peak_N, self.mean_N)
+        if self.mean_N > self.limit_N:
+            return (f"the {self.part} needs more than {self.limit_N:.0f} N "
+                    f"(limit {self.model_N:.0f} N + {self.margin * 100:.0f} %; pulled {self.mean_N:.1f} N over {self.window_s:g} s)")
+        return None
+
+
+@dataclass(frozen=True)
+class ForceRecord:
+    """One task's force, for ``report.tasks[i].force``: what the model asked, what was used
+    (``--force`` overrides), what was measured, and what the number means for this task type."""
+
+    meaning: str  #: e.g. "press of the object on the surface, weight excluded"
+    demonstrated_N: float  #: the task model's force
+    commanded_N: float  #: the force used: ``--force`` if given, else the model's
+    measured_N: float | None  #: what was measured (see ``meaning``); None when never measured
+    limit_N: float | None = None  #: a detaching / articulation task's force limit
+    within: bool | None = None  #: NC-PC: the press within its band; a limit: never exceeded
+
+
+def record_force(ctx: DecoderContext, task: object, record: ForceRecord) -> None:
+    """Keep ``record`` for the report's entry of ``task`` (the latest run of it wins)."""
+    ctx.notes.setdefault("forces", {})[id(task)] = record
 
 
 @dataclass(frozen=True)
@@ -69,12 +213,7 @@ def regulated_slide(ctx: DecoderContext, side: str, obj: str, poses: Sequence[np
     T0 = ctx.tool_pose(side, point)
     path = waypoint_poses([T0, *poses], step=PATH_STEP_M)[1:]
     Q = ctx.plan(side, path, point, what=label, tolerance=PATH_TOLERANCE_M, move_base=False)  # the admittance streams arm joints
-    mid = path[len(path) // 2]
-    deeper = mid.copy()
-    deeper[:3, 3] += PRESS_PROBE_M * press
-    q_mid = ctx.plan(side, [mid], point, what="press direction", move_base=False)[-1]
-    q_deep = ctx.plan(side, [mid, deeper], point, what="press direction", move_base=False)[-1]
-    D = (q_deep - q_mid) / PRESS_PROBE_M
+    D = _press_direction(ctx, side, point, path[len(path) // 2], press)
     p = ctx.primitives
     traj = time_parameterize(Q, CONTROLLED_JOINTS, p.velocity_scale * SLIDE_SPEED, p.acceleration_scale * SLIDE_SPEED)
     ctx.planned.append((label, traj.duration, traj.duration + PRESS_FIRST_S))
@@ -97,3 +236,63 @@ def regulated_slide(ctx: DecoderContext, side: str, obj: str, poses: Sequence[np
         ctx.robot.step()
         t += ctx.dt
     return ForceTrace(force_N, np.asarray(forces), np.asarray(obj_path).reshape(-1, 3), traj.duration)
+
+
+def _press_direction(ctx: DecoderContext, side: str, point, T: np.ndarray, press: np.ndarray) -> np.ndarray:
+    """Joint-space direction of pressing the tool point deeper along ``press`` at pose ``T``
+    [rad/m], from a probe plan :data:`PRESS_PROBE_M` deep."""
+    deeper = T.copy()
+    deeper[:3, 3] += PRESS_PROBE_M * press
+    q_at = ctx.plan(side, [T], point, what="press direction", move_base=False)[-1]
+    q_deep = ctx.plan(side, [T, deeper], point, what="press direction", move_base=False)[-1]
+    return (q_deep - q_at) / PRESS_PROBE_M
+
+
+@dataclass(frozen=True)
+class PressTrace:
+    """What a press in place measured."""
+
+    target_N: float  #: the press asked for (weight excluded) [N]
+    weight_N: float  #: the object's weight as measured before pressing [N]
+    presses_N: np.ndarray  #: press per control period of the measuring window [N]
+
+    @property
+    def median_N(self) -> float:
+        return float(np.median(self.presses_N)) if len(self.presses_N) else 0.0
+
+    def band_N(self) -> float:
+        """The ± tolerance on the press [N]: :data:`PRESS_BAND` of the target, at least
+        :data:`PRESS_BAND_FLOOR_N`."""
+        return max(PRESS_BAND * self.target_N, PRESS_BAND_FLOOR_N)
+
+    @property
+    def within(self) -> bool:
+        return abs(self.median_N - self.target_N) <= self.band_N()
+
+
+def press_in_place(ctx: DecoderContext, side: str, obj: str, body: str, press_axis: Sequence[float], force_N: float,
+                   weight_N: float, progress: Callable[[str], None] = lambda m: None, label: str = "pressing") -> PressTrace:
+    """Press the held ``obj`` (MuJoCo body ``body``), already on a surface, along ``press_axis``
+    (unit, into the surface) with ``force_N`` [N] beyond its weight ``weight_N`` (see
+    :func:`press_force`), by the admittance loop of :func:`regulated_slide` held in place:
+    :data:`PRESS_RAMP_S` to settle, then :data:`PRESS_MEASURE_S` measured."""
+    point = grasp_point(ctx, side, obj)
+    press = np.asarray(press_axis, float) / np.linalg.norm(press_axis)
+    T = ctx.tool_pose(side, point)
+    D = _press_direction(ctx, side, point, T, press)
+    q0 = np.array([ctx.world().joint_targets[n] for n in CONTROLLED_JOINTS])
+    depth, f_filt = 0.0, press_force(ctx.world(), obj, press, weight_N)
+    presses: list[float] = []
+    n_ramp, n_meas = int(round(PRESS_RAMP_S / ctx.dt)), max(1, int(round(PRESS_MEASURE_S / ctx.dt)))
+    ctx.planned.append((label, PRESS_RAMP_S + PRESS_MEASURE_S, PRESS_RAMP_S + PRESS_MEASURE_S))
+    for k in range(n_ramp + n_meas):
+        w = ctx.world()
+        f_now = press_force(w, obj, press, weight_N)
+        f_filt += FORCE_FILTER * (f_now - f_filt)
+        depth = float(np.clip(depth + ADMITTANCE_M_PER_NS * (force_N - f_filt) * ctx.dt, -MAX_LIFT_M, MAX_PRESS_M))
+        ctx.command_joints(dict(zip(CONTROLLED_JOINTS, (q0 + D * depth).tolist())))
+        if k >= n_ramp:
+            presses.append(f_now)
+        progress(f"{label}: {f_filt:.1f}/{force_N:.1f} N")
+        ctx.robot.step()
+    return PressTrace(force_N, weight_N, np.asarray(presses))

@@ -119,6 +119,8 @@ SURFACE_STIFFNESS_N_PER_M = 2000.0  #: [N/m] a surface's push on an object press
 SURFACE_CAPTURE_M = 0.05
 OBJECT_MASS_KG = 0.2  #: [kg] every free object's mass (its weight is what it presses a surface with at rest)
 HANDLE_SLIP_M = 0.06  #: [m] the hand slips off a handle it has left by this much
+#: [N/m] a stuck handle's pull on the hand per metre the hand has left it (:meth:`FakeBackend.stick`)
+HANDLE_STIFFNESS_N_PER_M = 3000.0
 SETTLE_UPRIGHT_RAD = 0.5  #: an object landing tilted less than this settles upright
 FINGER_RANGE_SHARE = 0.9  #: a closed finger sits at this share of its joint's range (off the stop)
 DEFAULT_REST_M = 0.04  #: [m] rest height of an object whose start position the environment does not give
@@ -160,6 +162,8 @@ class _Joint:
     value: float
     velocity: float = 0.0
     locked: bool = False
+    breakaway_N: float = 0.0  #: > 0: stuck until the hand pulls harder than this (:meth:`FakeBackend.stick`)
+    pull: np.ndarray = field(default_factory=lambda: np.zeros(3))  #: the hand's force on the stuck handle [N, world]
 
 
 @dataclass
@@ -434,6 +438,13 @@ class FakeBackend:
         """Lock (or unlock) a door or drawer: it no longer follows a hand pulling its handle."""
         self._articulation(articulation).locked = locked
 
+    def stick(self, articulation: str, breakaway_N: float) -> None:
+        """Make a door or drawer stuck (a latch, a seized hinge): it does not move until the
+        hand pulls on its handle harder than ``breakaway_N`` [N], and until then the hand feels
+        :data:`HANDLE_STIFFNESS_N_PER_M` × how far it has left the handle
+        (``HandContact.net_force_by_body``).  0 unsticks it."""
+        self._articulation(articulation).breakaway_N = float(breakaway_N)
+
     def miss_next_grasp(self, side: HandSide | None = None) -> None:
         """The next closing of ``side`` (default: either hand) finds nothing to grip."""
         for s in (side,) if side else SIDES:
@@ -629,6 +640,18 @@ class FakeBackend:
                 value = float(np.clip(g.value0 + dphi, lo, hi))
             back = _rotation_about(a, -(value - g.value0)) @ (p - o)
             slip = float(np.linalg.norm(back - (g.p0_world - o)))
+        j.pull = np.zeros(3)
+        if j.breakaway_N > 0.0 and not j.locked:  # stuck: the handle stays, the hand strains on it
+            if j.art.kind == "prismatic":
+                handle = g.p0_world + a * (j.value - g.value0)
+            else:
+                handle = o + _rotation_about(a, j.value - g.value0) @ (g.p0_world - o)
+            pull = HANDLE_STIFFNESS_N_PER_M * (p - handle)
+            if float(np.linalg.norm(pull)) <= j.breakaway_N:
+                value, j.pull = j.value, pull
+                slip = float(np.linalg.norm(p - handle))
+            else:
+                j.breakaway_N = 0.0  # broke free
         j.velocity = (value - j.value) / self.dt
         j.value = value
         if slip > HANDLE_SLIP_M:
@@ -681,11 +704,30 @@ class FakeBackend:
             return HandContact(side, 0.0, frozenset(), {}, frozenset(), frozenset(), closure)  # type: ignore[arg-type]
         f = GRIP_FORCE_N * max(0.0, closure - CONTACT_CLOSURE) / (1.0 - CONTACT_CLOSURE)
         b = frozenset({g.body})
-        return HandContact(side, f, b, {g.body: f}, b, b, closure)  # type: ignore[arg-type]
+        return HandContact(side, f, b, {g.body: f}, b, b, closure, net_force_by_body={g.body: self._hand_net_force(g)})  # type: ignore[arg-type]
+
+    def _hand_net_force(self, g: _Grip) -> np.ndarray:
+        """The hand's net force on what it grips [N, world]: a stuck handle's pull; an object off
+        its surface its weight held up; pressed into it, the push down (the surface bears the
+        weight: :meth:`_object_contacts`)."""
+        if g.kind == "handle":
+            return self._joints[g.name].pull.copy()
+        o = self._objects[g.name]
+        s = self._support(o.position, o.position[2] - o.rest_m)
+        if o.position[2] - o.rest_m > s.height_m + _LANDED_M:
+            return np.array([0.0, 0.0, self.object_mass_kg * GRAVITY_M_S2])
+        return np.array([0.0, 0.0, -self._press_depth(o, g) * self.surface_stiffness_n_per_m])
+
+    def _press_depth(self, o: _Object, g: _Grip) -> float:
+        """How far below its surface the palm would put a gripped object [m] (≥ 0)."""
+        assert g.T_palm_object is not None
+        s = self._support(o.position, o.position[2] - o.rest_m)
+        free_z = float((self._palms[self._side_of(g)] @ g.T_palm_object)[2, 3])
+        return max(0.0, s.height_m + o.rest_m - free_z)
 
     def _object_contacts(self) -> dict[str, dict[str, float]]:
-        """Per present object, the surface it presses and how hard [N]: a held object the
-        stiffness × the depth the palm would put it below the surface; a resting one its weight."""
+        """Per present object, the surface it presses and how hard [N]: its weight, plus, held,
+        the stiffness × the depth the palm would put it below the surface."""
         out: dict[str, dict[str, float]] = {}
         held = {g.name: s for s, g in self._grip.items() if g is not None and g.kind == "object"}
         for o in self._objects.values():
@@ -696,15 +738,13 @@ class FakeBackend:
             on = o.position[2] - o.rest_m <= s.height_m + _LANDED_M
             if not on:
                 continue
+            weight = self.object_mass_kg * GRAVITY_M_S2
             if o.name in held:
                 g = self._grip[held[o.name]]
-                assert g is not None and g.T_palm_object is not None
-                free_z = float((self._palms[held[o.name]] @ g.T_palm_object)[2, 3])
-                depth = s.height_m + o.rest_m - free_z
-                if depth > 0:
-                    out[o.name][s.name] = self.surface_stiffness_n_per_m * depth
+                assert g is not None
+                out[o.name][s.name] = weight + self.surface_stiffness_n_per_m * self._press_depth(o, g)
             else:
-                out[o.name][s.name] = self.object_mass_kg * GRAVITY_M_S2
+                out[o.name][s.name] = weight
         return out
 
 

@@ -13,7 +13,9 @@ from lfo_bt.skills import (
     Task,
     TaskBehaviour,
     WorldState,
+    force_limit,
     held_articulation,
+    record_limit,
     slide_handle,
 )
 
@@ -31,7 +33,11 @@ class DetachPrismaticBehaviour(TaskBehaviour):
         sign = 1.0 if float(np.asarray(self.task.skill.axis) @ np.asarray(art.axis)) >= 0 else -1.0
         target = float(np.clip(value + sign * DETACH_DISTANCE, *art.range))
         self.outcome = ArticulationAim(name, value, target, DETACH_DISTANCE)
-        slide_handle(ctx, side, name, self.task.skill.axis, target, f"pull {name} off its stop", self.progress, speed=DETACH_SPEED)
+        limit = force_limit(ctx, self.task, name)  # the task's force (or --force) + 40 % along the motion
+        try:
+            slide_handle(ctx, side, name, self.task.skill.axis, target, f"pull {name} off its stop", self.progress, speed=DETACH_SPEED, limit=limit)
+        finally:  # the report gives the peak measured, failed or not
+            record_limit(ctx, self.task, limit, "prismatic")
 
 
 def behaviour(task: Task, context: DecoderContext) -> DetachPrismaticBehaviour:

@@ -15,7 +15,9 @@ from lfo_bt.skills import (
     TaskBehaviour,
     WorldState,
     handle_point,
+    force_limit,
     held_articulation,
+    record_limit,
     turn_handle,
 )
 
@@ -41,7 +43,11 @@ class DetachRevoluteBehaviour(TaskBehaviour):
         detach = max(MIN_DETACH_RAD, TRANSITION_TRAVEL_M / max(radius, MIN_RADIUS_M))
         target = float(np.clip(value + sign * detach, *art.range))
         self.outcome = ArticulationAim(name, value, target, detach)
-        turn_handle(ctx, side, name, o, a, target, f"pull {name} off its stop", self.progress, speed=DETACH_SPEED)
+        limit = force_limit(ctx, self.task, name)  # the task's force (or --force) + 40 % along the motion
+        try:
+            turn_handle(ctx, side, name, o, a, target, f"pull {name} off its stop", self.progress, speed=DETACH_SPEED, limit=limit)
+        finally:  # the report gives the peak measured, failed or not
+            record_limit(ctx, self.task, limit, "revolute")
 
 
 def behaviour(task: Task, context: DecoderContext) -> DetachRevoluteBehaviour:

@@ -16,10 +16,12 @@ import numpy as np
 from lfo_bt.skills import (
     Check,
     DecoderContext,
+    ForceRecord,
     Task,
     TaskBehaviour,
     WorldState,
     grasp_point,
+    record_force,
     regulated_slide,
 )
 
@@ -92,6 +94,9 @@ class WipeBehaviour(TaskBehaviour):
         cover = [float(np.min(np.linalg.norm(P - q[:2], axis=1))) <= COVER_RADIUS_M for q in _densify(demo_obj_path)] if len(P) else []
         self.outcome = WipeOutcome(force_N, trace.share_in_band(FORCE_BAND), trace.median_N,
                                    float(np.mean(cover)) if cover else 0.0, trace.duration_s)
+        # report.tasks[i].force: the regulated normal force (the sponge's weight included), its median
+        record_force(ctx, self.task, ForceRecord("normal force of the object on the surface (its weight included), median over the stroke",
+                                                 float(skill.force), force_N, trace.median_N, within=trace.share_in_band(FORCE_BAND) >= IN_BAND))
         ctx.notes["wipe"] = {"target_N": force_N, "force_in_band": self.outcome.force_in_band,
                              "force_median_N": self.outcome.force_median_N, "coverage": self.outcome.coverage,
                              "stroke_s": self.outcome.stroke_s}

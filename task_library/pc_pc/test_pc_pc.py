@@ -48,9 +48,10 @@ def test_wipe_holds_the_force_along_the_stroke(force):
 
 
 def test_a_surface_too_soft_for_the_force_fails_the_wipe():
-    backend, ctx, wipe = _held_sponge(surface_stiffness_n_per_m=50.0)  # 3 cm of press give 1.5 N
+    # 3 cm of press give 0.3 N, on top of the 1.96 N of the sponge's weight the fake's table bears
+    backend, ctx, wipe = _held_sponge(surface_stiffness_n_per_m=10.0)
     run = run_task(ctx, wipe)
     assert run.status == Status.SUCCESS  # the stroke was made ...
     assert not run.check.ok  # ... without the force
     assert run.check.reason.startswith("force within ±50 % of 5.0 N for 0% of the stroke")
-    assert run.outcome.force_median_N < 2.0
+    assert run.outcome.force_median_N < 2.5

@@ -11,7 +11,9 @@ from lfo_bt.skills import (
     TaskBehaviour,
     WorldState,
     closed_on_stop,
+    force_limit,
     held_articulation,
+    record_limit,
     slide_handle,
 )
 
@@ -26,7 +28,11 @@ class AttachPrismaticBehaviour(TaskBehaviour):
         side, name, art = held_articulation(ctx, "prismatic", "PR-OP")
         target = art.range[0] + AIM_PAST_STOP_M
         self.outcome = ArticulationAim(name, ctx.world().articulations[name].value, target)
-        slide_handle(ctx, side, name, self.task.skill.axis, target, f"close {name}", self.progress, speed=CLOSE_SPEED)
+        limit = force_limit(ctx, self.task, name)  # the task's force (or --force) + 40 % along the motion
+        try:
+            slide_handle(ctx, side, name, self.task.skill.axis, target, f"close {name}", self.progress, speed=CLOSE_SPEED, limit=limit)
+        finally:  # the report gives the peak measured, failed or not
+            record_limit(ctx, self.task, limit, "prismatic")
 
 
 def behaviour(task: Task, context: DecoderContext) -> AttachPrismaticBehaviour:

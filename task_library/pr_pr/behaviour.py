@@ -12,7 +12,9 @@ from lfo_bt.skills import (
     Task,
     TaskBehaviour,
     WorldState,
+    force_limit,
     held_articulation,
+    record_limit,
     slide_handle,
 )
 
@@ -32,7 +34,11 @@ class LineBehaviour(TaskBehaviour):
         lo, hi = art.range
         target = float(np.clip(value + sign * s.distance, lo + STOP_MARGIN_M, hi - STOP_MARGIN_M))
         self.outcome = ArticulationAim(name, value, target)
-        slide_handle(ctx, side, name, s.axis, target, f"slide {name}", self.progress)
+        limit = force_limit(ctx, self.task, name)  # the task's force (or --force) + 40 % along the motion
+        try:
+            slide_handle(ctx, side, name, s.axis, target, f"slide {name}", self.progress, limit=limit)
+        finally:  # the report gives the peak measured, failed or not
+            record_limit(ctx, self.task, limit, "prismatic")
 
 
 def behaviour(task: Task, context: DecoderContext) -> LineBehaviour:

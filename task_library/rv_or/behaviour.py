@@ -14,7 +14,9 @@ from lfo_bt.skills import (
     TaskBehaviour,
     WorldState,
     closed_on_stop,
+    force_limit,
     held_articulation,
+    record_limit,
     turn_handle,
 )
 
@@ -29,7 +31,11 @@ class AttachRevoluteBehaviour(TaskBehaviour):
         side, name, art = held_articulation(ctx, "revolute", "RV-OR")
         target = art.range[0] + AIM_PAST_STOP_RAD
         self.outcome = ArticulationAim(name, ctx.world().articulations[name].value, target)
-        turn_handle(ctx, side, name, np.asarray(art.anchor), np.asarray(art.axis), target, f"close {name}", self.progress, speed=CLOSE_SPEED)
+        limit = force_limit(ctx, self.task, name)  # the task's force (or --force) + 40 % along the motion
+        try:
+            turn_handle(ctx, side, name, np.asarray(art.anchor), np.asarray(art.axis), target, f"close {name}", self.progress, speed=CLOSE_SPEED, limit=limit)
+        finally:  # the report gives the peak measured, failed or not
+            record_limit(ctx, self.task, limit, "revolute")
 
 
 def behaviour(task: Task, context: DecoderContext) -> AttachRevoluteBehaviour:

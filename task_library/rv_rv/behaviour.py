@@ -22,7 +22,9 @@ from lfo_bt.skills import (
     Task,
     TaskBehaviour,
     WorldState,
+    force_limit,
     held_articulation,
+    record_limit,
     turn_handle,
 )
 
@@ -69,7 +71,11 @@ class ArcBehaviour(TaskBehaviour):
             )
         # the aim keeps the demonstrated sweep: the postcondition judges against what was shown
         self.outcome = ArticulationAim(name, value, value + sign * s.angle)
-        turn_handle(ctx, side, name, center, axis, target, f"turn {name}", self.progress, task="RV-RV", demonstrated=s.angle)
+        limit = force_limit(ctx, self.task, name)  # the task's force (or --force) + 40 % along the motion
+        try:
+            turn_handle(ctx, side, name, center, axis, target, f"turn {name}", self.progress, task="RV-RV", demonstrated=s.angle, limit=limit)
+        finally:  # the report gives the peak measured, failed or not
+            record_limit(ctx, self.task, limit, "revolute")
 
 
 def behaviour(task: Task, context: DecoderContext) -> ArcBehaviour:
