@@ -12,6 +12,8 @@ reset time, before the tree starts — never a pose write during a run:
   for 0.1 s) is what takes the cup out of the hand, and the holding guard must catch it.
 * :func:`lock_articulation` — a latched door or drawer: its joint range shrinks to the
   closed stop.
+* :func:`seize_articulation` — a stiff door or drawer: its joint's dry friction is raised
+  (``frictionloss``, N·m for a hinge, N for a rail), so it moves only under a larger force.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-__all__ = ["remove_object", "lock_articulation", "Knock"]
+__all__ = ["remove_object", "lock_articulation", "seize_articulation", "Knock"]
 
 #: Where a removed object is put: on the floor behind the robot [m, world].
 AWAY = (-0.8, 0.8, 0.05)
@@ -47,6 +49,14 @@ def lock_articulation(backend: Any, name: str) -> None:
     j = m.joint(art.joint).id
     lo = float(m.jnt_range[j][0])
     m.jnt_range[j] = [lo, lo + 1e-3]
+
+
+def seize_articulation(backend: Any, name: str, friction: float) -> None:
+    """Reset-time scene edit: the joint of ``name`` gets dry friction ``friction`` [N·m for a
+    hinge, N for a rail] (the kitchen's fridge hinge has 0.2 N·m, its drawer 0.5 N)."""
+    m = backend.model
+    art = backend.environment.articulation(name)
+    m.dof_frictionloss[int(m.jnt_dofadr[m.joint(art.joint).id])] = float(friction)
 
 
 @dataclass

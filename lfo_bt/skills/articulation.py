@@ -8,7 +8,7 @@ not follow the hand (locked, blocked, or the grip slipped), before the arm strai
 ``--force``, + 40 %), the drive also watches the hand's force along the part's motion — the
 net force of the hand's contacts on the part's body (``HandContact.net_force_by_body``)
 projected on the rail, or on the arc's tangent at the measured hand, in the sense of the
-motion — and stops with a failure naming the force when its 0.5 s running mean exceeds the
+motion — and stops with a failure naming the force when its 0.25 s running mean exceeds the
 limit (a latched door, a stuck drawer).  It reads contact forces and the environment's joint
 geometry, not the joint's reading.
 """

@@ -31,6 +31,7 @@ force that was measured, not the one that was commanded.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -76,7 +77,11 @@ PRESS_PROBE_M = 0.01  #: [m] depth of the probe that gives the joint-space press
 #: A detaching or articulation task fails when its hand needs more than the model's force
 #: plus this share of it.
 FORCE_MARGIN = 0.4
-LIMIT_WINDOW_S = 0.5  #: [s] a limit judges the running mean of the force over this window
+#: [s] a limit judges the running mean of the force over this window (measured in the kitchen:
+#: while the examples' parts move, the hand's force along the motion stays under 1.5 N; a
+#: latched fridge door reaches 14 N within 0.2 s)
+LIMIT_WINDOW_S = 0.25
+LIMIT_MIN_SPAN_S = 0.05  #: [s] nor before it has seen this long a stretch (a single sample is noisy)
 PRESS_BAND = 0.3  #: NC-PC: the press must be within ± this share of the force ...
 PRESS_BAND_FLOOR_N = 0.3  #: ... or of this many newtons, whichever is larger (a 0 N place)
 PRESS_RAMP_S = 1.2  #: [s] NC-PC: pressing in place before the press is measured
@@ -116,8 +121,9 @@ def press_force(world: WorldState, obj: str, axis: Sequence[float], weight_N: fl
 @dataclass
 class ForceLimit:
     """A guard on the hand's force along an axis: trips when the running mean over
-    :data:`LIMIT_WINDOW_S` exceeds ``model_N`` × (1 + ``margin``).  ``peak_N`` is the largest
-    running mean over a full window; :attr:`measured_N` is what the report gives."""
+    :data:`LIMIT_WINDOW_S` (at least :data:`LIMIT_MIN_SPAN_S` of samples) exceeds ``model_N`` ×
+    (1 + ``margin``).  ``peak_N`` is the largest such running mean; :attr:`measured_N` is what
+    the report gives."""
 
     part: str  #: what is pulled (for the reason)
     model_N: float  #: the model's force, or ``--force``
@@ -129,7 +135,7 @@ class ForceLimit:
         self._t0: float | None = None
         self._full = False
         self._sum, self._n = 0.0, 0
-        self.peak_N = 0.0
+        self.peak_N = -math.inf
         self.mean_N = 0.0
 
     @property
@@ -138,8 +144,8 @@ class ForceLimit:
 
     @property
     def measured_N(self) -> float | None:
-        """The task's measured force [N]: the largest running mean over a full window, or,
-        for a motion shorter than one window, the mean of all it saw (None: nothing seen)."""
+        """The task's measured force [N]: the largest running mean, or, for a motion shorter
+        than :data:`LIMIT_MIN_SPAN_S`, the mean of all it saw (None: nothing seen)."""
         if self._full:
             return self.peak_N
         return self._sum / self._n if self._n else None
@@ -150,7 +156,7 @@ class ForceLimit:
         if not self._samples and self._t0 is None:
             self._t0 = float(t_s)
         self._samples.append((float(t_s), float(force_N)))
-        full = t_s - self._t0 >= self.window_s  # a whole window seen since the first sample
+        full = t_s - self._t0 >= min(LIMIT_MIN_SPAN_S, self.window_s)  # enough seen to judge
         while self._samples[0][0] < t_s - self.window_s:
             self._samples.pop(0)
         self.mean_N = float(np.mean([f for _, f in self._samples]))
@@ -161,7 +167,7 @@ class ForceLimit:
         self.peak_N = max(self.peak_N, self.mean_N)
         if self.mean_N > self.limit_N:
             return (f"the {self.part} needs more than {self.limit_N:.0f} N "
-                    f"(limit {self.model_N:.0f} N + {self.margin * 100:.0f} %; pulled {self.mean_N:.1f} N over {self.window_s:g} s)")
+                    f"(limit {self.model_N:.0f} N + {self.margin * 100:.0f} %; {self.mean_N:.1f} N over the last {min(self.window_s, t_s - self._t0):.2f} s)")
         return None
 
 

@@ -5,7 +5,7 @@ hand's pull on the object along the axis beyond the object's weight share — me
 net force of the hand's contacts on the object (``HandContact.net_force_by_body``) projected
 on the axis, minus the weight (measured before the lift as what holds the object up: hand
 plus surface) × its component against the axis.  The lift stops and fails when the pull's
-0.5 s running mean exceeds the force + 40 % ("the cup needs more than 3 N ..."): an object
+0.25 s running mean exceeds the force + 40 % ("the cup needs more than 2.8 N ..."): an object
 stuck to its surface is not torn off.
 """
 

@@ -1,4 +1,11 @@
-"""PR-OP (close a drawer): push it along the rail onto its closed stop."""
+"""PR-OP (close a drawer): push it along the rail onto its closed stop.
+
+**The force** (``skill.force``, or ``lfo-bt run --force``) is the push onto the closed stop:
+the hand's force on the drawer along its motion (the rail, from the hand's contact forces)
+is limited to the force + 40 % (its 0.25 s running mean); a drawer that needs more (latched,
+stuck) stops the task with a failure naming the force, and ``report.tasks[i].force`` gives
+the largest mean measured.
+"""
 
 from __future__ import annotations
 

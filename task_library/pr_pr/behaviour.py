@@ -1,4 +1,12 @@
-"""PR-PR (slide a drawer): the demonstrated distance along the rail."""
+"""PR-PR (slide a drawer): the demonstrated distance along the rail.
+
+**The force** (``skill.force``, or ``lfo-bt run --force``) is, in the model, the force
+orthogonal to the rail (taken by the rail, not limited); here it is also the budget along
+the rail: the hand's force on the drawer along its motion (the rail, from the hand's contact
+forces) is limited to the force + 40 % (its 0.25 s running mean); a drawer that needs more
+(latched, stuck) stops the task with a failure naming the force, and
+``report.tasks[i].force`` gives the largest mean measured.
+"""
 
 from __future__ import annotations
 
@@ -23,8 +31,8 @@ STOP_MARGIN_M = 0.005  #: stay this far from a rail stop [m]
 
 
 class LineBehaviour(TaskBehaviour):
-    """Position control along the line; the orthogonal constraint force of the model is
-    taken by the rail (not regulated)."""
+    """Position control along the line, the hand's force along it limited (module docstring);
+    the orthogonal constraint force of the model is taken by the rail (not regulated)."""
 
     def run(self) -> None:
         ctx, s = self.context, self.task.skill

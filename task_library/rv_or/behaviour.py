@@ -1,4 +1,11 @@
-"""RV-OR (close a door): turn the handle back about the hinge onto the closed stop."""
+"""RV-OR (close a door): turn the handle back about the hinge onto the closed stop.
+
+**The force** (``skill.force``, or ``lfo-bt run --force``) is the push onto the closed stop:
+the hand's force on the door along its motion (the arc's tangent at the hand, from the
+hand's contact forces) is limited to the force + 40 % (its 0.25 s running mean); a door that
+needs more (latched, stuck) stops the task with a failure naming the force, and
+``report.tasks[i].force`` gives the largest mean measured.
+"""
 
 from __future__ import annotations
 

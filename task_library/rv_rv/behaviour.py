@@ -5,6 +5,13 @@ Postcondition (the task's purpose, issue 13): the door swept at least
 whichever is smaller.  A demonstrated angle the robot cannot reach (beyond the door's stop,
 out of the body's reach, or where the door would swing into the robot) is executed as far as
 it safely goes and reported under ``report.retargeted``.
+
+**The force** (``skill.force``, or ``lfo-bt run --force``) is, in the model, the radial
+force toward the hinge (taken by the hinge, not limited); here it is also the budget along
+the arc: the hand's force on the door along its motion (the arc's tangent at the hand, from
+the hand's contact forces) is limited to the force + 40 % (its 0.25 s running mean); a door
+that needs more (latched, stuck) stops the task with a failure naming the force, and
+``report.tasks[i].force`` gives the largest mean measured.
 """
 
 from __future__ import annotations
@@ -53,8 +60,9 @@ def hinge_on_site(art: Articulation, center, hinge_axis) -> tuple[np.ndarray, np
 
 
 class ArcBehaviour(TaskBehaviour):
-    """Position control along the arc; the grasp's compliance takes up what the hinge
-    estimate is off.  The radial force of the model is not regulated."""
+    """Position control along the arc, the hand's force along it limited (module docstring);
+    the grasp's compliance takes up what the hinge estimate is off.  The radial force of the
+    model is not regulated."""
 
     def run(self) -> None:
         ctx, s = self.context, self.task.skill
