@@ -47,6 +47,11 @@ def test_cup_ends_on_the_shelf_upright_and_released(tmp_path):
     assert "grasp INVALID -> RUNNING" in p.stdout and p.stdout.rstrip().endswith("SUCCESS")
     names = {n["name"]: n for n in r["nodes"]}
     assert names["NC-NC"]["status"] == "SUCCESS" and names["NC-NC"]["elapsed"] > 0
+    # the model's forces: NC-PC pressed the cup with its 2 N (±30 %), PC-NC lifted within 2 N + 40 %
+    f = {t["type"]: t["force"] for t in r["tasks"] if "force" in t}
+    assert f["NC-PC"]["demonstrated_N"] == f["NC-PC"]["commanded_N"] == 2.0
+    assert abs(f["NC-PC"]["measured_N"] - 2.0) <= 0.6 and f["NC-PC"]["within"]
+    assert f["PC-NC"]["limit_N"] == pytest.approx(2.8) and f["PC-NC"]["measured_N"] <= 2.8
 
 
 def test_fridge_door_opens_past_60_degrees(tmp_path):

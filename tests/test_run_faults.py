@@ -72,6 +72,8 @@ def test_locked_fridge_door():
     ex = execute(load_task_model(EXAMPLES / "open-fridge.json"), b, display="quiet")
     assert_safe(ex)
     assert "fridge-door" in ex.result.reason
+    # the force limit (OR-RV's 10 N + 40 %) stops the pull before the arm strains on the latch
+    assert "the fridge-door needs more than 14 N (limit 10 N + 40 %" in ex.result.reason, ex.result.reason
     assert ex.report["world"]["articulations"]["fridge-door"]["value"] < 0.01
 
 
