@@ -83,6 +83,8 @@ def main(argv: list[str] | None = None) -> int:
             backend.reset(seed=i, randomize=True)
             ex = execute(doc, backend, display="quiet")
             ok += ex.result.outcome == "success"
+            if ex.result.outcome != "success":
+                print(f"episode {i}: {ex.result.outcome}: {ex.result.reason}", flush=True)
             del ex
             gc.collect()
             row = {"episode": i, "rss_mb": rss_mb(), "fds": open_fds(), "threads": threads(),
