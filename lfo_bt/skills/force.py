@@ -86,6 +86,10 @@ PRESS_BAND = 0.3  #: NC-PC: the press must be within ± this share of the force 
 PRESS_BAND_FLOOR_N = 0.3  #: ... or of this many newtons, whichever is larger (a 0 N place)
 PRESS_RAMP_S = 1.2  #: [s] NC-PC: pressing in place before the press is measured
 PRESS_MEASURE_S = 0.4  #: [s] NC-PC: the window the press is measured over
+#: [m/(N s)] NC-PC's admittance gain: stiffer than the wipe's (a cup on a shelf is rigid; the
+#: give is the arm's and the grip's), so the overshoot of stopping on contact is taken out
+#: within the ramp
+PRESS_ADMITTANCE_M_PER_NS = 0.012
 GRAVITY_M_S2 = 9.81
 UP = np.array([0.0, 0.0, 1.0])
 
@@ -295,7 +299,7 @@ def press_in_place(ctx: DecoderContext, side: str, obj: str, body: str, press_ax
         w = ctx.world()
         f_now = press_force(w, obj, press, weight_N)
         f_filt += FORCE_FILTER * (f_now - f_filt)
-        depth = float(np.clip(depth + ADMITTANCE_M_PER_NS * (force_N - f_filt) * ctx.dt, -MAX_LIFT_M, MAX_PRESS_M))
+        depth = float(np.clip(depth + PRESS_ADMITTANCE_M_PER_NS * (force_N - f_filt) * ctx.dt, -MAX_LIFT_M, MAX_PRESS_M))
         ctx.command_joints(dict(zip(CONTROLLED_JOINTS, (q0 + D * depth).tolist())))
         if k >= n_ramp:
             presses.append(f_now)
