@@ -63,7 +63,6 @@ def main(argv: list[str] | None = None) -> int:
 
     from lfo_bt.decoder import execute
     from lfo_bt.model.taskmodel import load_task_model
-    from lfo_bt.motion.kinematics import kinematics_builds
     from lfo_bt.plugins import get_registry
 
     doc = load_task_model(EXAMPLES / f"{args.example}.json")
@@ -105,7 +104,6 @@ def main(argv: list[str] | None = None) -> int:
     figures = {
         "episodes": done,
         "episodes_asked": args.episodes,
-        "kinematics_models_built": kinematics_builds(),
         "example": args.example,
         "success": ok,
         "rss_first_mb": rows[0]["rss_mb"],
@@ -129,8 +127,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"\nRSS {figures['rss_warmup_mb']:.1f} MB after episode {args.warmup} → {figures['rss_last_mb']:.1f} MB after "
           f"{done} ({figures['rss_growth_after_warmup']:+.1%}; limit {RSS_GROWTH_LIMIT:.0%}); "
           f"fds {base['fds']} → {last['fds']}; threads {base['threads']} → {last['threads']}; "
-          f"success {ok}/{done}; {figures['wall_s_median']:.1f} s per episode (median); "
-          f"placo models built {figures['kinematics_models_built']}")
+          f"success {ok}/{done}; {figures['wall_s_median']:.1f} s per episode (median)")
     print(f"\n| episodes | success | RSS after {args.warmup} [MB] | RSS end [MB] | growth | fds | threads |")
     print("|---:|---:|---:|---:|---:|---:|---:|")
     print(f"| {done} | {ok}/{done} | {base['rss_mb']:.1f} | {last['rss_mb']:.1f} | {figures['rss_growth_after_warmup']:+.1%} "

@@ -92,29 +92,3 @@ def test_collision_distance_reports_penetration():
     assert kin.self_collision_distance() > 0.01
     kin.set_q({"right_shoulder_roll_joint": 0.8, "right_elbow_joint": 0.0})  # swing the arm into the torso
     assert kin.self_collision_distance() < 0.0
-
-
-def test_consecutive_runs_reuse_one_kinematics_model_per_user():
-    """A placo model keeps its memory after deletion (~2 MB), so a run does not build its own:
-    the next run's planner, posture watch and fake backend get the previous run's models back,
-    reset to a fresh build's state (bench_soak.py measures the memory over 500 runs)."""
-    import gc
-
-    from lfo_bt.motion.kinematics import kinematics_builds
-    from lfo_bt.testing import fake_context
-
-    fake_context("kitchen")  # first imports: PyOpenGL keeps an ImportError's traceback, pinning that caller's frames
-    gc.collect()
-    b1, ctx1 = fake_context("kitchen")
-    first = {id(ctx1.primitives.ik.kin), id(ctx1.posture_watch.kin), id(b1._kin)}
-    assert len(first) == 3  # users alive at once never share a model
-    ctx1.primitives.ik.kin.set_q({"right_elbow_joint": 0.7})
-    del b1, ctx1
-    gc.collect()
-    built = kinematics_builds()
-    b2, ctx2 = fake_context("kitchen")
-    assert kinematics_builds() == built  # nothing new built ...
-    assert {id(ctx2.primitives.ik.kin), id(ctx2.posture_watch.kin), id(b2._kin)} == first  # ... the same three, reused
-    kin = ctx2.primitives.ik.kin
-    assert kin.q()[list(kin.controlled_joints).index("right_elbow_joint")] == 0.0  # reset, not left where run 1 put it
-    assert np.allclose(kin.T_world_base, b2._kin.T_world_base)  # and given this run's mount

@@ -20,7 +20,7 @@ from lfo_bt.backend import Backend, WorldState
 from lfo_bt.errors import PlanningError, TaskFailure
 from lfo_bt.model.posture import PostureSequence
 from lfo_bt.motion.ik import PostureTarget
-from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, lease_kinematics, limits_arrays
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, limits_arrays, load_kinematics
 from lfo_bt.motion.online import stop_trajectory
 from lfo_bt.decoder.bridge import LockStep, SteppedBackend
 from lfo_bt.decoder.posture_watch import PostureWatch
@@ -75,7 +75,7 @@ class DecoderContext:
         self.on_cycle = on_cycle  #: called after every control period (a disturbance in a test, a viewer's sync)
         #: how closely the manipulating arm takes the demonstrated posture (``report.posture``);
         #: its own kinematics instance, so measuring never disturbs the planner's
-        self.posture_watch = PostureWatch(lease_kinematics(self, with_collisions=False))  # pooled, see lease_kinematics
+        self.posture_watch = PostureWatch(load_kinematics(with_collisions=False))
         self.posture_targeted: dict[str, bool] = {}  #: node label → the planner was given the demonstrated posture
         self.running: LockStep | None = None  #: the behaviour script being stepped now
         #: the backend as scripts see it: ``step()`` waits for the tree's next tick

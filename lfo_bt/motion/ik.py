@@ -73,7 +73,7 @@ from lfo_bt.motion.ik_targets import (
     rotation_angle,
 )
 from lfo_bt.motion.ik_tasks import HandTask, SegmentAxisTask, hand_residual
-from lfo_bt.motion.kinematics import ROBOT, RobotKinematics, lease_kinematics
+from lfo_bt.motion.kinematics import ROBOT, RobotKinematics, load_kinematics
 
 __all__ = [
     "GRASP_POINT_CUP",
@@ -548,7 +548,7 @@ class WholeBodyIK:
         kinematics: RobotKinematics | None = None,
         base_source: Callable[[], Sequence[float]] | None = None,
     ):
-        self.kin = kinematics if kinematics is not None else lease_kinematics(self)
+        self.kin = kinematics if kinematics is not None else load_kinematics()
         if T_world_base is not None:
             self.kin.set_T_world_base(T_world_base)
         self.options = options

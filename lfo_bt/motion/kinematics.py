@@ -30,7 +30,6 @@ Example::
     from lfo_bt.motion.kinematics import load_kinematics, CONTROLLED_JOINTS
 
     kin = load_kinematics()                       # fresh model of the default robot, ~15 ms
-    kin = lease_kinematics(owner)                 # or: a pooled one, reset, back when owner dies
     kin.set_T_world_base(T_world_base)            # 4×4, from the environment model
     kin.set_q({"right_elbow_joint": 0.5})         # by name, others untouched
     T_world_palm = kin.T_world_frame("right_hand_palm_link")
@@ -41,8 +40,6 @@ from __future__ import annotations
 
 import functools
 import math
-import threading
-import weakref
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -69,8 +66,6 @@ __all__ = [
     "limits_arrays",
     "RobotKinematics",
     "load_kinematics",
-    "lease_kinematics",
-    "kinematics_builds",
     "shared_kinematics",
     "pose_matrix",
 ]
@@ -196,24 +191,11 @@ class RobotKinematics:
         # configuration-vector offsets of the controlled joints (1-DoF each)
         self._q_idx = np.array([self.robot.get_joint_offset(n) for n in self.controlled_joints])
         self._base_idx = np.array([self.robot.get_joint_offset(n) for n in self.base_joints], dtype=int)
-        #: the URDF limits, restored by :meth:`reset` (an interrupted IK solve may leave them tightened)
-        self._urdf_limits = {n: tuple(map(float, self.robot.get_joint_limits(n))) for n in self.controlled_joints}
         self.T_world_base = np.eye(4)
         self.robot.set_T_world_fbase(self.T_world_base)
         self.robot.update_kinematics()
 
     # -- state --
-    def reset(self) -> None:
-        """Back to the state of a fresh build: the neutral configuration, zero velocities, the
-        base at the identity, the URDF joint limits.  What :func:`lease_kinematics` does
-        before handing a pooled model to its next owner."""
-        self.robot.reset()
-        for n, (lo, hi) in self._urdf_limits.items():
-            self.robot.set_joint_limits(n, lo, hi)
-        self.T_world_base = np.eye(4)
-        self.robot.set_T_world_fbase(self.T_world_base)
-        self.robot.update_kinematics()
-
     def set_T_world_base(self, T_world_base: np.ndarray) -> None:
         """Fix the floating base (the pelvis; on a mobile mount the ``mount`` link) at
         ``T_world_base`` (4×4, world frame)."""
@@ -303,64 +285,12 @@ class RobotKinematics:
 
 
 def load_kinematics(with_collisions: bool = True, robot: RobotDescription = ROBOT, mount: str = "fixed") -> RobotKinematics:
-    """A fresh :class:`RobotKinematics` (its own state), from the process-cached slim URDF.
-
-    Its memory is never given back (see :func:`lease_kinematics`): code that builds one per
-    episode (a planner, a backend) should lease instead."""
-    global _BUILDS
-    _BUILDS += 1
+    """A fresh :class:`RobotKinematics` (its own state), from the process-cached slim URDF."""
     return RobotKinematics(with_collisions=with_collisions, robot=robot, mount=mount)
-
-
-# --- the pool -----------------------------------------------------------------------------
-#
-# Why: a placo ``RobotWrapper`` (its pinocchio model, data and collision geometry) keeps
-# ~2.1 MB resident after the Python object is deleted and collected (measured: 30 builds of
-# the G1 model, ``del`` + ``gc.collect()`` after each, RSS +64 MB; with or without collision
-# pairs).  Every episode built two (the planner's and the posture watch's), so a worker
-# running hundreds of episodes grew without bound (benchmarks/bench_soak.py).  A model is
-# therefore built once per (robot, mount, collisions) and *concurrent owner*, and handed
-# from one owner to the next, reset.
-
-_BUILDS = 0  #: models built in this process (for tests and the soak bench)
-_POOL: dict[tuple[str, str, str, bool], list[RobotKinematics]] = {}
-_POOL_LOCK = threading.Lock()
-
-
-def kinematics_builds() -> int:
-    """How many placo models this process has built so far (each holds memory for good)."""
-    return _BUILDS
-
-
-def _give_back(key: tuple[str, str, str, bool], kin: RobotKinematics) -> None:
-    with _POOL_LOCK:
-        _POOL.setdefault(key, []).append(kin)
-
-
-def lease_kinematics(owner: object, with_collisions: bool = True, robot: RobotDescription = ROBOT, mount: str = "fixed") -> RobotKinematics:
-    """A :class:`RobotKinematics` for ``owner`` alone, reused from an earlier owner if one is
-    free (reset to a fresh build's state), else built.
-
-    It goes back to the pool when ``owner`` is garbage-collected (``weakref.finalize``), so
-    two owners alive at once never share a model, and the process holds at most as many
-    models per key as it ever had owners alive at the same time.  ``owner`` must be weakly
-    referenceable and must be what holds the model (the model must not refer to it).
-    """
-    mount = check_mount(mount)
-    key = (robot.name, mount, str(robot.kinematics_urdf(mount)), bool(with_collisions))
-    with _POOL_LOCK:
-        free = _POOL.get(key)
-        kin = free.pop() if free else None
-    if kin is None:
-        kin = load_kinematics(with_collisions=with_collisions, robot=robot, mount=mount)
-    else:
-        kin.reset()
-    weakref.finalize(owner, _give_back, key, kin)
-    return kin
 
 
 @functools.lru_cache(maxsize=None)
 def shared_kinematics(mount: str = "fixed") -> RobotKinematics:
     """One process-wide model (of the default robot) per mount for quick FK queries; always
     set the full state before use."""
-    return load_kinematics(mount=mount)
+    return RobotKinematics(mount=mount)

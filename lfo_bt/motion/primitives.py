@@ -31,7 +31,7 @@ from lfo_bt.backend import Backend, WorldState
 from lfo_bt.errors import PlanningError
 from lfo_bt.motion.cartesian import interpolate_poses
 from lfo_bt.motion.ik import HandTarget, IKOptions, PostureTarget, WholeBodyIK, base_q_from_world
-from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, lease_kinematics, limits_arrays, pose_matrix
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, limits_arrays, load_kinematics, pose_matrix
 from lfo_bt.motion.online import stop_trajectory
 from lfo_bt.motion.timing import time_parameterize
 
@@ -185,7 +185,7 @@ class Primitives:
         self.ik = WholeBodyIK(
             T_world_base=self.T_world_base,
             options=ik_options or path_ik_options(move_base=self.mount == "mobile"),
-            kinematics=lease_kinematics(self, mount=self.mount),  # pooled: one placo model per process, not per run
+            kinematics=load_kinematics(mount=self.mount),
             base_source=base_source,
         )
         self.velocity_scale = velocity_scale

@@ -80,7 +80,7 @@ import numpy as np
 from lfo_bt import hookimpl
 from lfo_bt.backend import ArticulationState, HandContact, HandSide, ObjectPose, WorldState, hand_closure
 from lfo_bt.model.environment import Articulation, EnvironmentModel
-from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, HAND_JOINTS, PALM_FRAME, SIDES, joint_limits, lease_kinematics, pose_matrix
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, HAND_JOINTS, PALM_FRAME, SIDES, joint_limits, load_kinematics, pose_matrix
 
 __all__ = [
     "FakeBackend",
@@ -272,7 +272,7 @@ class FakeBackend:
         self.object_mass_kg = float(object_mass_kg)
         self._start_values = dict(articulation_values or {})
         self._start_positions = {k: np.asarray(v, float) for k, v in (object_positions or {}).items()}
-        self._kin = lease_kinematics(self, with_collisions=False)
+        self._kin = load_kinematics(with_collisions=False)
         mount = self.environment.robot
         self._kin.set_T_world_base(pose_matrix(mount.base_position, mount.base_quaternion))
         self._joint_names: tuple[str, ...] = CONTROLLED_JOINTS + HAND_JOINTS["right"] + HAND_JOINTS["left"]
