@@ -26,19 +26,35 @@ def _emulators() -> dict[str, md.EntryPoint]:
     return {ep.name: ep for ep in md.entry_points(group=GROUP)}
 
 
+class _LazyRobots(argparse.ArgumentParser):
+    """The ``emulate`` parser loads its emulators only when ``emulate`` is the verb: loading
+    one imports its simulator and transport (about 0.8 s for the G1), which every other verb
+    (``run``, ``show``, …) would otherwise pay at launch."""
+
+    _robots: argparse._SubParsersAction
+    _loaded = False
+
+    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        if not self._loaded:
+            self._loaded = True
+            for name, ep in sorted(_emulators().items()):
+                try:
+                    cli = ep.load()
+                except Exception as exc:  # a broken plugin must not take the verb down
+                    _FAILED[name] = f"{type(exc).__name__}: {exc}"
+                    continue
+                rp = self._robots.add_parser(name, help=getattr(cli, "help", ""))
+                cli.add_arguments(rp)
+                rp.set_defaults(func=cli.run)
+        return super().parse_known_args(args, namespace)
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("emulate", help="run a robot emulator (e.g. the G1 over DDS)", description=__doc__,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
-    robots = p.add_subparsers(dest="robot", metavar="ROBOT")
-    for name, ep in sorted(_emulators().items()):
-        try:
-            cli = ep.load()
-        except Exception as exc:  # a broken plugin must not take the verb (or every other verb) down
-            _FAILED[name] = f"{type(exc).__name__}: {exc}"
-            continue
-        rp = robots.add_parser(name, help=getattr(cli, "help", ""))
-        cli.add_arguments(rp)
-        rp.set_defaults(func=cli.run)
+    base = type(p)
+    p.__class__ = type("EmulateParser", (_LazyRobots, base), {})
+    p._robots = p.add_subparsers(dest="robot", metavar="ROBOT", parser_class=base)
     p.set_defaults(func=lambda args: _unknown(args))
 
 

@@ -86,12 +86,20 @@ class TreeMonitor:
     stats: dict[str, NodeStats] = field(default_factory=dict)
     transitions: list[Transition] = field(default_factory=list)
     wall_start: float = field(default_factory=time.perf_counter)
+    #: robot time between two snapshots when nothing changed [s]: a display redraws at 8 Hz,
+    #: and building a view of a 60-node tree every 2 ms control cycle cost 11 % of a run
+    snapshot_period: float = 0.1
     _last: Snapshot | None = None
 
     def __post_init__(self) -> None:
         self._ids: dict[int, str] = {}
+        # the builder's tree is fixed once built: walk it once, not every cycle
+        self._nodes: list[tuple[py_trees.behaviour.Behaviour, NodeStats]] = []
         for node in self.root.iterate():
-            self.stats[self._key(node)] = NodeStats(node.name)
+            st = NodeStats(node.name)
+            self.stats[self._key(node)] = st
+            self._nodes.append((node, st))
+        self._last_t = 0.0
         self._last = self._build(0.0)
 
     def _key(self, node: py_trees.behaviour.Behaviour) -> str:
@@ -107,8 +115,9 @@ class TreeMonitor:
 
     def record(self, t: float) -> None:
         """Compare every node with its last status at robot time ``t`` [s]."""
-        for node in self.root.iterate():
-            s = self.stats[self._key(node)]
+        changed = False
+        self._last_t = t
+        for node, s in self._nodes:
             new = node.status.name
             if node.status == Status.RUNNING:
                 s.ticks += 1
@@ -127,8 +136,10 @@ class TreeMonitor:
                 if self.on_transition:
                     self.on_transition(tr)
                 s.status = new
-            s.feedback = node.feedback_message or ""
-        self._last = self._build(t)
+                changed = True
+            s.feedback = node.feedback_message or ""  # live text: shown at the next snapshot
+        if changed or self._last is None or t - self._last.t >= self.snapshot_period:
+            self._last = self._build(t)
 
     def mark_failed(self, node: py_trees.behaviour.Behaviour, t: float, reason: str) -> None:
         """Show a node as failed after an exception, so no display stays stuck on RUNNING."""
@@ -144,6 +155,7 @@ class TreeMonitor:
                 s.finished = t
             s.status, s.feedback = "FAILURE", reason
             s.failures += 1
+        self._last_t = t
         self._last = self._build(t)
 
     def _build(self, t: float) -> Snapshot:
@@ -160,7 +172,11 @@ class TreeMonitor:
         walk(self.root, 0)
         return Snapshot(t, tuple(views))
 
-    def snapshot(self) -> Snapshot:
-        """The latest view; safe to read from another thread (an immutable object swap)."""
+    def snapshot(self, fresh: bool = False) -> Snapshot:
+        """The latest view; safe to read from another thread (an immutable object swap).
+        It is rebuilt on every status change and every :attr:`snapshot_period` of robot time;
+        ``fresh=True`` (the tick's own thread only, e.g. for the final report) rebuilds it now."""
+        if fresh and self._last is not None:
+            self._last = self._build(self._last_t)
         assert self._last is not None
         return self._last

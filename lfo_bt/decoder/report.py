@@ -48,7 +48,7 @@ def _clean(x: Any) -> Any:
 
 def build_report(result: RunResult, monitor: TreeMonitor, world: dict[str, Any], **meta: Any) -> dict[str, Any]:
     tick_ms = np.asarray(result.tick_seconds or [0.0]) * 1e3
-    snap = monitor.snapshot()
+    snap = monitor.snapshot(fresh=True)
     nodes = []
     for v in snap.nodes:
         s = monitor.stats[v.name]

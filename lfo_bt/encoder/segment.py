@@ -13,7 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.signal import savgol_filter
 
 from lfo_bt.model.demonstration import Demonstration
 from lfo_bt.model.environment import EnvironmentModel
@@ -49,6 +48,8 @@ class HandTrajectory:
         if w < 5:
             z = np.zeros_like(raw)
             return cls(hand, t, raw.copy(), z, z.copy())
+        from scipy.signal import savgol_filter  # 2.8 s to import: only when a recording is encoded
+
         p = savgol_filter(raw, w, 2, axis=0)
         v = savgol_filter(raw, w, 2, deriv=1, delta=dt, axis=0)
         a = savgol_filter(raw, w, 2, deriv=2, delta=dt, axis=0)
