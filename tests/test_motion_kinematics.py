@@ -92,3 +92,29 @@ def test_collision_distance_reports_penetration():
     assert kin.self_collision_distance() > 0.01
     kin.set_q({"right_shoulder_roll_joint": 0.8, "right_elbow_joint": 0.0})  # swing the arm into the torso
     assert kin.self_collision_distance() < 0.0
+
+
+def test_models_are_reused_with_their_initial_state():
+    """placo never frees a RobotWrapper (2+ MB each), so a model dropped by one run is handed
+    to the next, reset: the soak (benchmarks/bench_soak.py) must not grow per episode."""
+    import gc
+
+    from lfo_bt.motion.kinematics import _WRAPPERS
+
+    kin = load_kinematics()
+    q0 = kin.q().copy()
+    lo, hi = kin.robot.get_joint_limits("right_elbow_joint")
+    kin.set_q({"right_elbow_joint": 0.9})
+    kin.robot.set_joint_limits("right_elbow_joint", 0.0, 0.1)
+    del kin
+    gc.collect()
+    created = _WRAPPERS.created
+    for _ in range(5):
+        kin = load_kinematics()
+        assert np.allclose(kin.q(), q0)
+        assert tuple(kin.robot.get_joint_limits("right_elbow_joint")) == pytest.approx((lo, hi))
+        del kin
+        gc.collect()
+    assert _WRAPPERS.created == created
+    a, b = load_kinematics(), load_kinematics()  # two users at once get two models
+    assert a.robot is not b.robot

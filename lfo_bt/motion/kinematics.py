@@ -40,6 +40,8 @@ from __future__ import annotations
 
 import functools
 import math
+import threading
+import weakref
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -165,16 +167,13 @@ class RobotKinematics:
     """
 
     def __init__(self, with_collisions: bool = True, robot: RobotDescription = ROBOT, mount: str = "fixed"):
-        import placo  # deferred: importing placo costs ~0.2 s
-
-        flags = 0 if with_collisions else placo.Flags.ignore_collisions
         self.description = robot
         self.mount = check_mount(mount)
         self.urdf_path = robot.kinematics_urdf(mount)
-        self.robot = placo.RobotWrapper(str(self.urdf_path), flags)
+        self.robot = _WRAPPERS.checkout(self.urdf_path, with_collisions)
+        # back to the pool when this model is collected (placo never frees a wrapper: issue 15)
+        weakref.finalize(self, _WRAPPERS.checkin, self.urdf_path, with_collisions, self.robot)
         self.with_collisions = with_collisions
-        if with_collisions:
-            self.robot.load_collision_pairs(str(self.urdf_path.parent / "collisions.json"))
         self.joint_names: tuple[str, ...] = tuple(self.robot.joint_names())
         #: the joints an IK drives besides the base: waist and arms
         self.controlled_joints: tuple[str, ...] = robot.controlled_joints
@@ -284,8 +283,60 @@ class RobotKinematics:
         return float(min(x.min_distance for x in d)) if len(d) else math.inf
 
 
+class _WrapperPool:
+    """The placo ``RobotWrapper`` objects of this process, reused.
+
+    Why: placo (0.10) never frees the native model behind a ``RobotWrapper`` — 2.1 MB (fixed
+    mount) to 2.6 MB (mobile) stay resident per wrapper after it is collected — so a worker
+    that builds a model per episode grows without bound (issue 15's soak).  A wrapper handed
+    back here is handed out again with its initial state: neutral configuration, zero
+    velocities, the URDF's joint limits.  Velocity limits are the IK's to set (it sets all of
+    them for every solve).  Thread-safe; at most as many wrappers exist as were ever in use
+    at the same time.
+    """
+
+    def __init__(self) -> None:
+        self._free: dict[tuple[str, bool], list] = {}
+        self._initial: dict[int, tuple[np.ndarray, dict[str, tuple[float, float]]]] = {}
+        self._lock = threading.Lock()
+        self.created = 0  #: wrappers built so far (a test reads it)
+
+    def checkout(self, urdf_path: Path, with_collisions: bool):
+        key = (str(urdf_path), bool(with_collisions))
+        with self._lock:
+            free = self._free.get(key)
+            w = free.pop() if free else None
+        if w is None:
+            import placo  # deferred: importing placo costs ~0.2 s
+
+            flags = 0 if with_collisions else placo.Flags.ignore_collisions
+            w = placo.RobotWrapper(str(urdf_path), flags)
+            if with_collisions:
+                w.load_collision_pairs(str(Path(urdf_path).parent / "collisions.json"))
+            limits = {n: tuple(map(float, w.get_joint_limits(n))) for n in w.joint_names()}
+            with self._lock:
+                self._initial[id(w)] = (np.array(w.state.q), limits)
+                self.created += 1
+            return w
+        q0, limits = self._initial[id(w)]
+        w.state.q = q0.copy()
+        w.state.qd = np.zeros_like(np.asarray(w.state.qd))
+        w.state.qdd = np.zeros_like(np.asarray(w.state.qdd))
+        for n, (lo, hi) in limits.items():
+            w.set_joint_limits(n, lo, hi)
+        return w
+
+    def checkin(self, urdf_path: Path, with_collisions: bool, wrapper) -> None:
+        with self._lock:
+            self._free.setdefault((str(urdf_path), bool(with_collisions)), []).append(wrapper)
+
+
+_WRAPPERS = _WrapperPool()
+
+
 def load_kinematics(with_collisions: bool = True, robot: RobotDescription = ROBOT, mount: str = "fixed") -> RobotKinematics:
-    """A fresh :class:`RobotKinematics` (its own state), from the process-cached slim URDF."""
+    """A fresh :class:`RobotKinematics` (its own state, initial configuration), from the
+    process-cached slim URDF; its placo model is reused from the process's pool."""
     return RobotKinematics(with_collisions=with_collisions, robot=robot, mount=mount)
 
 
