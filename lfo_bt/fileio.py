@@ -136,6 +136,20 @@ def check_output_path(path: str | os.PathLike[str], flag: str | None = None) -> 
     return p
 
 
+def _umask() -> int:
+    """The process's umask, read from ``/proc`` where it can be (``os.umask`` can only read it
+    by setting it, which races with other threads creating files)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write(path: str | os.PathLike[str], data: str | bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
     target = check_output_path(path)
@@ -147,6 +161,8 @@ def atomic_write(path: str | os.PathLike[str], data: str | bytes) -> None:
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data.encode("utf-8", "backslashreplace") if isinstance(data, str) else data)
+            # mkstemp makes the file 0600; give it the mode a plain open() would (umask applied)
+            os.fchmod(fh.fileno(), 0o666 & ~_umask())
         os.replace(tmp, target)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)

@@ -370,3 +370,18 @@ def test_a_waypoint_outside_the_scene_is_refused_by_validate_and_run(write_json,
     refused(code, err, f"{f}: operations[0].tasks[2].skill.waypoints[1]", "outside scene 'kitchen'")
     with pytest.raises(BadInput, match=r"operations\[0\]\.tasks\[2\]\.skill\.waypoints\[1\]: .*outside scene"):
         preflight(validate_document(minimal_doc), load_environment("kitchen"), "t.json")
+
+
+def test_atomic_write_gives_the_mode_a_plain_open_would(tmp_path):
+    """mkstemp's 0600 must not leak into reports and task models others read."""
+    import os
+    import stat
+
+    from lfo_bt.fileio import atomic_write
+
+    old = os.umask(0o022)
+    try:
+        atomic_write(tmp_path / "report.json", "{}")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "report.json").stat().st_mode) == 0o644
