@@ -56,7 +56,8 @@ class Scene(Protocol):
 
     def reset(self, model: Any, data: Any, seed: int | None = None, randomize: bool = False) -> tuple[EnvironmentModel, Any]:
         """Reset ``data`` (``mujoco.mj_resetData``) for this seed: place the static furniture
-        (model body poses) before, the free objects (their free joints) after.  Returns the
+        (model body poses) and ``mujoco.mj_setConst`` before, the free objects (their free
+        joints) after, so the reset model equals a fresh build of this seed.  Returns the
         environment model and the layout of this reset."""
         ...
 

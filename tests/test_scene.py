@@ -108,3 +108,19 @@ def test_saved_mjcf_loads_in_plain_mujoco_and_png_is_not_blank(tmp_path, monkeyp
     assert img.shape == (240, 320, 3)
     assert img.std() > 20  # not a blank frame
     assert len(np.unique(img.reshape(-1, 3)[:, 0])) > 50
+
+
+@pytest.mark.sim
+def test_a_reset_backend_is_a_fresh_build_of_the_same_seed():
+    """Eval workers reset one backend per episode while `lfo-bt run --seed S` builds afresh:
+    the same seed must give the same physics, bit for bit (mj_setConst after moving bodies)."""
+    from plugins.mujoco_backend import MujocoBackend
+
+    fresh = MujocoBackend("kitchen", seed=3, randomize=True)
+    reused = MujocoBackend("kitchen", seed=0, randomize=True)
+    reused.reset(seed=3, randomize=True)
+    for be in (fresh, reused):
+        be.set_joint_targets({"right_elbow_joint": 0.5})
+        be.advance(50)
+    assert np.array_equal(fresh.data.qpos, reused.data.qpos)
+    assert np.array_equal(fresh.model.body_pos, reused.model.body_pos)

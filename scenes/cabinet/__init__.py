@@ -104,6 +104,7 @@ class CabinetScene:
         layout = cabinet_layout(seed, randomize)
         for body in ("cabinet", "fridge"):
             model.body_pos[model.body(body).id] = layout.cabinet_offset
+        mujoco.mj_setConst(model, data)  # the constants a fresh build of this layout computes
         mujoco.mj_resetData(model, data)
         return environment_model(layout), layout
 

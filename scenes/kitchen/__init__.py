@@ -85,11 +85,17 @@ class KitchenScene:
         }
         for name, off in offsets.items():
             model.body_pos[model.body(name).id] = off
-        mujoco.mj_resetData(model, data)
+        # the cup and the sponge: their free joints' reference pose (qpos0, and the body pose a
+        # fresh build would have), so that after mj_setConst a reset model is the model a fresh
+        # build of this seed compiles, constant for constant (eval workers reset; `run` builds)
         for name, (p, yaw) in {"cup": (layout.cup_position(), layout.cup_yaw), "sponge": (layout.sponge_position(), layout.sponge_yaw)}.items():
-            qa = int(model.jnt_qposadr[model.body(name).jntadr[0]])
-            data.qpos[qa:qa + 3] = p
-            data.qpos[qa + 3:qa + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+            bid = model.body(name).id
+            qa = int(model.jnt_qposadr[model.body_jntadr[bid]])
+            quat = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+            model.body_pos[bid], model.body_quat[bid] = p, quat
+            model.qpos0[qa:qa + 3], model.qpos0[qa + 3:qa + 7] = p, quat
+        mujoco.mj_setConst(model, data)
+        mujoco.mj_resetData(model, data)
         # a walking robot starts where the layout says: its base joints carry it there
         if all(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) >= 0 for n in BASE_JOINTS):
             for n, v in zip(BASE_JOINTS, layout.robot_start):
