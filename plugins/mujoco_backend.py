@@ -144,6 +144,9 @@ class MujocoBackend:
         self._art = {a.name: (a, int(m.jnt_qposadr[m.joint(a.joint).id]), int(m.jnt_dofadr[m.joint(a.joint).id])) for a in self.environment.articulations}
         self._closure = {"right": 0.0, "left": 0.0}
         self._force_buf = np.zeros(6)
+        self._resets = 0  #: resets so far: with the physics time, the key of the sensed state
+        self._sensed_key: tuple | None = None
+        self._hands_key: tuple | None = None
         self._reset_base()
 
     def _reset_base(self) -> None:
@@ -166,6 +169,7 @@ class MujocoBackend:
             d.ctrl[a] = min(max(0.0, lo), hi)
             d.qpos[self._jq[n]] = d.ctrl[a]
         self._closure = {"right": 0.0, "left": 0.0}
+        self._resets += 1
         self._reset_base()
         if self.mount == "mobile":  # the scene may start the robot off its mount: hold it there
             self._base_target = d.qpos[self._base_q].copy()
@@ -179,11 +183,38 @@ class MujocoBackend:
 
     def world(self) -> WorldState:
         m, d = self.model, self.data
+        # what only physics changes is read once per physics state: a tick reads the world
+        # again after commanding joints (1.5 reads per control period, 17 % of a run's time)
+        # (a scene edit that writes qpos and calls mj_forward, e.g. mujoco_faults.remove_object,
+        # changes the key through qpos)
+        key = (self._resets, d.time, d.qpos.tobytes())
+        if self._sensed_key != key:
+            self._sensed_key, self._sensed = key, self._read_sensed()
+            self._hands_key = None
+        hands_key = (key, self._closure["right"], self._closure["left"])
+        if self._hands_key != hands_key:
+            self._hands_key, self._hands = hands_key, self._hand_contacts()
+        jp, jv, objects, arts, palms, object_contacts = self._sensed
+        return WorldState(
+            time=float(d.time),
+            joint_positions=jp,
+            joint_velocities=jv,
+            joint_targets={n: float(d.ctrl[a]) for n, a in self._act.items()},
+            objects=objects,
+            articulations=arts,
+            hands=self._hands,
+            palms=palms,
+            object_contacts=object_contacts,
+            base=self.base_state(),
+        )
+
+    def _read_sensed(self) -> tuple:
+        """Joints, objects, articulations, palms and object contacts of the physics state now."""
+        d = self.data
         qpos, qvel = d.qpos, d.qvel
         names = self._joint_names
         jp = dict(zip(names, qpos[self._q_idx].tolist()))
         jv = dict(zip(names, qvel[self._v_idx].tolist()))
-        targets = {n: float(d.ctrl[a]) for n, a in self._act.items()}
         objects = {}
         for name, (qa, va) in self._obj_free.items():
             objects[name] = ObjectPose(qpos[qa : qa + 3].copy(), qpos[qa + 3 : qa + 7].copy(), qvel[va : va + 3].copy())
@@ -196,18 +227,7 @@ class MujocoBackend:
             T[:3, :3] = d.xmat[bid].reshape(3, 3)
             T[:3, 3] = d.xpos[bid]
             palms[s] = T
-        return WorldState(
-            time=float(d.time),
-            joint_positions=jp,
-            joint_velocities=jv,
-            joint_targets=targets,
-            objects=objects,
-            articulations=arts,
-            hands=self._hand_contacts(),
-            palms=palms,
-            object_contacts=self._object_contacts(),
-            base=self.base_state(),
-        )
+        return jp, jv, objects, arts, palms, self._object_contacts()
 
     # --- the planar base --------------------------------------------------------------------
     def base_state(self) -> BaseState:
