@@ -3,6 +3,8 @@ survives a dead worker and a killed driver, and refuses bad arguments with exit 
 
 from __future__ import annotations
 
+import math
+
 import json
 import os
 import signal
@@ -55,7 +57,7 @@ def test_criteria_read_from_the_examples_are_the_benchmark_cases():
     kinds = {a.name: a.kind for a in load_environment("kitchen").articulations}
     expected = {
         "pick-carry-place-cup": {"kind": "placed", "object": "cup", "area": "shelf-top"},
-        "open-fridge": {"kind": "door", "articulation": "fridge-door", "goal": "open"},
+        "open-fridge": {"kind": "door", "articulation": "fridge-door", "goal": "open", "min_deg": 54.0},  # shown 60°
         "close-fridge": {"kind": "door", "articulation": "fridge-door", "goal": "closed"},
         "open-drawer": {"kind": "drawer", "articulation": "drawer", "goal": "open"},
         "close-drawer": {"kind": "drawer", "articulation": "drawer", "goal": "closed"},
@@ -63,6 +65,13 @@ def test_criteria_read_from_the_examples_are_the_benchmark_cases():
     }
     for name, crit in expected.items():
         assert criterion_for_model(load_task_model(EXAMPLES / f"{name}.json"), kinds) == crit, name
+    # a door counts as open at 60°, or at 90 % of a smaller demonstrated sweep (RV-RV's rule)
+    door = ["grasp", "OR-RV", "RV-RV", "release"]
+    assert "min_deg" not in infer_criterion(door, "fridge-door", None, kinds, math.radians(100))
+    shy = infer_criterion(door, "fridge-door", None, kinds, math.radians(40))
+    at = {"articulations": {"fridge-door": {"value": math.radians(37)}}}
+    assert shy["min_deg"] == 36.0 and judge(shy, at, {}).met
+    assert not judge(infer_criterion(door, "fridge-door", None, kinds, math.radians(100)), at, {}).met
     world = {"objects": {"cup": {"position": [0.3, 0.3, 0.95], "tilt_deg": 3.0}}, "areas": {"shelf-top": {"center": [0.3, 0.3, 0.95], "size": [0.2, 0.2, 0.1]}},
              "hands": {"left": {"contacts": []}, "right": {"contacts": []}}, "articulations": {}}
     placed = infer_criterion(["grasp", "PC-NC", "NC-NC", "NC-PC", "release"], "cup", "shelf-top", kinds)

@@ -7,7 +7,9 @@ kind of operation — the same thresholds ``benchmarks/bench_run.py`` has always
 
 * ``placed`` (pick-carry-place): the object's centre inside the release area's box, tilt
   < 15°, and no hand touching it;
-* ``door`` on a revolute articulation: ≥ 60° for an opening, ≤ 2° at the end for a closing;
+* ``door`` on a revolute articulation: for an opening ≥ 60°, or ≥ 90 % of the demonstrated
+  sweep when the person opened it less than 67° (RV-RV's postcondition: a robot that opens
+  the door as far as it was shown has done the task); ≤ 2° at the end for a closing;
 * ``drawer`` on a prismatic articulation: ≥ 80 % of the travel for an opening, within 6 mm of
   closed at the end for a closing;
 * ``wipe`` (a PC-PC stroke): the measured normal force within ±50 % of the model's for
@@ -30,6 +32,9 @@ __all__ = ["Verdict", "infer_criterion", "criterion_for_model", "judge", "descri
 
 TILT_MAX_DEG = 15.0
 DOOR_OPEN_MIN_DEG = 60.0
+#: share of a demonstrated door sweep that counts as open when it is below DOOR_OPEN_MIN_DEG
+#: (the same rule as task_library/rv_rv's ``required_sweep``; the engine may not import it)
+DOOR_REACHED_SHARE = 0.9
 DOOR_CLOSED_MAX_DEG = 2.0
 DRAWER_OPEN_MIN_FRACTION = 0.8
 DRAWER_CLOSED_MAX_M = 0.006
@@ -48,17 +53,24 @@ class Verdict:
 
 
 def infer_criterion(sequence: Sequence[str], obj: str | None, release_location: str | None,
-                    articulation_kinds: dict[str, str]) -> dict[str, Any]:
+                    articulation_kinds: dict[str, str], door_sweep_rad: float | None = None) -> dict[str, Any]:
     """The criterion of one GMR operation from its task types, grasped object and release area.
 
-    ``articulation_kinds`` maps the scene's articulation names to ``revolute``/``prismatic``."""
+    ``articulation_kinds`` maps the scene's articulation names to ``revolute``/``prismatic``;
+    ``door_sweep_rad``, the demonstrated RV-RV sweep (from the model, or a synthetic person's
+    ground truth), lowers an opening's threshold to 90 % of it when it is below 60°."""
     types = [t for t in sequence if t not in ("grasp", "release")]
     if "PC-PC" in types:
         return {"kind": "wipe", "object": obj}
     if obj is not None and obj in articulation_kinds:
         closing = bool(types) and types[-1] in ("RV-OR", "PR-OP")
         kind = "door" if articulation_kinds[obj] == "revolute" else "drawer"
-        return {"kind": kind, "articulation": obj, "goal": "closed" if closing else "open"}
+        c: dict[str, Any] = {"kind": kind, "articulation": obj, "goal": "closed" if closing else "open"}
+        if kind == "door" and not closing and door_sweep_rad is not None:
+            need = DOOR_REACHED_SHARE * math.degrees(abs(door_sweep_rad))
+            if need < DOOR_OPEN_MIN_DEG:
+                c["min_deg"] = round(need, 2)
+        return c
     return {"kind": "placed", "object": obj, "area": release_location}
 
 
@@ -69,8 +81,10 @@ def criterion_for_model(doc: Any, articulation_kinds: dict[str, str]) -> dict[st
     for op in doc.operations:
         grasp = next((t for t in op.tasks if t.type == "grasp"), None)
         release = next((t for t in reversed(op.tasks) if t.type == "release"), None)
+        turn = next((t for t in op.tasks if t.type == "RV-RV"), None)
         parts.append(infer_criterion([t.type for t in op.tasks], getattr(grasp.skill, "object", None) if grasp else None,
-                                     getattr(release.skill, "location", None) if release else None, articulation_kinds))
+                                     getattr(release.skill, "location", None) if release else None, articulation_kinds,
+                                     getattr(turn.skill, "angle", None) if turn else None))
     return parts[0] if len(parts) == 1 else {"kind": "all", "of": parts}
 
 
@@ -80,7 +94,7 @@ def describe(c: dict[str, Any]) -> str:
     if k == "placed":
         return f"{c['object']} in {c['area']}, tilt < {TILT_MAX_DEG:.0f}°, released"
     if k == "door":
-        return f"{c['articulation']} ≥ {DOOR_OPEN_MIN_DEG:.0f}°" if c["goal"] == "open" else f"{c['articulation']} ≤ {DOOR_CLOSED_MAX_DEG:.0f}°"
+        return f"{c['articulation']} ≥ {c.get('min_deg', DOOR_OPEN_MIN_DEG):.0f}°" if c["goal"] == "open" else f"{c['articulation']} ≤ {DOOR_CLOSED_MAX_DEG:.0f}°"
     if k == "drawer":
         return (f"{c['articulation']} ≥ {DRAWER_OPEN_MIN_FRACTION:.0%} open" if c["goal"] == "open"
                 else f"{c['articulation']} ≤ {DRAWER_CLOSED_MAX_M * 1000:.0f} mm from closed")
@@ -107,7 +121,8 @@ def judge(c: dict[str, Any], world: dict[str, Any], notes: dict[str, Any]) -> Ve
     if k == "door":
         deg = math.degrees(world["articulations"][c["articulation"]]["value"])
         if c["goal"] == "open":
-            return Verdict(deg >= DOOR_OPEN_MIN_DEG, f"door {deg:.1f}°", "" if deg >= DOOR_OPEN_MIN_DEG else f"door < {DOOR_OPEN_MIN_DEG:.0f}°")
+            need = float(c.get("min_deg", DOOR_OPEN_MIN_DEG))
+            return Verdict(deg >= need, f"door {deg:.1f}°", "" if deg >= need else f"door < {need:.0f}°")
         return Verdict(deg <= DOOR_CLOSED_MAX_DEG, f"door {deg:.1f}°", "" if deg <= DOOR_CLOSED_MAX_DEG else f"door > {DOOR_CLOSED_MAX_DEG:.0f}°")
     if k == "drawer":
         a = world["articulations"][c["articulation"]]
