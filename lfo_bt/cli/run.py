@@ -35,7 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--report", metavar="FILE", help="write a JSON report (outcome, reason, nodes, final world state)")
     p.add_argument("--video", metavar="FILE", help="render the run offscreen to an MP4")
-    p.add_argument("--force", type=float, metavar="N", help=f"override every task's force magnitude [N], 0..{MAX_HAND_FORCE_N:g} (what the hand exerts)")
+    p.add_argument("--force", type=float, metavar="N", help=f"override every task's force [N], 0..{MAX_HAND_FORCE_N:g}: NC-PC's press, PC-NC's and the articulation tasks' limit (N + 40 %%), PC-PC's normal force")
     p.add_argument("--viewer", action="store_true", help="watch in the MuJoCo viewer (needs a display), at real time")
     p.add_argument("--posture-weight", type=float, default=0.1, metavar="W",
                    help="weight of the demonstrated arm posture in the IK (0: ignore it; default 0.1)")

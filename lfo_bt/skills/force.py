@@ -16,7 +16,9 @@ reports, never from commanded-vs-measured joint tracking (no stiffness model is 
 **Limits** (:class:`ForceLimit`): a detaching or articulation task may strain along its axis
 up to the model's force (or ``--force``) plus :data:`FORCE_MARGIN` (40 %), judged on the
 running mean over :data:`LIMIT_WINDOW_S` (a part accelerating for a moment is not a part
-that needs more); beyond that the task stops and fails, naming the force.
+that needs more); beyond that the task stops and fails, naming the force.  The limit is a
+stop, not a cap: the motion is position-controlled, so the force may rise past the limit in
+the few control periods before the stop (a latched fridge door: ~50 N in 0.08 s).
 
 The sliding press:
 
