@@ -146,7 +146,7 @@ class ForceLimit:
 
     @property
     def limit_N(self) -> float:
-        return self.model_N * (1.0 + self.margin)
+        return round(self.model_N * (1.0 + self.margin), 9)
 
     @property
     def measured_N(self) -> float | None:
