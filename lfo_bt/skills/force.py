@@ -79,9 +79,9 @@ PRESS_PROBE_M = 0.01  #: [m] depth of the probe that gives the joint-space press
 #: A detaching or articulation task fails when its hand needs more than the model's force
 #: plus this share of it.
 FORCE_MARGIN = 0.4
-#: [s] a limit judges the running mean of the force over this window (measured in the kitchen:
-#: while the examples' parts move, the hand's force along the motion stays under 1.5 N; a
-#: latched fridge door reaches 14 N within 0.2 s)
+#: [s] a limit judges the running mean of the force over this window (measured in the kitchen,
+#: seeds 1–3: while the examples' parts move, the hand's force along the motion stays under
+#: 2.5 N; on a latched fridge door it passes 14 N within 0.1 s)
 LIMIT_WINDOW_S = 0.25
 LIMIT_MIN_SPAN_S = 0.05  #: [s] nor before it has seen this long a stretch (a single sample is noisy)
 PRESS_BAND = 0.3  #: NC-PC: the press must be within ± this share of the force ...
@@ -92,7 +92,6 @@ PRESS_MEASURE_S = 0.4  #: [s] NC-PC: the window the press is measured over
 #: give is the arm's and the grip's), so the overshoot of stopping on contact is taken out
 #: within the ramp
 PRESS_ADMITTANCE_M_PER_NS = 0.012
-GRAVITY_M_S2 = 9.81
 UP = np.array([0.0, 0.0, 1.0])
 
 
@@ -172,8 +171,8 @@ class ForceLimit:
         self._full = True
         self.peak_N = max(self.peak_N, self.mean_N)
         if self.mean_N > self.limit_N:
-            return (f"the {self.part} needs more than {self.limit_N:.0f} N "
-                    f"(limit {self.model_N:.0f} N + {self.margin * 100:.0f} %; {self.mean_N:.1f} N over the last {min(self.window_s, t_s - self._t0):.2f} s)")
+            return (f"the {self.part} needs more than {self.limit_N:.3g} N "
+                    f"(limit {self.model_N:.3g} N + {self.margin * 100:.0f} %; {self.mean_N:.1f} N over the last {min(self.window_s, t_s - self._t0):.2f} s)")
         return None
 
 

@@ -44,12 +44,12 @@ def test_a_locked_drawer_does_not_follow():
 
 
 def test_a_stuck_drawer_fails_naming_the_force():
-    """The model's 8 N + 40 % along the rail: a drawer stuck to 100 N stops the pull at 11 N."""
+    """The model's 8 N + 40 % along the rail: a drawer stuck to 100 N stops the pull at 11.2 N."""
     grasp, detach, *_ = example_tasks(EXAMPLE)
     backend, ctx = fake_context("kitchen")
     backend.stick("drawer", 100.0)
     assert run_task(ctx, grasp).succeeded
     run = run_task(ctx, detach)
     assert run.log.runs_then(Status.FAILURE, at_least=10)
-    assert "the drawer needs more than 11 N (limit 8 N + 40 %" in run.reason, run.reason
+    assert "the drawer needs more than 11.2 N (limit 8 N + 40 %" in run.reason, run.reason
     assert backend.world().articulations["drawer"].value == 0.0

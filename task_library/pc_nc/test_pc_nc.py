@@ -40,3 +40,21 @@ def test_a_cup_knocked_from_the_hand_is_not_lifted():
     run = run_task(ctx, make_task("PC-NC", **LIFT))
     assert run.status == Status.SUCCESS  # a position task: the tree's holding guard watches the grip ...
     assert not run.check.ok and run.check.reason == "cup lifted 0.0 cm"  # ... and the postcondition the cup
+
+
+def test_the_force_limit_judges_a_running_mean():
+    """PC-NC's guard (the articulation tasks' too): a 10 ms spike far over the limit is not a
+    part that needs more; a pull held over force + 40 % is, and the reason names it."""
+    from lfo_bt.skills import ForceLimit
+
+    dt = 1 / 125
+    lim = ForceLimit("cup", 2.0)
+    assert lim.limit_N == 2.8
+    for k in range(60):  # 0.48 s at 1 N with one 10 N spike
+        assert lim.update(10.0 if k == 30 else 1.0, k * dt) is None
+    assert lim.measured_N < 2.8
+    why = None
+    for k in range(60, 120):  # then 4 N, held
+        why = why or lim.update(4.0, k * dt)
+    assert why is not None and why.startswith("the cup needs more than 2.8 N (limit 2 N + 40 %")
+    assert lim.measured_N > 2.8
