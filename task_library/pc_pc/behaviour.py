@@ -5,6 +5,11 @@ The stroke is the demonstrated trajectory in the demonstrated plane, started at 
 demonstrated origin when that is near the object (it is first slid there under the same
 force) and re-anchored at the object otherwise.  The force loop is the public
 :func:`lfo_bt.skills.regulated_slide`; this plugin judges what it measured.
+
+**The force** (``skill.force``, or ``lfo-bt run --force``) is the object's normal contact
+force on the surface, its own weight included (unlike NC-PC's press, which excludes it; the
+sponge weighs a fraction of a newton); ``report.tasks[i].force`` gives its median over the
+stroke.
 """
 
 from __future__ import annotations
