@@ -8,7 +8,7 @@ force) and re-anchored at the object otherwise.  The force loop is the public
 
 **The force** (``skill.force``, or ``lfo-bt run --force``) is the object's normal contact
 force on the surface, its own weight included (unlike NC-PC's press, which excludes it; the
-sponge weighs a fraction of a newton); ``report.tasks[i].force`` gives its median over the
+sponge weighs 0.3 N); ``report.tasks[i].force`` gives its median over the
 stroke.
 """
 
