@@ -10,22 +10,11 @@ from pathlib import Path
 
 import pytest
 
-from lfo_bt.model.skills import WaypointsSkill
-from lfo_bt.model.states import ContactState
 from lfo_bt.plugins import make_plugin_manager
 from lfo_bt.scene import load_environment
-from lfo_bt.tasks import TaskPlugin, TaskSpec
 from lfo_bt.verbs import find_verbs, gmr_sequences, knowledge_base, named_target, target_kind
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-class _ThirdPartyPush(TaskPlugin):
-    """A third party's open-hand push of a free object, declared with the verbs that broke
-    "Push the drawer closed." before verbs were scoped (issue 12)."""
-
-    spec = TaskSpec(type="push", start=ContactState.PC, end=ContactState.PC, skill_model=WaypointsSkill,
-                    verbs={v: (("push",),) for v in ("push", "slide", "shove")}, applies_to=("free",))
 
 
 @pytest.fixture(scope="module")
@@ -33,16 +22,33 @@ def kitchen():
     return load_environment("kitchen")
 
 
+def _example_plugin(name: str):
+    """The out-of-tree example plugin ``plugins/<name>`` as users install it (its package's
+    ``plugin`` object, the one its entry point names) -- whether or not it was pip-installed.
+    Its verbs (*push*, *slide*, *shove* for push) are the ones that broke "Push the drawer
+    closed." before verbs were scoped (issue 12)."""
+    sys.path.insert(0, str(ROOT / "plugins" / name))
+    try:
+        return importlib.import_module(name).plugin
+    finally:
+        sys.path.remove(str(ROOT / "plugins" / name))
+
+
+def _builtin_plugins() -> list:
+    """Every built-in task plugin (``task_library/<pkg>``), as its entry point names it."""
+    pkgs = sorted(d.name for d in (ROOT / "task_library").iterdir() if (d / "behaviour.py").exists())
+    return [importlib.import_module(f"task_library.{pkg}").plugin for pkg in pkgs]
+
+
 @pytest.fixture(scope="module")
 def registries():
-    builtin = make_plugin_manager()
-    sys.path.insert(0, str(ROOT / "plugins" / "lfo_bt_pour"))
-    try:
-        pour = importlib.import_module("lfo_bt_pour").plugin
-    finally:
-        sys.path.pop(0)
-    extra = [p for p in (pour,) if "pour" not in builtin.tasks] + [_ThirdPartyPush()]
-    return builtin, make_plugin_manager(extra=extra)
+    """The built-in tasks alone, and with the example plugins pour and push installed too
+    (built from the plugin objects, so a pip-installed pour or push cannot leak into the
+    built-in registry and make the comparison vacuous)."""
+    builtin = _builtin_plugins()
+    extra = [_example_plugin(f"lfo_bt_{t}") for t in ("pour", "push")]
+    return (make_plugin_manager(extra=builtin, load_entry_points=False),
+            make_plugin_manager(extra=builtin + extra, load_entry_points=False))
 
 
 def _sentences(builtin) -> list[str]:
@@ -63,7 +69,7 @@ def _chains(text: str, registry, env) -> list[list[str]]:
 
 def test_every_sentence_that_chained_still_chains(registries, kitchen):
     builtin, everything = registries
-    assert {"pour", "push"} <= set(everything.tasks)
+    assert {"pour", "push"} <= set(everything.tasks) and not {"pour", "push"} & set(builtin.tasks)
     checked = 0
     for text in _sentences(builtin):
         before = _chains(text, builtin, kitchen)
