@@ -29,7 +29,10 @@ GRASP_MAX_M = 0.010
 
 
 def _mm(note: dict, radius_m: float | None) -> float:
-    """A displacement as millimetres at the hand: a joint angle times the handle's radius."""
+    """A displacement as millimetres at the hand: the note's ``moved_m`` (a door's angle times
+    the radius of the grasped point), else a joint angle times the handle area's radius."""
+    if "moved_m" in note:
+        return note["moved_m"] * 1000.0
     return note["moved"] * (radius_m if note["unit"] == "rad" else 1.0) * 1000.0
 
 
@@ -46,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     from lfo_bt.plugins import get_registry
 
     reg = get_registry()
-    print(f"{'example':<22} {'seed':>4} {'outcome':>8} {'grasp moved':>12} {'release moved':>14} {'release mm':>10}  reason")
+    print(f"{'example':<22} {'seed':>4} {'outcome':>8} {'grasp moved':>12} {'release moved':>14} {'release mm':>10}  reason  (wall s)")
     summary: dict[str, list[tuple[float, float]]] = {}
     for name in names:
         doc = load_task_model(EXAMPLES / f"{name}.json", reg)

@@ -11,6 +11,11 @@ model; a trial succeeds when the run succeeded *and* the criterion is met):
 * wipe-table: normal force within ±50 % of the model's for ≥ 80 % of the stroke and the
   demonstrated path covered (the PC-PC behaviour's measurements in the report).
 
+Grasp and release displacement, from the same reports (``notes["grasp"]``/``["release"]``,
+:func:`lfo_bt.eval.stats.trial_displacement_mm`): how far each trial's grasps and releases
+moved what they held [mm, at the handle for a door], median and max over the seeds (issue
+12's targets: a release < 5 mm, a grasp of a resting object ≤ 10 mm).
+
 Speed figures, from the same runs: engine overhead per control cycle (tree tick + the
 script's IK/ruckig work in that tick), median and p95 [ms]; real-time factor with rendering
 off; executed motion duration over toppra's time-optimal duration for the same path and
@@ -63,6 +68,7 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")
     from lfo_bt.errors import BadInput
     from lfo_bt.eval import EvalConfig, evaluate
+    from lfo_bt.eval.stats import trial_displacement_mm
 
     with tempfile.TemporaryDirectory() as tmp:
         cfg = EvalConfig(models=[str(EXAMPLES / CASES[n]) for n in names], trials=args.seeds, scene_seeds=list(range(1, args.seeds + 1)),
@@ -81,6 +87,7 @@ def main(argv: list[str] | None = None) -> int:
         runs = [r for r in res.records if group_of.get(r["group"]) == name]
         ok = exit0 = 0
         sims, walls, rtfs = [], [], []
+        moved: dict[str, list[float]] = {"grasp": [], "release": []}
         for r in runs:
             if "robot_s" not in r["timing"]:
                 print(f"  {name} seed {r['scene_seed']}: no report ({r['failing_node']}: {r['reason'][:160]})")
@@ -92,6 +99,10 @@ def main(argv: list[str] | None = None) -> int:
             walls.append(t["run_wall_s"])
             rtfs.append(t["realtime_factor"])
             ticks.append(t["tick_ms_median"])
+            for k in moved:
+                x = trial_displacement_mm(r, k)
+                if x is not None:
+                    moved[k].append(x)
             for m in r.get("planned", []):
                 if m["toppra_s"] > 0.2 and m["executed_s"] > 0:
                     ratios.append(m["executed_s"] / m["toppra_s"])
@@ -99,14 +110,18 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"  {name} seed {r['scene_seed']}: {r['run_outcome']}, {r['judged']}; {r['run_reason'][:160]}")
         n = len(runs)
         rtf = statistics.median(rtfs) if rtfs else 0.0
-        rows.append((name, n, exit0, ok, statistics.median(sims) if sims else 0, statistics.median(walls) if walls else 0, rtf))
+        rows.append((name, n, exit0, ok, statistics.median(sims) if sims else 0, statistics.median(walls) if walls else 0, rtf,
+                     *(f"{statistics.median(v):.1f} / {max(v):.1f}" if v else "-" for v in moved.values())))
+        for k, v in moved.items():
+            if v:
+                figures[f"{name}_{k}_mm_median"], figures[f"{name}_{k}_mm_max"] = statistics.median(v), max(v)
         figures[f"{name}_success_rate"] = ok / n if n else 0.0
         figures[f"{name}_exit0_rate"] = exit0 / n if n else 0.0
         figures[f"{name}_rtf_median"] = rtf
     print()
-    print(f"{'example':<14}{'runs':>5}{'exit 0':>8}{'success':>9}{'sim s':>8}{'wall s':>8}{'RTF':>6}")
-    for name, n, e0, ok, sim, wall, rtf in rows:
-        print(f"{name:<14}{n:>5}{e0:>8}{ok:>6}/{n:<2}{sim:>8.1f}{wall:>8.1f}{rtf:>6.1f}")
+    print(f"{'example':<14}{'runs':>5}{'exit 0':>8}{'success':>9}{'sim s':>8}{'wall s':>8}{'RTF':>6}{'grasp mm med/max':>19}{'release mm med/max':>21}")
+    for name, n, e0, ok, sim, wall, rtf, grasp, release in rows:
+        print(f"{name:<14}{n:>5}{e0:>8}{ok:>6}/{n:<2}{sim:>8.1f}{wall:>8.1f}{rtf:>6.1f}{grasp:>19}{release:>21}")
     if ticks:
         figures["tick_ms_median"] = statistics.median(ticks)
         figures["tick_ms_p95_of_run_medians"] = sorted(ticks)[int(0.95 * (len(ticks) - 1))]

@@ -257,12 +257,13 @@ def test_lfo_bt_run_takes_the_fake_backend(tmp_path):
 
 
 def test_the_pinch_zone_holds_every_grasp_point_of_the_skills():
-    from lfo_bt.skills.grasping import FLAT_ALONG_M, FLAT_NORMAL_OFFSET_M
+    from lfo_bt.skills.grasping import FLAT_ALONG_M, FLAT_HELD_ALONG_M, FLAT_NORMAL_OFFSET_M
     from lfo_bt.testing.fake_backend import PINCH_ZONE_M
 
     for side, sign in (("right", 1.0), ("left", -1.0)):
         flat = (FLAT_ALONG_M, sign * FLAT_NORMAL_OFFSET_M, 0.0)
-        for p in (GRASP_POINT_CUP[side], GRASP_POINT_BAR[side], flat):
+        held = (FLAT_HELD_ALONG_M, sign * FLAT_NORMAL_OFFSET_M, 0.0)  # after the advance while closing
+        for p in (GRASP_POINT_CUP[side], GRASP_POINT_BAR[side], flat, held):
             x, y, z = p
             (x0, x1), (y0, y1), (z0, z1) = PINCH_ZONE_M
             assert x0 <= x <= x1 and y0 <= sign * y <= y1 and z0 <= z <= z1, (side, p)

@@ -3,7 +3,7 @@
 On a terminal: one progress bar — trials done, successes so far, retries, elapsed and ETA.
 Without one (a log, CI): one line per finished trial.  At the end: a table per model or
 operation (successes/trials, Wilson 95 % interval, median and p95 robot time, real-time
-factor), and the failure reasons grouped by the failing node.
+factor, median and max of how far the grasps and the releases moved what they held), and the failure reasons grouped by the failing node.
 """
 
 from __future__ import annotations
@@ -74,20 +74,27 @@ def _f(x: float | None, fmt: str) -> str:
     return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
 
 
+def _pair(median: float | None, top: float | None) -> str:
+    """``median / max`` [mm], "–" where nothing was measured."""
+    return "–" if median is None or (isinstance(median, float) and math.isnan(median)) else f"{median:.1f} / {top:.1f}"
+
+
 def summary_table(rows: list[dict[str, Any]], one_shot: bool) -> Table:
     t = Table(title="success per " + ("operation" if one_shot else "model"), title_justify="left")
     t.add_column("operation" if one_shot else "model")
     if one_shot:
         t.add_column("demos", justify="right")
         t.add_column("not encoded", justify="right")
-    for c in ("success", "rate", "Wilson 95 %", "robot s median", "robot s p95", "RTF", "retried", "lost"):
+    for c in ("success", "rate", "Wilson 95 %", "robot s median", "robot s p95", "RTF", "retried", "lost",
+              "grasp mm med/max", "release mm med/max"):
         t.add_column(c, justify="right")
     for r in rows:
         cells = [r["group"]]
         if one_shot:
             cells += [str(r["demos"]), str(r["encode_failures"])]
         cells += [f"{r['successes']}/{r['trials']}", f"{100 * r['rate']:.0f} %", f"{100 * r['ci_low']:.0f}–{100 * r['ci_high']:.0f} %",
-                  _f(r["robot_s_median"], ".1f"), _f(r["robot_s_p95"], ".1f"), _f(r["rtf_median"], ".1f"), str(r["retried"]), str(r["lost"])]
+                  _f(r["robot_s_median"], ".1f"), _f(r["robot_s_p95"], ".1f"), _f(r["rtf_median"], ".1f"), str(r["retried"]), str(r["lost"]),
+                  _pair(r.get("grasp_mm_median"), r.get("grasp_mm_max")), _pair(r.get("release_mm_median"), r.get("release_mm_max"))]
         t.add_row(*cells)
     return t
 

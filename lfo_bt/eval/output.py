@@ -35,7 +35,8 @@ def _write(path: Path, data: str | bytes) -> None:
     os.chmod(path, 0o666 & ~mask)
 
 CSV_FIELDS = ["group", "trials", "successes", "rate", "ci_low", "ci_high", "robot_s_median", "robot_s_p95", "rtf_median",
-              "demos", "encode_failures", "retried", "lost", "criterion"]
+              "demos", "encode_failures", "retried", "lost", "criterion",
+              "grasp_mm_median", "grasp_mm_max", "release_mm_median", "release_mm_max"]
 
 
 class OutDir:

@@ -15,7 +15,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-__all__ = ["wilson", "percentile", "GroupStats", "group_stats", "failure_key", "failure_histogram"]
+__all__ = ["wilson", "percentile", "GroupStats", "group_stats", "failure_key", "failure_histogram", "trial_displacement_mm"]
 
 Z95 = 1.959963984540054  #: the standard normal's 97.5 % quantile
 
@@ -59,13 +59,29 @@ class GroupStats:
     retried: int = 0
     lost: int = 0  #: trials the engine lost (timeout, worker died twice)
     criterion: str = ""
+    #: [mm] how far the grasps and releases moved what they held (``notes["grasp"]`` /
+    #: ``notes["release"]`` of each report, at the handle for a door): median and max over the
+    #: trials of each trial's largest; NaN where no trial grasped or released
+    grasp_mm_median: float = math.nan
+    grasp_mm_max: float = math.nan
+    release_mm_median: float = math.nan
+    release_mm_max: float = math.nan
 
     def as_dict(self) -> dict[str, Any]:
         return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in asdict(self).items()}
 
 
+def trial_displacement_mm(record: dict[str, Any], kind: str) -> float | None:
+    """A trial's largest ``kind`` ("grasp" | "release") displacement [mm], from its report's
+    notes (``moved_m``; a report from before it existed: a distance's ``moved``); None if none."""
+    xs = [n.get("moved_m", n.get("moved") if n.get("unit") == "m" else None) for n in (record.get("notes") or {}).get(kind) or []]
+    xs = [1000.0 * x for x in xs if x is not None]
+    return max(xs) if xs else None
+
+
 def group_stats(group: str, records: Iterable[dict[str, Any]], criterion: str = "") -> GroupStats:
     recs = list(records)
+    moved = {k: [x for x in (trial_displacement_mm(r, k) for r in recs) if x is not None] for k in ("grasp", "release")}
     n = len(recs)
     ok = sum(r["outcome"] == "success" for r in recs)
     lo, hi = wilson(ok, n)
@@ -79,6 +95,10 @@ def group_stats(group: str, records: Iterable[dict[str, Any]], criterion: str = 
         encode_failures=sum(r.get("failing_node") == "encode" for r in recs),
         retried=sum(bool(r.get("retried")) for r in recs), lost=sum(r.get("failing_node") == "(engine)" for r in recs),
         criterion=criterion,
+        grasp_mm_median=statistics.median(moved["grasp"]) if moved["grasp"] else math.nan,
+        grasp_mm_max=max(moved["grasp"], default=math.nan),
+        release_mm_median=statistics.median(moved["release"]) if moved["release"] else math.nan,
+        release_mm_max=max(moved["release"], default=math.nan),
     )
 
 

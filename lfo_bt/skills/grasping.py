@@ -61,10 +61,19 @@ class Displacement:
     after: tuple[float, ...]
     moved: float
     unit: str  #: "m" | "rad"
+    #: [m] a door's handle radius (hinge axis to the grasped point), so ``moved_m`` can say
+    #: how far the handle went; 0 for what is not revolute
+    radius_m: float = 0.0
+
+    @property
+    def moved_m(self) -> float:
+        """How far the place the hand held moved [m]: the distance itself, or a door's angle
+        times its handle radius (one scale for every object, so releases compare)."""
+        return self.moved * self.radius_m if self.unit == "rad" else self.moved
 
     def note(self) -> dict:
         """The figures as they go into ``ctx.notes`` (and so into ``--report``)."""
-        return {"object": self.object, "moved": round(self.moved, 5), "unit": self.unit,
+        return {"object": self.object, "moved": round(self.moved, 5), "unit": self.unit, "moved_m": round(self.moved_m, 5),
                 "before": [round(x, 5) for x in self.before], "after": [round(x, 5) for x in self.after]}
 
 
@@ -80,8 +89,11 @@ def _displacement(ctx: DecoderContext, obj: str, before: tuple[float, ...]) -> D
     after = where_is(ctx, obj)
     moved = float(np.linalg.norm(np.subtract(after, before)))
     art = ctx.environment.articulation(obj) if ctx.is_articulation(obj) else None
-    unit = "m" if art is None or art.kind == "prismatic" else "rad"
-    return Displacement(obj, before, after, moved, unit)
+    if art is None or art.kind == "prismatic":
+        return Displacement(obj, before, after, moved, "m")
+    a = np.asarray(art.axis, float) / np.linalg.norm(art.axis)
+    r = handle_point(ctx, obj) - np.asarray(art.anchor, float)
+    return Displacement(obj, before, after, moved, "rad", float(np.linalg.norm(r - (r @ a) * a)))
 
 
 @dataclass(frozen=True)
@@ -158,6 +170,10 @@ FLAT_PALM_HEIGHT_M = 0.054
 #: [m] a flat object's centre along the fingers: its rear end (4.5 cm back) clears the thumb
 #: (at 3.4 cm) even turned 0.3 rad against the hand; the curled fingers reach round its far side
 FLAT_ALONG_M = 0.095
+#: [m] where the closed hand holds a flat object along the fingers (measured on the sponge:
+#: 7.5 cm, its rear end against the thumb); the hand advances the difference while closing
+FLAT_HELD_ALONG_M = 0.075
+CLOSE_SPEED = 0.15  #: share of the planner's limits while closing on a flat object and advancing
 #: A flat object is approached from above this much farther from the palm plane, then the
 #: hand closes the gap sideways (coming down at the final offset, the lateral tracking error
 #: of the arm landed the palm on the object's top) [m].
@@ -213,6 +229,65 @@ def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None
     return GraspPlan(side, body, T, point, approach)
 
 
+#: [m] largest measured-vs-commanded offset of the tool point a flat grasp corrects for
+FLAT_CORRECTION_MAX_M = 0.025
+
+
+def _flat_close_in(ctx: DecoderContext, side: str, obj: str, T_side: np.ndarray, plan: GraspPlan) -> float:
+    """The last two legs of a flat object's grasp from above: down beside it (``T_side``),
+    then sideways onto the grasp pose, that leg aimed with the *measured* tool point.
+    Returns the larger joint tracking error of the two legs [rad].
+
+    Why: the gap between the palm and a flat object's side is a few millimetres, and the
+    arm's hand can stand a centimetre off its kinematic target (measured on the wipe: the
+    idle arm leaning on the cabinet twisted the waist 0.03 rad, 9 mm at the palm, toward the
+    sponge), so the palm closing the gap shoved the sponge 9 mm before the fingers closed.
+    Aiming the last leg with the offset measured at its start lands the palm where planned."""
+    p = plan.p_palm_tool
+    r1 = ctx.move(side, [T_side], p, f"approach {obj}", speed=0.5, settle=0.2, step=0.007)
+    off = ctx.measured_tool_pose(side, p)[:3, 3] - ctx.tool_pose(side, p)[:3, 3]
+    n = float(np.linalg.norm(off))
+    if n > FLAT_CORRECTION_MAX_M:
+        off *= FLAT_CORRECTION_MAX_M / n
+    T = plan.T_goal.copy()
+    T[:3, 3] -= off
+    ctx.notes.setdefault("grasp_correction_m", []).append([round(float(x), 4) for x in off])
+    r2 = ctx.move(side, [T], p, f"approach {obj}", speed=0.5, settle=0.2, step=0.007)
+    return max(r1.detail.get("tracking_error", 0.0), r2.detail.get("tracking_error", 0.0))
+
+
+def _held_point(plan: GraspPlan) -> tuple[float, float, float]:
+    """Where the closed hand holds a flat object, in the palm frame [m]."""
+    x, y, z = plan.p_palm_tool
+    return (FLAT_HELD_ALONG_M, y, z)
+
+
+def _close_advancing(ctx: DecoderContext, side: str, plan: GraspPlan):
+    """Close on a flat object while the hand moves forward along the fingers by
+    :data:`FLAT_ALONG_M` − :data:`FLAT_HELD_ALONG_M`, the closure tied to the measured travel,
+    then verify the grip (``Primitives.grasp``, already closed).
+
+    Why: the hand comes down with the object's rear end clear of the thumb; closed in
+    place, the curling fingertips hooked its far end and pulled it 2 cm back onto the thumb
+    (the wipe's sponge moved 24 mm, ``benchmarks/bench_release.py``).  Advancing the hand as
+    the fingers curl brings the thumb to the object instead of the object to the thumb."""
+    d = FLAT_ALONG_M - FLAT_HELD_ALONG_M
+    T0 = ctx.tool_pose(side, (0.0, 0.0, 0.0))
+    ahead = T0[:3, 0].copy()
+    T1 = T0.copy()
+    T1[:3, 3] += d * ahead
+    start = np.asarray(ctx.world().palms[side][:3, 3], float)
+
+    def closing(w) -> None:
+        travel = float((np.asarray(w.palms[side][:3, 3]) - start) @ ahead)
+        ctx.command_hand(side, float(np.clip(travel / d, 0.0, 1.0)))
+        return None
+
+    Q = ctx.plan(side, line_poses(T0, T1, 0.002)[1:], (0.0, 0.0, 0.0), what="close, advancing", tolerance=0.002)
+    ctx.execute(Q, "close, advancing", guard=closing, speed=CLOSE_SPEED, settle=0.1)
+    return ctx.primitives.grasp(side, plan.body, close_time=ctx.dt)
+
+
 def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda m: None) -> GraspPlan:
     """Open, reach the pre-grasp pose (via a point above it when coming from below),
     approach straight in, close until the object is pinched and the fingers stall.  How far
@@ -250,12 +325,15 @@ def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda
         # near contact the arm keeps the shape it reached with (the IK stays close to its warm
         # start); a posture target here would re-shape the arm while the fingers close in
         approach = [*([T_side] if T_side is not None else []), plan.T_goal]
-        r = ctx.move(side, approach, plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007)
-        if r.detail.get("tracking_error", 0.0) > BLOCKED_RAD:
+        if T_side is not None:
+            err = _flat_close_in(ctx, side, s.object, T_side, plan)
+        else:
+            err = ctx.move(side, approach, plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007).detail.get("tracking_error", 0.0)
+        if err > BLOCKED_RAD:
             # the arm did not follow: something the IK does not know (furniture) is in its way.
             # Back up and come again with the elbow tucked in, the way a person reaches past
             # a shelf; the real contacts decide again.
-            ctx.notes.setdefault("regrasp", []).append(f"{s.object}: approach blocked ({r.detail['tracking_error']:.2f} rad behind)")
+            ctx.notes.setdefault("regrasp", []).append(f"{s.object}: approach blocked ({err:.2f} rad behind)")
             progress(f"approach {s.object} blocked; again with the elbow in")
             tucked = [PostureTarget(side, "place-low", "place-low", weight=ctx.posture_weight)]
             ctx.move(side, [T_via], plan.p_palm_tool, "back up", speed=0.5, tolerance=0.01)
@@ -265,13 +343,16 @@ def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda
             except PlanningError as exc:
                 raise TaskFailure(f"approach {s.object} blocked, and no pre-grasp with the elbow in: {exc}") from None
             ctx.execute(np.vstack([q0, (q0 + res.q_array) / 2, res.q_array]), "to pre-grasp, elbow in", speed=0.5)
-            ctx.move(side, approach, plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007)
+            if T_side is not None:
+                _flat_close_in(ctx, side, s.object, T_side, plan)
+            else:
+                ctx.move(side, approach, plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007)
     progress(f"closing on {s.object}")
-    r = prims.grasp(side, plan.body)
+    r = _close_advancing(ctx, side, plan) if T_side is not None else prims.grasp(side, plan.body)
     if not r:
         raise TaskFailure(r.reason)
     ctx.held[side] = s.object
-    ctx.tool_points[(side, s.object)] = plan.p_palm_tool
+    ctx.tool_points[(side, s.object)] = _held_point(plan) if T_side is not None else plan.p_palm_tool
     R = ctx.tool_pose(side, (0.0, 0.0, 0.0))[:3, :3]
     ctx.grasp_approaches[(side, s.object)] = tuple(float(x) for x in R.T @ plan.approach)
     ctx.active_hand = side
@@ -289,6 +370,10 @@ RELEASE_OFF_M = 0.04
 RELEASE_RISE_M = 0.02  #: ... and this much up at the same time [m]
 RELEASE_BACK_M = 0.10  #: then back along the fingers [m]
 HANDLE_BACK_M = 0.05  #: off a handle: back along the fingers after the sideways step [m]
+#: Off a handle, the first step's share of the handle's opening direction against −palm
+#: normal (1: halfway between; measured on the open fridge, bench_release.py: 0.7 let the
+#: fingertips touch the panel, 1.4 the bar; 1.0 moved the door 0.3–0.5°, 2–3 mm at the handle)
+HANDLE_OFF_OPENING = 1.0
 HANDLE_STRAIGHT_BACK_M = 0.06  #: off a handle, the last way out: straight back [m]
 RELEASE_TIMEOUT_S = 1.5  #: the fingers must have left the object within this [s]
 #: A free object is let go while the hand backs out this far the way it came in [m], the
@@ -296,6 +381,11 @@ RELEASE_TIMEOUT_S = 1.5  #: the fingers must have left the object within this [s
 #: in the wedge between thumb and palm, and opening in place squeezed it 1.1 cm out along
 #: the fingers (the release dragged what it let go of).
 OPEN_BACK_M = 0.03
+#: A flat object taken from above is let go while the palm backs off its side this far [m],
+#: along −palm normal and :data:`FLAT_OPEN_BACK_ALONG` of that back along the fingers
+#: (measured on the sponge: 1.6 mm of release displacement, 12 mm opened in place)
+FLAT_OPEN_BACK_M = 0.015
+FLAT_OPEN_BACK_ALONG = 0.5
 OPEN_SPEED = 0.15  #: share of the planner's limits while opening and backing out
 RETREAT_SPEED = 0.7  #: share of the planner's limits while retreating
 
@@ -323,6 +413,7 @@ def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
     after this opens it)."""
     c0 = ctx.world().hands[side].closure
     T0 = ctx.tool_pose(side, (0.0, 0.0, 0.0))
+    dist = OPEN_BACK_M
     if ctx.is_articulation(obj):
         if ctx.environment.articulation(obj).kind != "prismatic":
             # a door's bar: opening while backing off sideways (with or without the arc's
@@ -333,25 +424,77 @@ def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
         back = -(T0[:3, :3] @ np.asarray(PALM_NORMAL[side], float))
     else:
         approach = ctx.grasp_approaches.get((side, obj))
-        if approach is None or abs(approach[2]) > 0.5:  # a flat object taken from above: lifting off would carry it
+        if approach is None:
             return
-        back = -(T0[:3, :3] @ np.asarray(approach, float))
+        if abs(approach[2]) > 0.5:
+            # a flat object taken from above: lifting off would carry it.  Opening in place,
+            # the thumb (on the far side, at the rear end) let go before the palm and the
+            # fingers' roots did, and they pushed the sponge 1.2 cm out of the hand; backing
+            # the palm off its side and a little back along the fingers as they open
+            # withdraws what presses last (measured, benchmarks/bench_release.py)
+            R = T0[:3, :3]
+            back = -(R @ np.asarray(PALM_NORMAL[side], float)) - FLAT_OPEN_BACK_ALONG * R[:, 0]
+            back /= np.linalg.norm(back)
+            dist = FLAT_OPEN_BACK_M
+        else:
+            back = -(T0[:3, :3] @ np.asarray(approach, float))
     T1 = T0.copy()
-    T1[:3, 3] += OPEN_BACK_M * back
+    T1[:3, 3] += dist * back
     start = np.asarray(ctx.world().palms[side][:3, 3], float)
 
     def opening(w) -> None:
         travel = float((np.asarray(w.palms[side][:3, 3]) - start) @ back)
-        ctx.command_hand(side, c0 * float(np.clip(1.0 - travel / OPEN_BACK_M, 0.0, 1.0)))
+        ctx.command_hand(side, c0 * float(np.clip(1.0 - travel / dist, 0.0, 1.0)))
         return None
 
     Q = ctx.plan(side, line_poses(T0, T1, 0.002)[1:], (0.0, 0.0, 0.0), what="open, backing out", tolerance=0.002)
     ctx.execute(Q, "open, backing out", guard=opening, speed=OPEN_SPEED, settle=0.1)
 
 
+#: [s] held after the arm's targets are set to where it is, before the fingers open
+RELAX_SETTLE_S = 0.15
+
+
+def relax_arm(ctx: DecoderContext, side: str, settle_s: float = RELAX_SETTLE_S) -> float:
+    """Servo the ``side`` arm to zero tension where it is: its joint targets become the measured
+    joints (the robot's links are gravity-compensated, so the arm then pushes on nothing), and
+    it is held there ``settle_s`` [s].  Returns the arm's largest joint lag behind its targets
+    before [rad]: the pull or press it kept on what it held.
+
+    Why (``benchmarks/bench_release.py``): a position-controlled arm that ends a press or a
+    pull still has its targets beyond where the object stopped it (the wipe's admittance
+    leaves the hand commanded up to 3 cm under the table).  Opened there, the fingers let go
+    of an object the arm still loads: the sponge, still pressed, squirted 7–11 mm out of the
+    opening hand with the flat back-out below, 1.6–1.8 mm once relaxed; the open fridge's
+    door moved 0.6° instead of 0.3–0.5°.
+    """
+    w = ctx.world()
+    arm = [n for n in CONTROLLED_JOINTS if n.startswith(f"{side}_")]
+    idx = [CONTROLLED_JOINTS.index(n) for n in arm]
+    gap = float(np.max(np.abs(ctx.commanded_q()[idx] - w.q(arm))))
+    ctx.command_joints({n: float(w.joint_positions[n]) for n in arm})
+    for _ in range(max(1, int(round(settle_s / ctx.dt)))):
+        ctx.step()
+    return gap
+
+
+def opening_direction(ctx: DecoderContext, articulation: str) -> np.ndarray:
+    """The unit direction a handle moves as its articulation opens, now [world]: a drawer's
+    axis; a door's arc tangent at the handle, which is the door's outward face normal (a
+    point of a hinged panel moves along the panel's normal)."""
+    art = ctx.environment.articulation(articulation)
+    a = np.asarray(art.axis, float)
+    a = a / np.linalg.norm(a)
+    if art.kind == "prismatic":
+        return a
+    t = np.cross(a, handle_point(ctx, articulation) - np.asarray(art.anchor, float))
+    return t / np.linalg.norm(t)
+
+
 def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, progress: Progress) -> None:
     body = ctx.body_of(obj)
     progress(f"letting go of {obj}")
+    ctx.notes.setdefault("release_arm_lag_rad", []).append(round(relax_arm(ctx, side), 4))
     _open_backing_out(ctx, side, obj)
     r = ctx.primitives.release(side, body, timeout=RELEASE_TIMEOUT_S)
     if not r and ctx.world().hands[side].thumb_and_finger(body):
@@ -364,11 +507,16 @@ def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, 
     progress("retreat")
     normal = T[:3, :3] @ np.asarray(PALM_NORMAL[side], float)  # toward what the hand held
     if ctx.is_articulation(obj):
-        # off a handle: first sideways off the bar (backing out along the fingers drags a
-        # drawer open again with the thumb), then back; beside a wide-open door the arm is
-        # near its limits, so shorter ways out are tried after that
+        # off a handle: first off the bar and away from the face that carries it (between
+        # −palm normal and the way the handle opens, which is that face's outward normal),
+        # then back.  Straight sideways off the bar (−palm normal alone) swept the open
+        # fingertips across a wide-open door's panel and pushed it 5° shut; backing out
+        # along the fingers drags a drawer open again with the thumb.  Beside a wide-open
+        # door the arm is near its limits, so shorter ways out are tried after that
+        off = -normal + HANDLE_OFF_OPENING * opening_direction(ctx, obj)
+        off /= np.linalg.norm(off)
         away = T.copy()
-        away[:3, 3] -= RELEASE_OFF_M * normal
+        away[:3, 3] += RELEASE_OFF_M * off
         back = away.copy()
         back[:3, 3] -= HANDLE_BACK_M * T[:3, 0]
         straight = T.copy()

@@ -32,5 +32,5 @@ def postcondition(task: Task, world: WorldState, context: DecoderContext, outcom
     if not isinstance(outcome, GraspOutcome) or outcome.moved is None:
         return held
     m = outcome.moved
-    moved = f"{math.degrees(m.moved):.1f}°" if m.unit == "rad" else f"{m.moved * 1000:.0f} mm"
+    moved = f"{math.degrees(m.moved):.1f}° ({m.moved_m * 1000:.0f} mm at the handle)" if m.unit == "rad" else f"{m.moved * 1000:.0f} mm"
     return Check(held.ok, f"{held.reason}; the grasp moved it {moved}")

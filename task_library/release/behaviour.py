@@ -21,6 +21,7 @@ from lfo_bt.skills import (
 )
 
 UPRIGHT_DEG = 15.0  #: a free object counts as upright below this tilt
+RELEASE_TARGET_M = 0.005  #: [m] the built-in release's target: it moves what it lets go of less than this (issue 12)
 AT_REST = 0.05  #: [m/s]
 
 
@@ -54,7 +55,17 @@ def behaviour(task: Task, context: DecoderContext) -> ReleaseBehaviour:
 
 
 def postcondition(task: Task, world: WorldState, context: DecoderContext, outcome: object | None = None) -> Check:
-    """The hand is off the object; a free object rests upright inside the release area."""
+    """The hand is off the object; a free object rests upright inside the release area.  The
+    reason says how far letting go moved it (``outcome``: before opening vs settled after
+    the retreat; the figures, with ``moved_m`` at the handle for a door, are in
+    ``notes["release"]`` and so in ``--report`` and the ``lfo-bt eval`` tables).
+
+    A release that moved the object more than :data:`RELEASE_TARGET_M` does **not** fail
+    this check: the check is about the state the release leaves (let go, at rest, where it
+    belongs), and a door left 2° short of where it was opened is still open.  The 5 mm is a
+    quality target of the built-in release that ``benchmarks/bench_release.py`` and
+    ``benchmarks/bench_run.py`` measure and report over seeds; the reason here says when a
+    release exceeded it, so a run's report shows it."""
     loc = task.skill.location
     obj = context.last_released
     if obj is None:
@@ -78,4 +89,7 @@ def postcondition(task: Task, world: WorldState, context: DecoderContext, outcom
 
 
 def _fmt(d: Displacement) -> str:
-    return f"{math.degrees(d.moved):.2f}°" if d.unit == "rad" else f"{d.moved * 1000:.1f} mm"
+    over = f", more than the {RELEASE_TARGET_M * 1000:.0f} mm target" if d.moved_m >= RELEASE_TARGET_M else ""
+    if d.unit == "rad":
+        return f"{math.degrees(d.moved):.2f}° ({d.moved_m * 1000:.1f} mm at the handle{over})"
+    return f"{d.moved * 1000:.1f} mm{over}"
