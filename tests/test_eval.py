@@ -17,7 +17,7 @@ import pytest
 from lfo_bt.cli import main
 from lfo_bt.eval import EvalConfig, derive_seed, evaluate, infer_criterion, judge, plan, wilson
 from lfo_bt.eval.criteria import criterion_for_model
-from lfo_bt.eval.stats import failure_histogram, failure_key
+from lfo_bt.eval.stats import failure_histogram, failure_key, group_stats, trial_displacement_mm
 from lfo_bt.eval.worker import world_summary
 from lfo_bt.eval.core import load_environment
 from lfo_bt.model.taskmodel import load_task_model
@@ -81,6 +81,21 @@ def test_failure_reasons_group_by_node_and_reason_without_numbers():
     assert failure_key(recs[0]) == ("RV-RV", "door #°/#°")
     hist = failure_histogram(recs)
     assert [(h.node, h.count, h.groups) for h in hist] == [("RV-RV", 2, {"open-fridge": 2}), ("grasp", 1, {"open-drawer": 1})]
+
+
+def test_grasp_and_release_displacement_per_group_from_the_reports_notes():
+    def rec(grasp_m, release):
+        notes = {"grasp": [{"object": "cup", "moved": grasp_m, "unit": "m", "moved_m": grasp_m}],
+                 "release": [{"object": "fridge-door", "moved": a, "unit": "rad", "moved_m": m} for a, m in release]}
+        return {"outcome": "success", "group": "g", "notes": notes, "timing": {}}
+
+    recs = [rec(0.002, [(0.01, 0.0035)]), rec(0.004, [(0.02, 0.007), (0.001, 0.0004)]), rec(0.012, [])]
+    assert trial_displacement_mm(recs[1], "release") == pytest.approx(7.0)  # a trial's largest
+    assert trial_displacement_mm(recs[2], "release") is None and trial_displacement_mm({"notes": {}}, "grasp") is None
+    g = group_stats("g", recs).as_dict()
+    assert (g["grasp_mm_median"], g["grasp_mm_max"]) == pytest.approx((4.0, 12.0))
+    assert (g["release_mm_median"], g["release_mm_max"]) == pytest.approx((5.25, 7.0))
+    assert group_stats("g", [{"outcome": "failure", "timing": {}}]).as_dict()["release_mm_max"] is None
 
 
 @pytest.mark.parametrize(
@@ -188,6 +203,8 @@ def test_local_engine_gives_the_sequential_outcomes(four_trials):
     assert rows["open-drawer"]["successes"] == sum(sequential[f"open-drawer/t{t}"]["outcome"] == "success" for t in range(2))
     csv = (res.out / "summary.csv").read_text().splitlines()
     assert csv[0].startswith("group,trials,successes,rate,ci_low,ci_high") and len(csv) == 3
+    assert csv[0].endswith("grasp_mm_median,grasp_mm_max,release_mm_median,release_mm_max")
+    assert all(0 <= rows[g]["release_mm_max"] < 5 for g in rows)  # the releases' own measurement, in the summary
     for png in ("success_rate.png", "durations.png", "failure_reasons.png"):
         assert (res.out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not list(res.out.glob(".*.tmp"))

@@ -28,6 +28,13 @@ def run(tmp_path, example: str, *extra: str) -> tuple[subprocess.CompletedProces
     return p, (json.loads(report.read_text()) if report.exists() else None)
 
 
+def released_within(r: dict, limit_m: float = 0.005) -> None:
+    """Every release of the run moved what it let go of less than ``limit_m`` (at the handle
+    for a door; the release skill's own measurement in the report's notes, issue 12)."""
+    rel = r["notes"]["release"]
+    assert rel and all(n["moved_m"] < limit_m for n in rel), rel
+
+
 def inside(p, area) -> bool:
     return all(abs(a - c) <= s / 2 for a, c, s in zip(p, area["center"], area["size"]))
 
@@ -43,6 +50,8 @@ def test_cup_ends_on_the_shelf_upright_and_released(tmp_path):
     assert not any("cup" in h["contacts"] for h in r["world"]["hands"].values())
     assert r["outcome"] == "success" and r["reason"] == ""
     assert r["safety"]["max_limit_violation_rad"] < 0.02
+    released_within(r)
+    assert r["notes"]["grasp"][0]["moved_m"] <= 0.010  # the resting cup stays put while gripped
     # the live display falls back to one line per status change off a TTY
     assert "grasp INVALID -> RUNNING" in p.stdout and p.stdout.rstrip().endswith("SUCCESS")
     names = {n["name"]: n for n in r["nodes"]}
@@ -54,6 +63,7 @@ def test_fridge_door_opens_past_60_degrees(tmp_path):
     assert p.returncode == 0, p.stdout[-2000:]
     door = r["world"]["articulations"]["fridge-door"]
     assert math.degrees(door["value"]) >= 60 and door["range"][1] > door["value"]
+    released_within(r)  # letting go does not swing the door back
 
 
 def test_drawer_opens_80_percent(tmp_path):
@@ -61,6 +71,7 @@ def test_drawer_opens_80_percent(tmp_path):
     assert p.returncode == 0, p.stdout[-2000:]
     d = r["world"]["articulations"]["drawer"]
     assert (d["value"] - d["range"][0]) / (d["range"][1] - d["range"][0]) >= 0.8
+    released_within(r)
 
 
 def test_drawer_opened_and_closed_again(tmp_path):
@@ -70,6 +81,7 @@ def test_drawer_opened_and_closed_again(tmp_path):
     assert d["value"] - d["range"][0] <= 0.006
     changes = [t for t in r["transitions"] if t["node"].startswith("PR-PR") and not t["node"].endswith("?") and t["new"] == "SUCCESS"]
     assert len(changes) == 2  # out, then back
+    released_within(r)
 
 
 def test_report_has_every_area_and_free_object(tmp_path):

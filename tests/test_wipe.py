@@ -24,3 +24,7 @@ def test_wipe_holds_the_force_and_covers_the_path():
     assert stats["force_in_band"] >= 0.8, stats
     assert stats["coverage"] >= 0.8, stats
     assert ex.report["outcome"] == "success", ex.report["reason"]
+    # the flat grasp leaves the resting sponge where it lies, the release where it was let go (issue 12)
+    notes = ex.report["notes"]
+    assert notes["grasp"][0]["object"] == "sponge" and notes["grasp"][0]["moved_m"] <= 0.010, notes["grasp"]
+    assert notes["release"][-1]["object"] == "sponge" and notes["release"][-1]["moved_m"] < 0.005, notes["release"]

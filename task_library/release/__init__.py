@@ -3,11 +3,28 @@
 from lfo_bt.model.skills import ReleaseSkill
 from lfo_bt.tasks import TaskPlugin, TaskSpec
 
+SUMMARY = __doc__.split(": ", 1)[1]  #: the one-line summary listings show
+
 #: Verbs of Table III this task answers to, and their candidate task sequences.
 VERBS = {"drop": (("release",),), "fall": (("release",),)}
 
 
 class ReleaseTask(TaskPlugin):
+    """Letting go without moving what was held (issue 12), in three steps
+    (:func:`lfo_bt.skills.open_and_retreat`): the arm is first servoed to zero tension where
+    it is (it stops pressing a sponge or pulling a door's handle); the fingers then open while
+    the hand backs out the way that frees them (against its approach off a cup, off a flat
+    object's side, sideways off a drawer's bar; a door's bar opens in place); last the hand
+    retreats off the object (off a handle: between off the bar and away from the face that
+    carries it).
+
+    The postcondition measures the displacement the release caused (before opening vs
+    settled after the retreat, ``notes["release"]``; ``moved_m`` at the handle for a door)
+    and says it in its reason.  A release above the 5 mm target does not fail it (it judges
+    the state left behind: let go, at rest, in place); the target is checked over seeds by
+    ``benchmarks/bench_release.py`` and shown per example by ``lfo-bt eval`` /
+    ``benchmarks/bench_run.py``."""
+
     spec = TaskSpec(
         type="release",
         start=None,
@@ -15,7 +32,7 @@ class ReleaseTask(TaskPlugin):
         skill_model=ReleaseSkill,
         verbs=VERBS,
         control="grasp",
-        summary=__doc__.split(": ", 1)[1],
+        summary=SUMMARY,
     )
 
 
