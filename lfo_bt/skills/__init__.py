@@ -32,6 +32,7 @@ from lfo_bt.skills.articulation import ArticulationAim, closed_on_stop, articula
 from lfo_bt.skills.contact import CONTACT_FORCE_N, SurfaceContact, move_until_contact, surface_force
 from lfo_bt.skills.force import ForceTrace, regulated_slide
 from lfo_bt.skills.grasping import HAND_TURN, Displacement, GraspPlan, where_is, grasp_plan, grasp_point, handle_point, open_and_retreat, reach_and_grasp
+from lfo_bt.skills.grasping import opening_direction, relax_arm  # issue 12: releases that leave the object where it is
 from lfo_bt.tasks import TRANSITION_TRAVEL_M, Check, TaskPlugin, TaskSpec
 
 __all__ = [
@@ -60,6 +61,8 @@ __all__ = [
     "PALM_NORMAL",
     "Displacement",
     "where_is",
+    "relax_arm",
+    "opening_direction",
     # contact moves
     "SurfaceContact",
     "move_until_contact",

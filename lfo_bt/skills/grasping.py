@@ -23,7 +23,7 @@ import numpy as np
 from lfo_bt.errors import PlanningError, TaskFailure
 from lfo_bt.motion.ik import GRASP_POINT_BAR, GRASP_POINT_CUP, PALM_NORMAL, HandTarget, PostureTarget
 from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, SEGMENT_POINT_FRAMES
-from lfo_bt.motion.primitives import line_poses, rotation_about
+from lfo_bt.motion.primitives import PrimitiveResult, line_poses, rotation_about
 
 if TYPE_CHECKING:
     from lfo_bt.decoder.context import DecoderContext
@@ -39,6 +39,8 @@ __all__ = [
     "HAND_TURN",
     "Displacement",
     "where_is",
+    "relax_arm",
+    "opening_direction",
 ]
 
 Progress = Callable[[str], None]
@@ -262,7 +264,7 @@ def _held_point(plan: GraspPlan) -> tuple[float, float, float]:
     return (FLAT_HELD_ALONG_M, y, z)
 
 
-def _close_advancing(ctx: DecoderContext, side: str, plan: GraspPlan):
+def _close_advancing(ctx: DecoderContext, side: str, plan: GraspPlan) -> PrimitiveResult:
     """Close on a flat object while the hand moves forward along the fingers by
     :data:`FLAT_ALONG_M` − :data:`FLAT_HELD_ALONG_M`, the closure tied to the measured travel,
     then verify the grip (``Primitives.grasp``, already closed).
