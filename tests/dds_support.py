@@ -69,7 +69,7 @@ class Emulator:
 @pytest.fixture(scope="module")
 def emulator():
     pytest.importorskip("cyclonedds")
-    emu = Emulator(fresh_domain(), "--seed", "3", "--randomize")
+    emu = Emulator(fresh_domain(), "--seed", "3", "--randomize", "--mount", "mobile")
     try:
         yield emu
     finally:

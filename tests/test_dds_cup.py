@@ -1,8 +1,10 @@
-"""The cup example over DDS: ``lfo-bt run --backend g1-dds`` against the G1 emulator.
+"""The cup example over DDS: ``lfo-bt run --backend g1-dds --mount mobile`` against the G1
+emulator (``lfo-bt emulate g1 --mount mobile``).
 
-The same task model, the same tree and the same world-state checks as the direct MuJoCo run
-(``test_run_e2e.py``), with the same scene seed: only the robot is on the other side of the
-DDS link, in another process, in real time (the run takes about as long as the task's robot time).
+The same task model, the same tree, the same mount and the same world-state checks as the
+direct MuJoCo run (``test_run_e2e.py``), with the same scene seed: only the robot is on the
+other side of the DDS link, in another process, in real time (the run takes about as long as
+the task's robot time).  The base walks through the locomotion service's velocity requests.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ def test_cup_ends_on_the_shelf_upright_and_released_over_dds(tmp_path, emulator)
     report = tmp_path / "report.json"
     p = subprocess.run(
         [sys.executable, "-m", "lfo_bt", "run", str(EXAMPLES / "pick-carry-place-cup.json"), "--report", str(report),
-         "--backend", "g1-dds", "--network", "lo", "--domain", str(emulator.domain), "--display", "lines",
+         "--backend", "g1-dds", "--mount", "mobile", "--network", "lo", "--domain", str(emulator.domain), "--display", "lines",
          "--backend-option", f"realtime_priority={CLIENT_PRIORITY}"],
         capture_output=True, text=True, timeout=300, cwd=ROOT,
     )
@@ -50,3 +52,10 @@ def test_cup_ends_on_the_shelf_upright_and_released_over_dds(tmp_path, emulator)
     assert b["commands_sent"] >= r["timing"]["cycles"] and b["states_received"] > 3 * b["commands_sent"]
     assert b["state_age_ms"]["p50"] < 10  # the newest state when a period ends (the watchdog never tripped: stop is None)
     assert 0.8 < r["timing"]["realtime_factor"] < 1.2
+    # the base went through the locomotion service: every velocity request answered with OK,
+    # and the pose the decoder saw is the emulator's (its ground truth)
+    assert r["mount"] == "mobile" and b["mount"] == "mobile"
+    loco = b["locomotion"]
+    assert loco["requests_sent"] > 0 and loco["replies_refused"] == [] and loco["replies_ok"] >= loco["requests_sent"] - 2, loco
+    assert r["world"]["base"]["mount"] == "mobile"
+    print("base", r["world"]["base"], "loco", loco, "robot time", r["timing"])

@@ -6,7 +6,7 @@ when a backend is made, so ``lfo-bt plugins`` works on a machine without it.
 
 Modules: :mod:`.idl` (Unitree's ``unitree_hg`` messages, our own types), :mod:`.crc` (their
 CRC), :mod:`.joints` (motor slots, gains), :mod:`.transport` (DDS configuration and QoS),
-:mod:`.safety` (limits), :mod:`.perception` (perception sources; ``ground-truth``),
+:mod:`.safety` (limits), :mod:`.idl_api` / :mod:`.loco` (the locomotion service's velocity requests), :mod:`.perception` (perception sources; ``ground-truth``),
 :mod:`.backend` (the backend), :mod:`.emulator` (``lfo-bt emulate g1``), :mod:`.estop`
 (``lfo-bt estop``).  How to run it on a robot: docs/hardware.md.
 """
@@ -28,13 +28,14 @@ def _need_cyclonedds() -> None:
         raise BadInput("g1-dds", "needs Cyclone DDS: pip install -e '.[hardware]' (cyclonedds==11.0.1)") from None
 
 
-def make_backend(scene: str = "kitchen", **options: Any):
-    """``g1-dds`` backend factory; options: network, domain, dry_run, mode, watchdog_ms, ..."""
+def make_backend(scene: str = "kitchen", mount: str = "fixed", **options: Any):
+    """``g1-dds`` backend factory; options: mount (``lfo-bt run`` passes ``mobile`` unless told),
+    network, domain, dry_run, mode, watchdog_ms, ..."""
     _need_cyclonedds()
     from plugins.g1_dds.backend import G1DdsBackend
 
     try:
-        return G1DdsBackend(scene, **options)
+        return G1DdsBackend(scene, mount=mount, **options)
     except TypeError as exc:  # an option this backend does not know
         raise BadInput("--backend-option", f"g1-dds: {exc}") from None
 

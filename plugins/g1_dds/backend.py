@@ -20,6 +20,14 @@ robot is different in four ways, and this module is where each is handled:
   it; a rate limiter caps the command rate; :meth:`reset` refuses to start when the robot is
   far from the start pose, and ramps the arm-SDK weight in from 0 so nothing jumps.
 
+**The base walks through Unitree's locomotion service.**  With ``mount="mobile"`` (the
+default of ``lfo-bt run``) the backend is a :class:`~lfo_bt.backend.MobileBase`:
+:meth:`set_base_velocity` is clipped to the G1 walking limits and sent as rate-limited
+``SetVelocity`` requests with a short duration (:mod:`.loco`), so a lost link stops the
+walking by itself; a refused request, like a stale state, stops the run.  The base pose
+(``WorldState.base``) comes from the perception source — the emulator's ground truth; on a
+robot it would be odometry or localization.
+
 ``dry_run=True`` sends nothing: every command is printed instead (the robot does not move, so
 a task stops at its first guard that needs the world to change).
 """
@@ -39,9 +47,11 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from lfo_bt.backend import RobotFault, WorldState, hand_closure
-from lfo_bt.errors import BadInput
-from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, PALM_FRAME, load_kinematics, pose_matrix
+from lfo_bt.backend import BaseState, RobotFault, WorldState, hand_closure
+from lfo_bt.errors import BadInput, TaskFailure
+from lfo_bt.motion.ik import base_q_from_world
+from lfo_bt.motion.kinematics import BASE_JOINTS, CONTROLLED_JOINTS, PALM_FRAME, load_kinematics, pose_matrix
+from lfo_bt.robot import check_mount
 
 from plugins.g1_dds.crc import crc_of_c_layout
 from plugins.g1_dds.gravity import GravityModel
@@ -59,11 +69,13 @@ from plugins.g1_dds.idl import (
     hand_state_topic,
     new_hand_cmd,
 )
+from plugins.g1_dds.idl_api import TOPIC_LOCO_REQUEST, TOPIC_LOCO_RESPONSE, Request_, Response_
 from plugins.g1_dds.idl_truth import EStop_
+from plugins.g1_dds.loco import LocoClient
 from plugins.g1_dds.joints import ALL_COMMANDED, HAND_ORDER, SLOT_OF, dex3_mode, gains
 from plugins.g1_dds.perception import PerceptionFault, perception_sources
 from plugins.g1_dds.safety import CommandLimiter, RateLimiter
-from plugins.g1_dds.transport import DdsLink, interface_exists, set_realtime
+from plugins.g1_dds.transport import RPC_QOS, DdsLink, interface_exists, set_realtime
 
 __all__ = ["G1DdsBackend", "RobotNotReady", "TOPIC_ESTOP", "make_backend"]
 
@@ -89,7 +101,8 @@ class G1DdsBackend:
                  perception: str = "ground-truth", control_rate: float = 125.0, watchdog_ms: float = 50.0,
                  start_tolerance_rad: float = 0.1, weight_ramp_s: float = 1.0, connect_timeout_s: float = 5.0,
                  max_command_rate_hz: float = 500.0, handle_sigint: bool = True, dry_run_stream: TextIO | None = None,
-                 realtime_priority: int = 0, gravity_feedforward: bool = True):
+                 realtime_priority: int = 0, gravity_feedforward: bool = True, mount: str = "fixed",
+                 loco_rate_hz: float = 50.0, loco_duration_s: float = 0.3):
         if seed is not None or randomize:
             raise BadInput("--seed/--randomize", "the g1-dds backend runs in the robot's world; give the seed to `lfo-bt emulate`")
         if mode not in ("arm_sdk", "lowcmd"):
@@ -98,7 +111,9 @@ class G1DdsBackend:
             raise BadInput("--network", f"no network interface {network!r} on this machine")
         if not (0 <= int(domain) <= 232):
             raise BadInput("--domain", f"{domain} is outside 0..232")
-        for key, v in (("control_rate", control_rate), ("watchdog_ms", watchdog_ms), ("max_command_rate_hz", max_command_rate_hz)):
+        self.mount = check_mount(mount)
+        for key, v in (("control_rate", control_rate), ("watchdog_ms", watchdog_ms), ("max_command_rate_hz", max_command_rate_hz),
+                       ("loco_rate_hz", loco_rate_hz), ("loco_duration_s", loco_duration_s)):
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise BadInput(key, f"must be a positive number, not {v!r}")
         self.scene = scene
@@ -132,11 +147,20 @@ class G1DdsBackend:
         self.hand_states_received = {"left": 0, "right": 0}
         self._cmd_writer = None if self.dry_run else self.link.writer(self._cmd_topic, LowCmd_)
         self._hand_writers = {} if self.dry_run else {s: self.link.writer(hand_cmd_topic(s), HandCmd_) for s in ("left", "right")}
+        # the locomotion service (a mobile mount): velocity requests, their answers
+        self.loco: LocoClient | None = None
+        if self.mount == "mobile":
+            if 1.0 / loco_rate_hz >= loco_duration_s:
+                raise BadInput("loco_duration_s", f"{loco_duration_s} s must be longer than one request period (1/{loco_rate_hz:g} Hz)")
+            self._loco_writer = None if self.dry_run else self.link.writer(TOPIC_LOCO_REQUEST, Request_, qos=RPC_QOS)
+            self._loco_reader = self.link.reader(TOPIC_LOCO_RESPONSE, Response_, qos=RPC_QOS)
+            self.loco = LocoClient(self._send_loco, min_interval_s=1.0 / loco_rate_hz,
+                                   refresh_s=max(1.0 / loco_rate_hz, loco_duration_s / 3), duration_s=loco_duration_s)
         sources = perception_sources()
         if perception not in sources:
             raise BadInput("perception", f"unknown perception source {perception!r}; known: {', '.join(sorted(sources))}")
         self.perception = sources[perception](self.link, closures=lambda: dict(self._closure))
-        self.kin = load_kinematics(with_collisions=False)
+        self.kin = None  # loaded at reset, for the mount the robot reports
         # state
         self._state: LowState_ | None = None
         self._state_wall = 0.0  # [s, time.time()] of the newest state, on our clock
@@ -175,8 +199,7 @@ class G1DdsBackend:
         except TimeoutError as exc:
             raise RobotNotReady(f"{exc} (domain {self.domain}, network {network}): is `lfo-bt emulate g1 --domain {self.domain}` "
                                 f"running, or a perception source other than {perception!r} meant?") from None
-        T = pose_matrix(self.environment.robot.base_position, self.environment.robot.base_quaternion)
-        self.kin.set_T_world_base(T)
+        self._T_world_mount = pose_matrix(self.environment.robot.base_position, self.environment.robot.base_quaternion)
         self._running = True
         self._receiver = threading.Thread(target=self._receive_loop, name="g1-dds receiver", daemon=True)
         self._receiver.start()
@@ -249,6 +272,12 @@ class G1DdsBackend:
                     for k, i in enumerate(self._hand_idx[side][: len(newest)]):
                         self._q[i], self._dq[i] = newest[k].q, newest[k].dq
                     self.hand_states_received[side] += len(hs)
+        if self.loco is not None:
+            for m in [m for m in self._loco_reader.take(16) if isinstance(m, Response_)]:
+                with self._lock:
+                    refused = self.loco.on_response(m)
+                if refused is not None:
+                    self._trip(f"locomotion service refused SetVelocity request {refused[0]} (status {refused[1]}): base stopped")
         for m in [m for m in self._estop_reader.take(8) if isinstance(m, EStop_)]:
             if zlib.crc32(m.reason.encode()) & 0xFFFFFFFF != m.crc:
                 log.warning("e-stop message with a bad CRC ignored")
@@ -266,6 +295,8 @@ class G1DdsBackend:
             log.error("safe stop: %s", reason)
             if self._estop is None or self._estop.get("braked_s") is None:
                 self._publish(self._sent.copy(), final=True)
+            if self.loco is not None:
+                self.loco.stop()  # stand still (a dead link: the request's duration stops it anyway)
             self._fault = reason
             self._stop_wall = time.monotonic()
             self.stop_seq = self._seq
@@ -290,6 +321,8 @@ class G1DdsBackend:
             self._estop = {"source": source, "requested_tick_ms": int(tick), "braked_s": None, "q0": q0, "v0": v0,
                            "t0": time.monotonic()}
             log.warning("soft e-stop (%s): braking", source)
+            if self.loco is not None:
+                self.loco.stop()  # the locomotion service ramps the base down at its own limits
             self._brake_command()
 
     def _brake_command(self) -> None:
@@ -410,6 +443,7 @@ class G1DdsBackend:
                 raise RobotNotReady(f"no scene state from perception source {self.perception.name!r} within "
                                     f"{self.connect_timeout_s:.0f} s")
             time.sleep(0.01)
+        self._use_mount(self.perception.latest())
         with self._lock:
             q = self._q.copy()
         start = np.clip(0.0, self.limiter.lower, self.limiter.upper)  # the scenes' start pose
@@ -438,6 +472,47 @@ class G1DdsBackend:
         self._world = None
         return self.world()
 
+    def _use_mount(self, scene) -> None:
+        """Check the robot's mount against ours and load the kinematics for it (the palms'
+        forward kinematics needs the base where it stands)."""
+        robot_mount = scene.base.mount if scene.base is not None else "fixed"
+        if self.mount == "mobile" and robot_mount != "mobile":
+            raise RobotNotReady(f"the robot reports no walking base (perception source {self.perception.name!r}: mount {robot_mount}); "
+                                f"run with --mount fixed, or start the emulator with `lfo-bt emulate g1 --mount mobile`")
+        if self.kin is None or self.kin.mount != robot_mount:
+            self.kin = load_kinematics(with_collisions=False, mount=robot_mount)
+            self.kin.set_T_world_base(self._T_world_mount)
+
+    # --- the base -----------------------------------------------------------------------------
+    def _send_loco(self, req: Request_) -> None:
+        if self.dry_run:
+            print(f"dry-run {TOPIC_LOCO_REQUEST} #{req.header.identity.id} api {req.header.identity.api_id} {req.parameter}",
+                  file=self._dry_out)
+        else:
+            self._loco_writer.write(req)
+
+    def set_base_velocity(self, forward: float, left: float, turn: float) -> None:
+        """Walk (see :class:`lfo_bt.backend.MobileBase`): clipped to the walking limits here, sent
+        to the locomotion service from the next :meth:`advance` on, rate-limited."""
+        if self.loco is None:
+            raise TaskFailure("the robot is on a fixed mount: it cannot walk (run with --mount mobile)")
+        with self._lock:
+            if self._estop is not None or self._fault is not None:
+                self.loco.requests_suppressed += 1
+                return  # stopped: the base stands
+            self.loco.set_velocity(forward, left, turn)
+
+    def base_state(self) -> BaseState:
+        """The base as the perception source reports it (the emulator's ground truth), with
+        the command being sent; the mount's pose when the source reports no base."""
+        scene = self.perception.latest()
+        cmd = self.loco.command.copy() if self.loco is not None else np.zeros(3)
+        if scene is not None and scene.base is not None:
+            b = scene.base
+            return BaseState(self.mount, b.pose.copy(), b.velocity.copy(), cmd, b.height)  # type: ignore[arg-type]
+        T = self._T_world_mount
+        return BaseState(self.mount, np.array([T[0, 3], T[1, 3], math.atan2(T[1, 0], T[0, 0])]), np.zeros(3), cmd, float(T[2, 3]))  # type: ignore[arg-type]
+
     def world(self) -> WorldState:
         with self._lock:
             st = self._state
@@ -446,14 +521,19 @@ class G1DdsBackend:
                 scene = self.perception.latest()
             except PerceptionFault as exc:
                 self._trip(str(exc))
-            key = (st.tick if st else None, scene.tick_ms if scene else None, self.commands_sent, tuple(self._closure.values()))
+            key = (st.tick if st else None, scene.tick_ms if scene else None, self.commands_sent, tuple(self._closure.values()),
+                   None if self.loco is None else self.loco.requests_sent)
             if self._world is not None and key == self._world_key:
                 return self._world
             jp = dict(zip(self._names, self._q.tolist()))
             jv = dict(zip(self._names, self._dq.tolist()))
             targets = dict(zip(self._names, self._target.tolist()))
             tick = st.tick if st else self._t0_tick
-        self.kin.set_q(jp, CONTROLLED_JOINTS)
+        base = self.base_state()
+        qk = {n: jp[n] for n in CONTROLLED_JOINTS}
+        if self.kin.base_joints:
+            qk.update(zip(BASE_JOINTS, base_q_from_world(self._T_world_mount, base.pose).tolist()))
+        self.kin.set_q(qk)
         palms = {s: self.kin.T_world_frame(PALM_FRAME[s]) for s in ("right", "left")}
         hands = {}
         if scene is not None:
@@ -470,6 +550,7 @@ class G1DdsBackend:
             hands=hands,
             palms=palms,
             object_contacts=dict(scene.object_contacts) if scene else {},
+            base=base,
         )
         self._world, self._world_key = w, key
         return w
@@ -504,6 +585,8 @@ class G1DdsBackend:
             with self._lock:
                 if self._estop is None:  # decided under the lock: an e-stop from the receiver cannot slip in between
                     self._publish(self._target)
+                    if self.loco is not None and self._fault is None:
+                        self.loco.tick()
                 now_tick = self._state.tick
                 due = self._due_tick + period_ms
                 if now_tick >= due + period_ms:
@@ -564,6 +647,8 @@ class G1DdsBackend:
             "perception": self.perception.name,
             "realtime_priority": self.realtime_priority,
             "gravity_feedforward": self.gravity is not None,
+            "mount": self.mount,
+            "locomotion": None if self.loco is None else self.loco.report(),
         }
 
     def close(self) -> None:

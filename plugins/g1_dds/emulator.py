@@ -22,6 +22,12 @@ What it listens to and publishes (topics in :mod:`.idl`):
   slot; a motor whose ``mode`` is 0 is limp (no torque).
 * ``rt/dex3/{left,right}/cmd``: the hands' 7 motors; a motor whose status bits are 0 is limp.
 * Every LowCmd_ is CRC-checked; a mismatch is refused (not applied, counted).
+* ``--mount mobile``: the robot stands on the MuJoCo mobile mount's planar base, and the
+  emulated locomotion service answers ``SetVelocity`` requests on ``rt/api/sport/request``
+  (:mod:`.loco`): each is checked, answered with a ``Response_`` on ``rt/api/sport/response``,
+  and drives the base (clipped and ramped by the same walking limits as ``lfo-bt run --mount
+  mobile`` in MuJoCo) until its duration runs out; the default, as for ``lfo-bt run``.
+  ``--mount fixed``: the pelvis on a stand, no locomotion service.
 * ``rt/lowstate`` at 500 Hz (CRC set), ``rt/dex3/*/state`` at 100 Hz, the ground truth
   (:mod:`.perception`) at 125 Hz, the environment model latched.
 
@@ -72,7 +78,9 @@ from plugins.g1_dds.idl import (
 from plugins.g1_dds.joints import HAND_ORDER, SLOT_OF
 from plugins.g1_dds.perception import TOPIC_ENVIRONMENT, TOPIC_GROUND_TRUTH, encode_environment, encode_scene_state
 from plugins.g1_dds.idl_truth import Environment_, GroundTruth_
-from plugins.g1_dds.transport import LATCHED_QOS, DdsLink
+from plugins.g1_dds.idl_api import TOPIC_LOCO_REQUEST, TOPIC_LOCO_RESPONSE, Request_, Response_
+from plugins.g1_dds.loco import LocoService
+from plugins.g1_dds.transport import LATCHED_QOS, RPC_QOS, DdsLink
 
 __all__ = ["G1Emulator", "main", "ARM_SDK_SLOTS", "MODE_MACHINE"]
 
@@ -91,7 +99,7 @@ class G1Emulator:
 
     def __init__(self, scene: str = "kitchen", network: str = "lo", domain: int = 0, seed: int | None = None,
                  randomize: bool = False, mode: str = "locomotion", state_rate_hz: float = 500.0,
-                 truth_rate_hz: float = 125.0, hand_rate_hz: float = 100.0, gravity: str = "physics"):
+                 truth_rate_hz: float = 125.0, hand_rate_hz: float = 100.0, gravity: str = "physics", mount: str = "fixed"):
         from plugins.mujoco_backend import MujocoBackend
 
         if mode not in ("locomotion", "debug"):
@@ -101,7 +109,8 @@ class G1Emulator:
         self.gravity = gravity
         self.mode = mode
         self.dt = 1.0 / state_rate_hz
-        self.sim = MujocoBackend(scene, seed=seed, randomize=randomize, timestep=self.dt, control_rate=state_rate_hz)
+        self.sim = MujocoBackend(scene, seed=seed, randomize=randomize, timestep=self.dt, control_rate=state_rate_hz, mount=mount)
+        self.mount = self.sim.mount
         m = self.sim.model
         self._truth_every = max(1, round(state_rate_hz / truth_rate_hz))
         self._hand_every = max(1, round(state_rate_hz / hand_rate_hz))
@@ -135,6 +144,11 @@ class G1Emulator:
         self._truth_writer = self.link.writer(TOPIC_GROUND_TRUTH, GroundTruth_)
         self._env_writer = self.link.writer(TOPIC_ENVIRONMENT, Environment_, qos=LATCHED_QOS)
         self._env_writer.write(encode_environment(self.sim.environment))
+        self.loco: LocoService | None = None
+        if self.mount == "mobile":  # the locomotion service: base velocity requests
+            self._loco_reader = self.link.reader(TOPIC_LOCO_REQUEST, Request_, qos=RPC_QOS)
+            self._loco_writer = self.link.writer(TOPIC_LOCO_RESPONSE, Response_, qos=RPC_QOS)
+            self.loco = LocoService(lambda v: self.sim.set_base_velocity(*v), self._loco_writer.write)
         self.state = new_low_state()
         self.state.mode_machine = MODE_MACHINE
         self.state.imu_state.accelerometer = [0.0, 0.0, 9.81]
@@ -184,6 +198,12 @@ class G1Emulator:
             for msg in reader.take(16):
                 self._apply_hand(side, msg)
                 changed = True
+        if self.loco is not None:
+            now = float(self.sim.data.time)
+            for msg in self._loco_reader.take(16):
+                if isinstance(msg, Request_):
+                    self.loco.handle(msg, now)
+            self.loco.expire(now)
         return changed
 
     def _apply_body(self, msg: LowCmd_) -> None:
@@ -312,6 +332,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gravity", choices=["physics", "compensated"], default="physics",
                    help="physics (default): the robot feels its weight, a client sends gravity feed-forward as on a real "
                         "G1; compensated: MuJoCo's gravity compensation on the robot, as in the MuJoCo backend")
+    p.add_argument("--mount", choices=["mobile", "fixed"], default="mobile",
+                   help="mobile (default, as `lfo-bt run`): the pelvis on the planar walking base, driven by the locomotion "
+                        "service's velocity requests (rt/api/sport/request); fixed: on a stand, no locomotion service")
     p.add_argument("--duration", type=float, default=None, metavar="S", help="stop after S seconds of robot time")
     p.add_argument("--priority", type=int, default=0, metavar="N",
                    help="run at real-time (round-robin) priority N, 1-99 (needs root; else warns and runs normally): "
@@ -333,19 +356,21 @@ def run_from_args(args: argparse.Namespace) -> int:
             os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(args.priority))
         except (PermissionError, AttributeError, OSError) as exc:
             print(f"warning: --priority {args.priority}: {exc}; running at normal priority", file=sys.stderr)
-    emu = G1Emulator(args.scene, args.network, args.domain, args.seed, args.randomize, args.mode, gravity=args.gravity)
+    emu = G1Emulator(args.scene, args.network, args.domain, args.seed, args.randomize, args.mode, gravity=args.gravity, mount=args.mount)
     signal.signal(signal.SIGINT, emu.stop)
     signal.signal(signal.SIGTERM, emu.stop)
 
     def ready() -> None:
-        print(f"g1 emulator ready: scene {args.scene}, network {args.network}, domain {args.domain}, mode {args.mode}, "
+        print(f"g1 emulator ready: scene {args.scene}, network {args.network}, domain {args.domain}, mode {args.mode}, mount {emu.mount}, "
               f"{1 / emu.dt:.0f} Hz", flush=True)
 
     try:
         emu.run(args.duration, ready)
     finally:
         print(f"g1 emulator stopped at t={emu.sim.data.time:.3f} s: {emu.applied} commands applied, "
-              f"{emu.refused_crc} refused (CRC), {emu.overruns} overruns, longest step {emu.longest_step_s * 1000:.1f} ms", flush=True)
+              f"{emu.refused_crc} refused (CRC), {emu.overruns} overruns, longest step {emu.longest_step_s * 1000:.1f} ms"
+              + ("" if emu.loco is None else f"; locomotion: {emu.loco.accepted} velocity requests accepted, {emu.loco.refused} refused, "
+                                             f"{emu.loco.expired} ran out"), flush=True)
         emu.close()
     return 0
 

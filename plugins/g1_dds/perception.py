@@ -16,8 +16,10 @@ published by ``lfo-bt emulate`` on two topics of ours (not Unitree's):
 * ``rt/lfo_bt/ground_truth`` — :class:`GroundTruth_` at 125 Hz: the robot tick [ms] and a
   JSON payload with every free object's pose and velocity, every articulation's value, the
   hands' contacts (bodies touched, normal force per body, thumb/finger bodies) and what each
-  object touches besides a hand.  It is exact simulator state, i.e. perfect perception: a
-  run on it says nothing about how a real perception pipeline would do.
+  object touches besides a hand, and (a mobile mount) the planar base's pose, velocity and
+  executed command.  It is exact simulator state, i.e. perfect perception: a run on it says
+  nothing about how a real perception pipeline would do.  On a robot the base pose would come
+  from the robot's odometry or a localization system instead (not built).
 * ``rt/lfo_bt/environment`` — :class:`Environment_`, latched: the scene's environment model
   (areas, objects, articulations, robot mount) of the emulator's layout.
 
@@ -36,7 +38,7 @@ from typing import Any, Protocol
 import numpy as np
 import pluggy
 
-from lfo_bt.backend import ArticulationState, HandContact, ObjectPose, WorldState
+from lfo_bt.backend import ArticulationState, BaseState, HandContact, ObjectPose, WorldState
 from lfo_bt.model.environment import EnvironmentModel
 
 from plugins.g1_dds.idl_truth import Environment_, GroundTruth_
@@ -73,6 +75,8 @@ class SceneState:
     articulations: Mapping[str, ArticulationState]
     hands: Mapping[str, HandContact]
     object_contacts: Mapping[str, Mapping[str, float]]
+    #: the planar base (pose, velocity, command being executed); None when the source has none
+    base: BaseState | None = None
 
 
 class PerceptionSource(Protocol):
@@ -125,6 +129,10 @@ def encode_scene_state(world: WorldState, tick_ms: int) -> GroundTruth_:
         },
         "object_contacts": {n: dict(c) for n, c in world.object_contacts.items()},
     }
+    if world.base is not None:
+        b = world.base
+        body["base"] = {"mount": b.mount, "pose": b.pose.tolist(), "velocity": b.velocity.tolist(), "command": b.command.tolist(),
+                        "height": b.height}
     payload = json.dumps(body, separators=(",", ":"))
     return GroundTruth_(tick=int(tick_ms) & 0xFFFFFFFF, payload=payload, crc=payload_crc(payload))
 
@@ -143,9 +151,18 @@ def decode_scene_state(msg: GroundTruth_, closures: Mapping[str, float]) -> Scen
                 thumb_bodies=frozenset(h["thumb"]), finger_bodies=frozenset(h["finger"]), closure=float(closures.get(s, 0.0)),
             )
         contacts = {n: dict(c) for n, c in b["object_contacts"].items()}
+        base = None
+        if "base" in b:
+            x = b["base"]
+            if x["mount"] not in ("mobile", "fixed"):
+                raise ValueError(f"base mount {x['mount']!r}")
+            base = BaseState(x["mount"], np.array(x["pose"], float), np.array(x["velocity"], float), np.array(x["command"], float),
+                             float(x["height"]))
+            if base.pose.shape != (3,) or base.velocity.shape != (3,) or base.command.shape != (3,):
+                raise ValueError("base pose, velocity and command need 3 numbers each")
     except (KeyError, TypeError, ValueError) as exc:
         raise PerceptionFault(f"undecodable message on {TOPIC_GROUND_TRUTH} (tick {msg.tick} ms): {exc}") from None
-    return SceneState(int(msg.tick), objects, arts, hands, contacts)
+    return SceneState(int(msg.tick), objects, arts, hands, contacts, base)
 
 
 def encode_environment(env: EnvironmentModel) -> Environment_:

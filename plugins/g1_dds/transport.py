@@ -10,7 +10,8 @@ QoS: command and state streams are *reliable* on the writer side (a reliable wri
 readers of either kind — the robot's included) with keep-last history, and *best effort* on
 the reader side: a late sample of a 500 Hz stream is worth nothing, only the newest one is.
 The environment model is reliable and transient-local, so a backend that starts after the
-emulator still receives it.
+emulator still receives it.  RPC requests and answers (the locomotion service) are reliable on
+both sides, keep-last 16: a request is a decision, not a sample of a stream.
 """
 
 from __future__ import annotations
@@ -30,10 +31,11 @@ from cyclonedds.util import duration
 
 log = logging.getLogger("lfo_bt.g1_dds")
 
-__all__ = ["dds_config_xml", "DdsLink", "realtime", "set_realtime", "STREAM_WRITER_QOS", "STREAM_READER_QOS", "LATCHED_QOS"]
+__all__ = ["dds_config_xml", "DdsLink", "realtime", "set_realtime", "STREAM_WRITER_QOS", "STREAM_READER_QOS", "LATCHED_QOS", "RPC_QOS"]
 
 STREAM_WRITER_QOS = Qos(Policy.Reliability.Reliable(duration(milliseconds=5)), Policy.History.KeepLast(1))
 STREAM_READER_QOS = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(64))
+RPC_QOS = Qos(Policy.Reliability.Reliable(duration(milliseconds=20)), Policy.History.KeepLast(16))
 LATCHED_QOS = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.Durability.TransientLocal, Policy.History.KeepLast(1))
 
 
