@@ -1,26 +1,37 @@
 """The DDS link to the G1 emulator on loopback: round trip, control rate, packets lost.
 
-Starts ``lfo-bt emulate g1`` (its own process, its own DDS domain), then runs a client
-control loop at ``--rate`` Hz for ``--seconds``: each period one ``LowCmd_`` on
-``rt/arm_sdk`` (CRC set, holding the start pose, a sequence number in ``reserve[0]``), while
-a receiver thread blocked on a DDS waitset timestamps every ``LowState_`` (which echoes the
-sequence number of the last command the emulator applied).
+Starts ``lfo-bt emulate g1`` once (its own process, its own DDS domain), then runs ``--runs``
+client windows of ``--seconds`` each and prints one table row per window.  Each client sends
+``LowCmd_`` on ``rt/arm_sdk`` (CRC set, holding the start pose, a sequence number in
+``reserve[0]``) at ``--rate`` Hz; its receiver thread blocks on a DDS waitset and timestamps
+every ``LowState_`` (which echoes the sequence number of the last command the emulator
+applied, and how long it waited to be applied).
 
-Figures:
+Two ways of clocking the client (``--clock``; default ``both``, the state clock first):
 
-* ``rtt_ms`` p50/p99/max — command written → first state that reflects it (echoes its
-  sequence number or a later one).  Includes the emulator's wait for its next 2 ms physics
-  step (on average half a period): it is the delay a controller sees.
-* ``cmd_to_applied_ms`` p50/p99 — written → applied by the emulator (its ``reserve[3]``).
-* ``state_latency_ms`` p50/p99 — a state's source time → received here (one machine, one clock).
-* ``control_rate_hz`` achieved, and the p99 of the loop period [ms];
-* ``state_rate_hz`` received;
-* ``states_lost`` (gaps in the state tick), ``commands_lost`` (sent − applied by the emulator).
+* ``state`` — the robot's state stream is the clock, as a real-time controller on a robot
+  runs: on each state, the receiver sends the next command at once (at 500 Hz every state,
+  at 250 Hz every second one).  A command then reaches the emulator before its next physics
+  step, so the state after that step reflects it: the round trip is at most one robot period
+  unless a step is missed (``late`` counts those).
+* ``timer`` — a free-running 500 Hz timer, unaligned with the robot's: a command waits for
+  the emulator's next step from wherever it lands in the period (0–2 ms, slowly drifting
+  between runs): the round trip's spread is that phase, not the link.
+
+Figures per window:
+
+* ``rtt`` p50/p99/max [ms] — command written → first state that reflects it (echoes its
+  sequence number or a later one).  It includes the wait for the emulator's next 2 ms step.
+* ``apply`` p50/p99 [ms] — written → applied by the emulator (its ``reserve[3]``).
+* ``lat`` p50 [ms] — a state's source time → received here (one machine, one clock).
+* ``rate`` — commands per second achieved; ``late`` — commands applied a step later than
+  the state clock allows (state clock only); ``lost`` — states lost (gaps in the tick) /
+  commands never applied (their sequence numbers neither echoed nor overtaken).
 
 As root, both sides run real-time round-robin (``--priority``, as the tests do); otherwise
-normal scheduling.  Usage: ``python benchmarks/bench_dds.py [--seconds 10] [--rate 500]
-[--json]``.  Targets: rtt p99 ≤ 2 ms, 500 Hz held.  Figures measured on a shared 2-core
-machine are noisy: rerun on a quiet one.
+normal scheduling.  Usage: ``nice python benchmarks/bench_dds.py [--runs 3] [--seconds 10]
+[--rate 500] [--clock both|state|timer] [--json]``.  Targets: rtt p99 ≤ 2 ms, 500 Hz held.
+Figures measured on a shared 2-core machine are noisy: rerun on a quiet one.
 """
 
 from __future__ import annotations
@@ -46,22 +57,153 @@ def pct(a, q) -> float:
     return float(np.percentile(a, q)) if len(a) else float("nan")
 
 
+class Client:
+    """One client window: a writer, a waitset receiver, the records of both."""
+
+    def __init__(self, link, writer, reader, rate_hz: float, clock: str, prio: int, seq0: int):
+        from plugins.g1_dds.idl import LowCmd_, MotorCmd_
+        from plugins.g1_dds.joints import SLOT_OF, gains
+
+        self.writer, self.reader, self.link = writer, reader, link
+        self.rate_hz, self.clock, self.prio = rate_hz, clock, prio
+        self.msg = LowCmd_()
+        for joint, slot in SLOT_OF.items():
+            if slot >= 12:
+                g = gains(joint)
+                self.msg.motor_cmd[slot] = MotorCmd_(1, 0.0, 0.0, 0.0, g.kp, g.kd, 0)
+        self.msg.motor_cmd[29].q = 1.0
+        self.seq = seq0
+        self.first_seq = seq0 + 1
+        self.sent: dict[int, float] = {}  # seq -> written [s, perf_counter]
+        self.trigger_tick: dict[int, int] = {}  # seq -> tick of the state that triggered it (state clock)
+        self.states: list[tuple[float, int, int, int, float]] = []  # (received, tick, echoed seq, apply delay us, source latency s)
+        self.every = max(1, round(500.0 / rate_hz))
+        self.n_states = 0
+        self.limit = 0
+        self.running = True
+
+    def send(self, trigger_tick: int | None = None) -> None:
+        from plugins.g1_dds.crc import crc_of_c_layout
+
+        self.seq += 1
+        self.msg.reserve[0] = self.seq
+        self.msg.crc = crc_of_c_layout(self.msg.c_struct())
+        t = time.perf_counter()
+        self.writer.write(self.msg)
+        self.sent[self.seq] = t
+        if trigger_tick is not None:
+            self.trigger_tick[self.seq] = trigger_tick
+
+    def receive(self) -> None:
+        from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState, WaitSet
+        from cyclonedds.util import duration
+
+        from plugins.g1_dds.idl import LowState_
+        from plugins.g1_dds.transport import set_realtime
+
+        if self.prio:
+            set_realtime(self.prio)
+        ws = WaitSet(self.link.participant)
+        cond = ReadCondition(self.reader, SampleState.Any | ViewState.Any | InstanceState.Any)
+        ws.attach(cond)
+        timeout = duration(milliseconds=20)
+        while self.running:
+            ws.wait(timeout)
+            now = time.perf_counter()
+            wall = time.time()
+            newest = None
+            for s in self.reader.take(64):
+                if isinstance(s, LowState_):
+                    self.states.append((now, s.tick, s.reserve[0], s.reserve[3], wall - s.sample_info.source_timestamp * 1e-9))
+                    newest = s
+            if newest is not None and self.clock == "state" and len(self.sent) < self.limit:
+                self.n_states += 1
+                if self.n_states % self.every == 0:
+                    self.send(newest.tick)
+        ws.detach(cond)
+
+    def run(self, seconds: float) -> dict:
+        from plugins.g1_dds.transport import set_realtime
+
+        n = int(seconds * self.rate_hz)
+        self.limit = n if self.clock == "state" else 0
+        rx = threading.Thread(target=self.receive, daemon=True)
+        rx.start()
+        start = time.perf_counter()
+        if self.clock == "timer":
+            if self.prio:
+                set_realtime(self.prio)
+            period = 1.0 / self.rate_hz
+            nxt = start
+            for _ in range(n):
+                self.send()
+                nxt += period
+                pause = nxt - time.perf_counter()
+                if pause > 0:
+                    time.sleep(pause)
+        else:
+            deadline = start + seconds * 3 + 5
+            while len(self.sent) < n and time.perf_counter() < deadline:
+                time.sleep(0.01)
+        times = sorted(self.sent.values())
+        elapsed = (times[-1] - times[0]) * len(times) / max(1, len(times) - 1) if len(times) > 1 else float("nan")
+        time.sleep(0.1)
+        self.running = False
+        rx.join(timeout=2)
+        return self.figures(elapsed)
+
+    def figures(self, elapsed: float) -> dict:
+        st = np.array(self.states) if self.states else np.zeros((0, 5))
+        recv, tick, echo, delay_us, lat = (st[:, k] for k in range(5))
+        seqs = np.array(sorted(self.sent))
+        t_sent = np.array([self.sent[s] for s in seqs])
+        in_run = (echo >= self.first_seq)  # states after the first command of this window was applied
+        # first state reflecting each command: the first whose echo >= seq
+        order = np.argsort(recv, kind="stable")
+        r_sorted, e_sorted, k_sorted = recv[order], echo[order], tick[order]
+        run_max = np.maximum.accumulate(e_sorted) if len(e_sorted) else e_sorted
+        j = np.searchsorted(run_max, seqs, side="left")
+        ok = j < len(run_max)
+        rtt = (r_sorted[j[ok]] - t_sent[ok]) * 1e3
+        reflect_tick = k_sorted[j[ok]]
+        echoed = set(int(e) for e in echo)
+        # a command never applied: not echoed and overtaken by none applied after it
+        last_applied = int(echo.max()) if len(echo) else 0
+        never = [s for s in seqs if s not in echoed and s > last_applied]
+        late = 0
+        if self.clock == "state":
+            for s, rt in zip(seqs[ok], reflect_tick):
+                trig = self.trigger_tick.get(int(s))
+                if trig is not None and rt > trig + 2:  # not in the state right after the one it answered
+                    late += 1
+        ticks = np.sort(tick[in_run])
+        gaps = np.diff(ticks)
+        return {
+            "clock": self.clock,
+            "rtt_ms": {"p50": pct(rtt, 50), "p99": pct(rtt, 99), "max": float(rtt.max()) if len(rtt) else float("nan")},
+            "apply_ms": {"p50": pct(delay_us[in_run] / 1e3, 50), "p99": pct(delay_us[in_run] / 1e3, 99)},
+            "state_latency_ms": {"p50": pct(lat[in_run] * 1e3, 50), "p99": pct(lat[in_run] * 1e3, 99)},
+            "control_rate_hz": len(seqs) / elapsed if elapsed == elapsed else float("nan"),
+            "commands_sent": int(len(seqs)),
+            "late": late if self.clock == "state" else None,
+            "states_lost": int(np.sum(np.maximum(gaps / 2 - 1, 0))),
+            "commands_lost": len(never),
+        }
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seconds", type=float, default=10.0, help="length of the control loop [s] (default 10)")
+    ap.add_argument("--runs", type=int, default=3, help="client windows per clock (default 3)")
+    ap.add_argument("--seconds", type=float, default=10.0, help="length of each window [s] (default 10)")
     ap.add_argument("--rate", type=float, default=500.0, help="client command rate [Hz] (default 500)")
+    ap.add_argument("--clock", choices=["both", "state", "timer"], default="both", help="how the client is clocked (default both)")
     ap.add_argument("--domain", type=int, default=None, help="DDS domain (default: from the process id)")
     ap.add_argument("--no-priority", action="store_true", help="normal scheduling even as root")
     ap.add_argument("--json", action="store_true", help="end with one JSON line of figures")
     args = ap.parse_args(argv)
 
-    from cyclonedds.core import ReadCondition, SampleState, ViewState, InstanceState, WaitSet
-    from cyclonedds.util import duration
-
-    from plugins.g1_dds.crc import crc_of_c_layout
-    from plugins.g1_dds.idl import TOPIC_ARM_SDK, TOPIC_LOWSTATE, LowCmd_, LowState_, MotorCmd_
-    from plugins.g1_dds.joints import SLOT_OF, gains
-    from plugins.g1_dds.transport import DdsLink, set_realtime
+    from plugins.g1_dds.idl import TOPIC_ARM_SDK, TOPIC_LOWSTATE, LowCmd_, LowState_
+    from plugins.g1_dds.transport import DdsLink
 
     prio = 0 if args.no_priority or not (hasattr(os, "geteuid") and os.geteuid() == 0) else 10
     domain = args.domain if args.domain is not None else 1 + (os.getpid() * 17) % 230
@@ -69,6 +211,7 @@ def main(argv: list[str] | None = None) -> int:
     if prio:
         cmd += ["--priority", "20"]
     emu = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT)
+    rows: list[dict] = []
     try:
         for line in emu.stdout:
             if "g1 emulator ready" in line:
@@ -79,101 +222,38 @@ def main(argv: list[str] | None = None) -> int:
         link = DdsLink("lo", domain, realtime_priority=prio)
         reader = link.reader(TOPIC_LOWSTATE, LowState_)
         writer = link.writer(TOPIC_ARM_SDK, LowCmd_)
-        cond = ReadCondition(reader, SampleState.Any | ViewState.Any | InstanceState.Any)
-        ws = WaitSet(link.participant)
-        ws.attach(cond)
-        states: list[tuple[float, int, int, int, float]] = []  # (received, tick, echoed seq, cmd delay us, source)
-        running = True
-
-        def receive() -> None:
-            if prio:
-                set_realtime(prio)
-            while running:
-                ws.wait(duration(milliseconds=20))
-                now = time.time()
-                for s in reader.take(64):
-                    if isinstance(s, LowState_):
-                        states.append((now, s.tick, s.reserve[0], s.reserve[3], s.sample_info.source_timestamp * 1e-9))
-
-        rx = threading.Thread(target=receive, daemon=True)
-        rx.start()
         time.sleep(0.5)  # discovery
-        if prio:
-            set_realtime(prio)
-        msg = LowCmd_()
-        for joint, slot in SLOT_OF.items():
-            if slot >= 12:
-                g = gains(joint)
-                msg.motor_cmd[slot] = MotorCmd_(1, 0.0, 0.0, 0.0, g.kp, g.kd, 0)
-        msg.motor_cmd[29].q = 1.0
-        period = 1.0 / args.rate
-        sent: dict[int, float] = {}
-        loop_t: list[float] = []
-        n = int(args.seconds * args.rate)
-        start = time.perf_counter()
-        nxt = start
-        for seq in range(1, n + 1):
-            msg.reserve[0] = seq
-            msg.crc = crc_of_c_layout(msg.c_struct())
-            sent[seq] = time.time()
-            writer.write(msg)
-            loop_t.append(time.perf_counter())
-            nxt += period
-            pause = nxt - time.perf_counter()
-            if pause > 0:
-                time.sleep(pause)
-        elapsed = time.perf_counter() - start
-        time.sleep(0.2)
-        running = False
-        rx.join(timeout=2)
+        for _ in reader.take(64):
+            pass
+        clocks = ["state", "timer"] if args.clock == "both" else [args.clock]
+        seq = 0
+        for clock in clocks:
+            for k in range(args.runs):
+                c = Client(link, writer, reader, args.rate, clock, prio, seq)
+                f = c.run(args.seconds)
+                seq = c.seq
+                f["run"] = k + 1
+                rows.append(f)
+                time.sleep(0.2)
     finally:
         emu.terminate()
         tail = emu.communicate(timeout=20)[0]
-    m = re.search(r"(\d+) commands applied", tail)
-    applied = int(m.group(1)) if m else None
-    st = np.array(states)
-    recv, tick, echo, delay_us, src = (st[:, k] for k in range(5))
-    first = {}
-    order = np.argsort(recv)
-    for k in order:  # first state reflecting each sequence number
-        e = int(echo[k])
-        if e and e not in first:
-            first[e] = recv[k]
-    rtt = []
-    echoes = np.array(sorted(first))
-    times = np.array([first[e] for e in echoes])
-    for seq, t in sent.items():
-        j = np.searchsorted(echoes, seq)
-        if j < len(echoes):
-            rtt.append((times[j:].min() - t) * 1e3)
-    rtt = np.array(rtt)
-    in_loop = (src >= min(sent.values())) & (src <= max(sent.values()))
-    gaps = np.diff(np.sort(tick[in_loop]))
-    states_lost = int(np.sum(np.maximum(gaps / 2 - 1, 0)))
-    figures = {
-        "seconds": round(elapsed, 3),
-        "rtt_ms": {"p50": pct(rtt, 50), "p99": pct(rtt, 99), "max": float(rtt.max()) if len(rtt) else float("nan")},
-        "cmd_to_applied_ms": {"p50": pct(delay_us[in_loop] / 1e3, 50), "p99": pct(delay_us[in_loop] / 1e3, 99)},
-        "state_latency_ms": {"p50": pct((recv - src)[in_loop] * 1e3, 50), "p99": pct((recv - src)[in_loop] * 1e3, 99)},
-        "control_rate_hz": n / elapsed,
-        "loop_period_p99_ms": pct(np.diff(loop_t) * 1e3, 99),
-        "state_rate_hz": float(in_loop.sum() / elapsed),
-        "states_lost": states_lost,
-        "commands_sent": n,
-        "commands_lost": None if applied is None else n - applied,
-        "realtime_priority": prio,
-    }
-    print(f"{'figure':<24}{'value':>14}")
-    print(f"{'rtt p50 / p99 / max':<24}{figures['rtt_ms']['p50']:>6.2f} / {figures['rtt_ms']['p99']:.2f} / {figures['rtt_ms']['max']:.2f} ms")
-    print(f"{'cmd → applied p50/p99':<24}{figures['cmd_to_applied_ms']['p50']:>6.2f} / {figures['cmd_to_applied_ms']['p99']:.2f} ms")
-    print(f"{'state latency p50/p99':<24}{figures['state_latency_ms']['p50']:>6.2f} / {figures['state_latency_ms']['p99']:.2f} ms")
-    print(f"{'control rate':<24}{figures['control_rate_hz']:>10.1f} Hz (loop period p99 {figures['loop_period_p99_ms']:.2f} ms)")
-    print(f"{'state rate':<24}{figures['state_rate_hz']:>10.1f} Hz")
-    print(f"{'states lost':<24}{states_lost:>10d}")
-    print(f"{'commands lost':<24}{figures['commands_lost'] if figures['commands_lost'] is not None else '?':>10} of {n}")
-    print(f"{'real-time priority':<24}{prio:>10d}")
+    hdr = f"{'run':>3} {'clock':<6} {'rtt p50':>8} {'p99':>6} {'max':>6} {'apply p50':>10} {'p99':>6} {'lat p50':>8} {'rate Hz':>8} {'late':>5} {'lost st/cmd':>12}"
+    print(f"rtt/apply/lat in ms; {args.seconds:g} s per run at {args.rate:g} Hz; real-time priority {prio}")
+    print(hdr)
+    for f in rows:
+        late = "-" if f["late"] is None else str(f["late"])
+        print(f"{f['run']:>3} {f['clock']:<6} {f['rtt_ms']['p50']:>8.2f} {f['rtt_ms']['p99']:>6.2f} {f['rtt_ms']['max']:>6.2f} "
+              f"{f['apply_ms']['p50']:>10.2f} {f['apply_ms']['p99']:>6.2f} {f['state_latency_ms']['p50']:>8.2f} "
+              f"{f['control_rate_hz']:>8.1f} {late:>5} {str(f['states_lost']) + '/' + str(f['commands_lost']):>12}")
+    stop_line = next((ln for ln in tail.splitlines() if "emulator stopped" in ln), "")
+    m = re.search(r"(\d+) commands applied", stop_line)
+    sent = sum(f["commands_sent"] for f in rows)
+    if m:
+        print(f"commands sent {sent}, applied by the emulator {m.group(1)}: {sent - int(m.group(1))} lost over all runs")
+    print(stop_line)
     if args.json:
-        print(json.dumps(figures))
+        print(json.dumps({"runs": rows, "realtime_priority": prio, "emulator": stop_line}))
     return 0
 
 

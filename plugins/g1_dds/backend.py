@@ -34,6 +34,7 @@ a task stops at its first guard that needs the world to change).
 
 from __future__ import annotations
 
+import collections
 import logging
 import math
 import signal
@@ -85,6 +86,11 @@ TOPIC_ESTOP = "rt/lfo_bt/estop"
 _REST_SPEED = 0.1  # [rad/s] every waist and arm joint slower than this: braked
 BRAKE_S = 0.05  # [s] the soft e-stop's braking curve: any speed to rest in this time
 BRAKE_DAMPING = 3.0  # × kd while braking and holding after: the arm's rebound dies out fast
+RECEIVER_WAKE_S = 0.002  # [s] the receiver wakes at least this often (at once when a message comes)
+RECEIVER_HELD_S = 0.010  # [s] a longer gap between wakes: the receiver itself was held up
+RECEIVER_CONFIRM_S = 0.003  # [s] awake and on time this long before it may call the robot stale
+WATCHDOG_HARD_EXTRA_S = 0.25  # [s] stale beyond watchdog + this trips even a receiver held up again and again
+SWITCH_INTERVAL_S = 0.001  # [s] the interpreter's GIL hand-over interval while a backend runs (Python's default: 5 ms)
 
 
 class RobotNotReady(RobotFault):
@@ -163,16 +169,18 @@ class G1DdsBackend:
         self.kin = None  # loaded at reset, for the mount the robot reports
         # state
         self._state: LowState_ | None = None
-        self._state_wall = 0.0  # [s, time.time()] of the newest state, on our clock
-        self._offset_s = math.inf  # min over samples of (our receive time - their source time)
+        self._rx_s = 0.0  # [s, time.monotonic()] when the receiver took the newest state
+        self._latency_ms: collections.deque[float] = collections.deque(maxlen=20000)  # source time -> taken [ms]
+        self._last_wake = time.monotonic()  # the receiver's previous wake
+        self._awake_since = -math.inf  # since when the receiver has run on time
+        self.receiver_held = 0  #: wakes that came later than RECEIVER_HELD_S after the previous one
+        self.receiver_max_gap_s = 0.0
         self._ticks: list[int] = []
         self.states_received = 0
         self.states_lost = 0
         self.crc_refused = 0
         self._last_tick: int | None = None
         self._ages_ms: list[float] = []
-        self._stale_since: float | None = None  # [s] first poll that found the state stale
-        self._last_poll = 0.0
         self._q = np.zeros(len(self._names))
         self._dq = np.zeros(len(self._names))
         self._target = np.zeros(len(self._names))  # desired, position-clipped [rad]
@@ -201,6 +209,10 @@ class G1DdsBackend:
                                 f"running, or a perception source other than {perception!r} meant?") from None
         self._T_world_mount = pose_matrix(self.environment.robot.base_position, self.environment.robot.base_quaternion)
         self._running = True
+        # the control loop (Python: IK, timing, the tree) and the receiver share the GIL: a
+        # shorter hand-over interval lets the receiver in within ~1 ms of a state's arrival
+        self._prev_switch = sys.getswitchinterval()
+        sys.setswitchinterval(min(self._prev_switch, SWITCH_INTERVAL_S))
         self._receiver = threading.Thread(target=self._receive_loop, name="g1-dds receiver", daemon=True)
         self._receiver.start()
         try:
@@ -211,42 +223,67 @@ class G1DdsBackend:
 
     # --- receiving ----------------------------------------------------------------------------
     def _receive_loop(self) -> None:
+        """The receiver thread: blocks on a DDS waitset (the GIL is released while it waits), so
+        it wakes the moment a state arrives, not on a polling tick the control loop can delay."""
         if self.realtime_priority:
             set_realtime(self.realtime_priority)
+        from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState, WaitSet
+        from cyclonedds.util import duration
+
+        mask = SampleState.Any | ViewState.Any | InstanceState.Any
+        ws = WaitSet(self.link.participant)
+        readers = [self._state_reader, self._estop_reader, *self._hand_readers.values()]
+        if self.loco is not None:
+            readers.append(self._loco_reader)
+        conds = [ReadCondition(r, mask) for r in readers]
+        for c in conds:
+            ws.attach(c)
+        timeout = duration(seconds=RECEIVER_WAKE_S)
         while self._running:
             try:
+                ws.wait(timeout)
                 self._poll()
             except Exception as exc:  # never die silently: a dead receiver is a stale robot
                 log.exception("receiver failed")
                 self._trip(f"receiver failed: {type(exc).__name__}: {exc}")
                 return
-            time.sleep(0.002)
+        for c in conds:
+            ws.detach(c)
 
     def _poll(self) -> None:
-        # `now` before the take: every sample received by then is in `samples`, so a receiver
-        # held up between the two cannot see a fresh robot as stale.  `after` is an upper bound
-        # of each sample's arrival: the clock offset (their clock to ours, plus the latency) is
-        # the smallest (after - source time) seen, which never undershoots the true one.
-        now = time.time()
+        # Staleness is measured on our clock, by this thread: `now` is taken when it wakes,
+        # before the take, and a state's receive time is the wake that took it.  A receiver
+        # that was itself held up (the GIL in a long C call, the scheduler on a loaded machine)
+        # does not judge the robot until it has been awake and on time for RECEIVER_CONFIRM_S
+        # again: what arrived meanwhile may still be in Cyclone's socket buffers.  A robot that
+        # really went silent is stopped within watchdog_ms plus one wake (~2 ms), or, should
+        # the receiver be held again and again, within watchdog_ms + WATCHDOG_HARD_EXTRA_S.
+        now = time.monotonic()
+        gap = now - self._last_wake
+        self._last_wake = now
+        if gap > RECEIVER_HELD_S:
+            self.receiver_held += 1
+            self._awake_since = now
+        if self._state is not None:
+            self.receiver_max_gap_s = max(self.receiver_max_gap_s, gap)
         samples = [m for m in self._state_reader.take(64) if isinstance(m, LowState_)]  # not a writer's goodbye
-        after = time.time()
+        wall = time.time()
         with self._lock:
             for s in samples:
                 if crc_of_c_layout(s.c_struct()) != s.crc:
                     self.crc_refused += 1
                     self._trip(f"CRC mismatch on {TOPIC_LOWSTATE} (tick {s.tick} ms): state refused")
                     return
-                src = s.sample_info.source_timestamp * 1e-9
-                self._offset_s = min(self._offset_s, after - src)
                 if self._last_tick is not None:
-                    gap = s.tick - self._last_tick
-                    if gap <= 0:
+                    dtick = s.tick - self._last_tick
+                    if dtick <= 0:
                         continue  # an old sample, out of order: the newer one is kept
-                    if gap > 2:
-                        self.states_lost += gap // 2 - 1
+                    if dtick > 2:
+                        self.states_lost += dtick // 2 - 1
                 self._last_tick = s.tick
                 self._state = s
-                self._state_wall = src + self._offset_s
+                self._rx_s = now
+                self._latency_ms.append((wall - s.sample_info.source_timestamp * 1e-9) * 1000.0)
                 self.states_received += 1
             if samples and self._state is not None:
                 ms = self._state.motor_state
@@ -255,15 +292,11 @@ class G1DdsBackend:
                 self._mode_machine = self._state.mode_machine
                 self._new_state.notify_all()
             if self._state is not None and self._fault is None:
-                age = now - self._state_wall
-                # Trip on two stale polls in a row, the second soon after the first.  One is not
-                # proof: after our own process was held up (a long C call holding the GIL),
-                # this thread may run before Cyclone has delivered what arrived meanwhile.
-                if age > self.watchdog_s and self._stale_since is not None and now - self._last_poll < 0.02:
+                age = now - self._rx_s
+                judged = now - self._awake_since >= RECEIVER_CONFIRM_S
+                if age > self.watchdog_s and (judged or age > self.watchdog_s + WATCHDOG_HARD_EXTRA_S):
                     self._trip(f"robot state stale: {age * 1000:.0f} ms since the last {TOPIC_LOWSTATE} (watchdog {self.watchdog_s * 1000:.0f} ms)")
                     return
-                self._stale_since = now if age > self.watchdog_s else None
-            self._last_poll = now
         for side, reader in self._hand_readers.items():
             hs = [m for m in reader.take(16) if isinstance(m, HandState_)]
             if hs:
@@ -595,7 +628,7 @@ class G1DdsBackend:
                 while self._fault is None and self._state.tick < due:
                     self._new_state.wait(0.005)
                 if self._state is not None:
-                    self._ages_ms.append((time.time() - self._state_wall) * 1000.0)
+                    self._ages_ms.append((time.monotonic() - self._rx_s) * 1000.0)
                 while self._estop is not None and self._fault is None:
                     self._new_state.wait(0.005)  # braking: the receiver finishes it
             self._raise_if_faulted()
@@ -622,6 +655,7 @@ class G1DdsBackend:
     def report(self) -> dict[str, Any]:
         """What the run report says about the link and the safety layer."""
         ages = np.asarray(self._ages_ms or [0.0])
+        lat = np.asarray(self._latency_ms or [0.0])
         e = self._estop
         return {
             "name": self.name,
@@ -638,6 +672,8 @@ class G1DdsBackend:
             "states_lost": self.states_lost,
             "state_crc_refused": self.crc_refused,
             "state_age_ms": {"p50": float(np.percentile(ages, 50)), "p99": float(np.percentile(ages, 99)), "max": float(ages.max())},
+            "state_latency_ms": {"p50": float(np.percentile(lat, 50)), "p99": float(np.percentile(lat, 99))},
+            "receiver": {"held_up": self.receiver_held, "max_gap_ms": round(self.receiver_max_gap_s * 1000.0, 1)},
             "watchdog_ms": self.watchdog_s * 1000.0,
             "limits": self.limiter.report(),
             "stop": None if self._fault is None else {"reason": self._fault, "last_command_seq": self.stop_seq},
@@ -655,6 +691,9 @@ class G1DdsBackend:
         self._running = False
         if self._receiver.is_alive() and threading.current_thread() is not self._receiver:
             self._receiver.join(timeout=1.0)
+        if self._prev_switch is not None:
+            sys.setswitchinterval(self._prev_switch)
+            self._prev_switch = None
         if self._prev_sigint is not None:
             try:
                 signal.signal(signal.SIGINT, self._prev_sigint)
