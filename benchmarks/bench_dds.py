@@ -7,13 +7,21 @@ client windows of ``--seconds`` each and prints one table row per window.  Each 
 every ``LowState_`` (which echoes the sequence number of the last command the emulator
 applied, and how long it waited to be applied).
 
-Two ways of clocking the client (``--clock``; default ``both``, the state clock first):
+Three ways of clocking the client (``--clock``; default ``all``: state, tick, timer):
 
 * ``state`` — the robot's state stream is the clock, as a real-time controller on a robot
   runs: on each state, the receiver sends the next command at once (at 500 Hz every state,
   at 250 Hz every second one).  A command then reaches the emulator before its next physics
   step, so the state after that step reflects it: the round trip is at most one robot period
   unless a step is missed (``late`` counts those).
+* ``tick`` — phase-locked to the robot's tick: on each state, the command goes out
+  ``--lead-ms`` (0.6 ms) before the emulator's next step is due, so it waits only that long
+  to be applied.  When a step is due comes from the robot's clock: ``LowState_.tick`` [ms]
+  maps to our clock by the smallest (source time − tick) of the last 0.5 s (the steps that
+  were not published late), plus one period.  The round trip is then the
+  link's and the step's own time plus the lead — what a controller that aims its commands
+  at the robot's tick gets.  (Same machine, same clock; across machines the offset would be
+  estimated from the stream, as the backend's report does.)
 * ``timer`` — a free-running 500 Hz timer, unaligned with the robot's: a command waits for
   the emulator's next step from wherever it lands in the period (0–2 ms, slowly drifting
   between runs): the round trip's spread is that phase, not the link.
@@ -30,13 +38,14 @@ Figures per window:
 
 As root, both sides run real-time round-robin (``--priority``, as the tests do); otherwise
 normal scheduling.  Usage: ``nice python benchmarks/bench_dds.py [--runs 3] [--seconds 10]
-[--rate 500] [--clock both|state|timer] [--json]``.  Targets: rtt p99 ≤ 2 ms, 500 Hz held.
+[--rate 500] [--clock all|state|tick|timer] [--json]``.  Targets: rtt p99 ≤ 2 ms, 500 Hz held.
 Figures measured on a shared 2-core machine are noisy: rerun on a quiet one.
 """
 
 from __future__ import annotations
 
 import argparse
+import collections
 import json
 import os
 import re
@@ -53,6 +62,9 @@ sys.path.insert(0, str(ROOT))
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 
+ROBOT_PERIOD_S = 0.002  # the emulator's physics step and LowState_ period (500 Hz)
+
+
 def pct(a, q) -> float:
     return float(np.percentile(a, q)) if len(a) else float("nan")
 
@@ -60,7 +72,7 @@ def pct(a, q) -> float:
 class Client:
     """One client window: a writer, a waitset receiver, the records of both."""
 
-    def __init__(self, link, writer, reader, rate_hz: float, clock: str, prio: int, seq0: int):
+    def __init__(self, link, writer, reader, rate_hz: float, clock: str, prio: int, seq0: int, lead_s: float = 0.0006):
         from plugins.g1_dds.idl import LowCmd_, MotorCmd_
         from plugins.g1_dds.joints import SLOT_OF, gains
 
@@ -78,6 +90,8 @@ class Client:
         self.trigger_tick: dict[int, int] = {}  # seq -> tick of the state that triggered it (state clock)
         self.states: list[tuple[float, int, int, int, float]] = []  # (received, tick, echoed seq, apply delay us, source latency s)
         self.every = max(1, round(500.0 / rate_hz))
+        self.lead_s = lead_s
+        self.grid: collections.deque[float] = collections.deque(maxlen=250)  # source time - robot tick [s]
         self.n_states = 0
         self.limit = 0
         self.running = True
@@ -114,11 +128,18 @@ class Client:
             newest = None
             for s in self.reader.take(64):
                 if isinstance(s, LowState_):
-                    self.states.append((now, s.tick, s.reserve[0], s.reserve[3], wall - s.sample_info.source_timestamp * 1e-9))
+                    src = s.sample_info.source_timestamp * 1e-9
+                    self.states.append((now, s.tick, s.reserve[0], s.reserve[3], wall - src))
+                    self.grid.append(src - s.tick / 1000.0)
                     newest = s
-            if newest is not None and self.clock == "state" and len(self.sent) < self.limit:
+            if newest is not None and self.clock in ("state", "tick") and len(self.sent) < self.limit:
                 self.n_states += 1
                 if self.n_states % self.every == 0:
+                    if self.clock == "tick":  # just before the robot's next step is due
+                        due = min(self.grid) + newest.tick / 1000.0 + ROBOT_PERIOD_S
+                        pause = due - self.lead_s - time.time()
+                        if pause > 0:
+                            time.sleep(pause)
                     self.send(newest.tick)
         ws.detach(cond)
 
@@ -126,7 +147,7 @@ class Client:
         from plugins.g1_dds.transport import set_realtime
 
         n = int(seconds * self.rate_hz)
-        self.limit = n if self.clock == "state" else 0
+        self.limit = n if self.clock in ("state", "tick") else 0
         rx = threading.Thread(target=self.receive, daemon=True)
         rx.start()
         start = time.perf_counter()
@@ -171,7 +192,7 @@ class Client:
         last_applied = int(echo.max()) if len(echo) else 0
         never = [s for s in seqs if s not in echoed and s > last_applied]
         late = 0
-        if self.clock == "state":
+        if self.clock in ("state", "tick"):
             for s, rt in zip(seqs[ok], reflect_tick):
                 trig = self.trigger_tick.get(int(s))
                 if trig is not None and rt > trig + 2:  # not in the state right after the one it answered
@@ -185,7 +206,7 @@ class Client:
             "state_latency_ms": {"p50": pct(lat[in_run] * 1e3, 50), "p99": pct(lat[in_run] * 1e3, 99)},
             "control_rate_hz": len(seqs) / elapsed if elapsed == elapsed else float("nan"),
             "commands_sent": int(len(seqs)),
-            "late": late if self.clock == "state" else None,
+            "late": late if self.clock in ("state", "tick") else None,
             "states_lost": int(np.sum(np.maximum(gaps / 2 - 1, 0))),
             "commands_lost": len(never),
         }
@@ -196,7 +217,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", type=int, default=3, help="client windows per clock (default 3)")
     ap.add_argument("--seconds", type=float, default=10.0, help="length of each window [s] (default 10)")
     ap.add_argument("--rate", type=float, default=500.0, help="client command rate [Hz] (default 500)")
-    ap.add_argument("--clock", choices=["both", "state", "timer"], default="both", help="how the client is clocked (default both)")
+    ap.add_argument("--clock", choices=["all", "state", "tick", "timer"], default="all", help="how the client is clocked (default all)")
+    ap.add_argument("--lead-ms", type=float, default=0.6, help="tick clock: send this long before the robot's next step [ms] (default 0.6)")
     ap.add_argument("--domain", type=int, default=None, help="DDS domain (default: from the process id)")
     ap.add_argument("--no-priority", action="store_true", help="normal scheduling even as root")
     ap.add_argument("--json", action="store_true", help="end with one JSON line of figures")
@@ -225,11 +247,11 @@ def main(argv: list[str] | None = None) -> int:
         time.sleep(0.5)  # discovery
         for _ in reader.take(64):
             pass
-        clocks = ["state", "timer"] if args.clock == "both" else [args.clock]
+        clocks = ["state", "tick", "timer"] if args.clock == "all" else [args.clock]
         seq = 0
         for clock in clocks:
             for k in range(args.runs):
-                c = Client(link, writer, reader, args.rate, clock, prio, seq)
+                c = Client(link, writer, reader, args.rate, clock, prio, seq, lead_s=args.lead_ms / 1000.0)
                 f = c.run(args.seconds)
                 seq = c.seq
                 f["run"] = k + 1

@@ -6,7 +6,9 @@ Real-time priorities: when the tests run as root (CI does), the emulator runs ro
 real-time (``--priority``) and the client's DDS threads too (``realtime_priority``) — on a
 2-core machine shared with other jobs, a normal-priority Python process misses 50 ms of
 robot state now and then, and the watchdog is right to stop it.  As another user they run
-normally, and a loaded machine may then trip the watchdog.
+normally: the watchdog judges staleness only while its receiver thread runs on time
+(plugins/g1_dds/watchdog.py), so a loaded machine should not trip it falsely.
+``LFO_BT_DDS_NO_RT=1`` runs them without real-time priority even as root, to check that.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-AS_ROOT = hasattr(os, "geteuid") and os.geteuid() == 0
+AS_ROOT = hasattr(os, "geteuid") and os.geteuid() == 0 and os.environ.get("LFO_BT_DDS_NO_RT", "") in ("", "0")
 CLIENT_PRIORITY = 10 if AS_ROOT else 0
 _next = itertools.count()
 

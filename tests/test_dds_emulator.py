@@ -241,3 +241,36 @@ def test_the_emulated_arm_feels_gravity_and_the_feedforward_holds_it(emulator, p
             b.close()
     assert sag[False] > 0.01 and sag[True] < 0.003, sag  # without feed-forward the position servo sags
     park(probe)
+
+
+def _hold_the_gil(seconds: float) -> float:
+    """Sort a list of floats sized for about ``seconds``: list.sort keeps the GIL throughout
+    (a long C call in the control loop, like a big IK or timing solve); returns the time held."""
+    import random
+
+    probe_list = [random.random() for _ in range(50_000)]
+    t = time.perf_counter()
+    probe_list.sort()
+    per_item = (time.perf_counter() - t) / 50_000
+    data = [random.random() for _ in range(min(5_000_000, int(seconds / max(per_item, 1e-9))))]
+    t = time.perf_counter()
+    data.sort()
+    return time.perf_counter() - t
+
+
+def test_a_control_loop_holding_the_gil_past_the_watchdog_is_not_a_stale_robot(emulator, probe):  # noqa: F811
+    """The receiver cannot run while the control loop holds the GIL; what the robot sent
+    meanwhile is taken when it runs again, and a live robot is not called stale."""
+    park(probe)
+    b = make(emulator)
+    try:
+        b.step(5)
+        held = _hold_the_gil(0.12)
+        b.step(10)
+        rep = b.report()
+        assert held > 0.06, f"the GIL was held only {held * 1000:.0f} ms: the test proves nothing"
+        assert rep["stop"] is None and rep["receiver"]["held_up"] >= 1
+        assert rep["receiver"]["max_gap_ms"] > 0.9 * held * 1000
+    finally:
+        b.close()
+    park(probe)

@@ -3,15 +3,18 @@
 The decoder sees the same :class:`~lfo_bt.backend.Backend` as in MuJoCo.  Underneath, a real
 robot is different in four ways, and this module is where each is handled:
 
-* **State arrives on its own.**  A receiver thread takes every ``LowState_`` (500 Hz on the
-  robot), checks its CRC and keeps the newest; :meth:`world` combines it with the newest
+* **State arrives on its own.**  A receiver thread, blocked on a DDS waitset (the GIL free
+  while it waits), takes every ``LowState_`` (500 Hz on the robot) the moment it arrives,
+  checks its CRC and keeps the newest; :meth:`world` combines it with the newest
   scene state of the perception source (``ground-truth`` for the emulator) and forward
   kinematics for the palms.  ``WorldState.time`` is the robot's clock (``LowState_.tick``).
 * **Time is the robot's.**  :meth:`step` sends the current targets, then waits until the
   robot's clock has advanced one control period; a late caller (a long IK solve) is not
   followed by a burst of catch-up periods.
-* **Things go wrong.**  The receiver watches the newest state's age: older than
-  ``watchdog_ms`` (50 ms), or a CRC mismatch, and the backend sends one last command that holds
+* **Things go wrong.**  The receiver watches the newest state's age, on our clock from when
+  it took it, and judged only while the receiver itself runs on time (:mod:`.watchdog`: a
+  loaded machine that held the receiver up is not a dead robot): older than ``watchdog_ms``
+  (50 ms), or a CRC mismatch, and the backend sends one last command that holds
   the last commanded pose, closes its writers for good, and the next :meth:`step` raises
   :class:`~lfo_bt.backend.RobotFault` ("robot state stale: 73 ms ...").  A soft e-stop
   (SIGINT, or ``lfo-bt estop`` on the ``rt/lfo_bt/estop`` topic) brakes at once — hold the
@@ -77,6 +80,7 @@ from plugins.g1_dds.joints import ALL_COMMANDED, HAND_ORDER, SLOT_OF, dex3_mode,
 from plugins.g1_dds.perception import PerceptionFault, perception_sources
 from plugins.g1_dds.safety import CommandLimiter, RateLimiter
 from plugins.g1_dds.transport import RPC_QOS, DdsLink, interface_exists, set_realtime
+from plugins.g1_dds.watchdog import StateWatchdog
 
 __all__ = ["G1DdsBackend", "RobotNotReady", "TOPIC_ESTOP", "make_backend"]
 
@@ -87,8 +91,8 @@ _REST_SPEED = 0.1  # [rad/s] every waist and arm joint slower than this: braked
 BRAKE_S = 0.05  # [s] the soft e-stop's braking curve: any speed to rest in this time
 BRAKE_DAMPING = 3.0  # × kd while braking and holding after: the arm's rebound dies out fast
 RECEIVER_WAKE_S = 0.002  # [s] the receiver wakes at least this often (at once when a message comes)
-RECEIVER_HELD_S = 0.010  # [s] a longer gap between wakes: the receiver itself was held up
-RECEIVER_CONFIRM_S = 0.003  # [s] awake and on time this long before it may call the robot stale
+RECEIVER_HELD_S = 0.010  # [s] a longer gap between wakes: the receiver itself was held up (watchdog.py)
+RECEIVER_CONFIRM_S = 0.003  # [s] on time again this long before it may call the robot stale
 WATCHDOG_HARD_EXTRA_S = 0.25  # [s] stale beyond watchdog + this trips even a receiver held up again and again
 SWITCH_INTERVAL_S = 0.001  # [s] the interpreter's GIL hand-over interval while a backend runs (Python's default: 5 ms)
 
@@ -169,12 +173,9 @@ class G1DdsBackend:
         self.kin = None  # loaded at reset, for the mount the robot reports
         # state
         self._state: LowState_ | None = None
-        self._rx_s = 0.0  # [s, time.monotonic()] when the receiver took the newest state
+        held = min(RECEIVER_HELD_S, self.watchdog_s / 2)
+        self.watch = StateWatchdog(self.watchdog_s, held, min(RECEIVER_CONFIRM_S, held / 2), WATCHDOG_HARD_EXTRA_S)
         self._latency_ms: collections.deque[float] = collections.deque(maxlen=20000)  # source time -> taken [ms]
-        self._last_wake = time.monotonic()  # the receiver's previous wake
-        self._awake_since = -math.inf  # since when the receiver has run on time
-        self.receiver_held = 0  #: wakes that came later than RECEIVER_HELD_S after the previous one
-        self.receiver_max_gap_s = 0.0
         self._ticks: list[int] = []
         self.states_received = 0
         self.states_lost = 0
@@ -251,21 +252,12 @@ class G1DdsBackend:
             ws.detach(c)
 
     def _poll(self) -> None:
-        # Staleness is measured on our clock, by this thread: `now` is taken when it wakes,
-        # before the take, and a state's receive time is the wake that took it.  A receiver
-        # that was itself held up (the GIL in a long C call, the scheduler on a loaded machine)
-        # does not judge the robot until it has been awake and on time for RECEIVER_CONFIRM_S
-        # again: what arrived meanwhile may still be in Cyclone's socket buffers.  A robot that
-        # really went silent is stopped within watchdog_ms plus one wake (~2 ms), or, should
-        # the receiver be held again and again, within watchdog_ms + WATCHDOG_HARD_EXTRA_S.
+        # Staleness is measured on our clock, by this thread (plugins/g1_dds/watchdog.py):
+        # `now` is taken when it wakes, before the take, and a state's receive time is the
+        # wake that took it; a receiver that was itself held up does not judge the robot until
+        # it has run on time again for a few ms.
         now = time.monotonic()
-        gap = now - self._last_wake
-        self._last_wake = now
-        if gap > RECEIVER_HELD_S:
-            self.receiver_held += 1
-            self._awake_since = now
-        if self._state is not None:
-            self.receiver_max_gap_s = max(self.receiver_max_gap_s, gap)
+        self.watch.woke(now)
         samples = [m for m in self._state_reader.take(64) if isinstance(m, LowState_)]  # not a writer's goodbye
         wall = time.time()
         with self._lock:
@@ -282,7 +274,7 @@ class G1DdsBackend:
                         self.states_lost += dtick // 2 - 1
                 self._last_tick = s.tick
                 self._state = s
-                self._rx_s = now
+                self.watch.received(now)
                 self._latency_ms.append((wall - s.sample_info.source_timestamp * 1e-9) * 1000.0)
                 self.states_received += 1
             if samples and self._state is not None:
@@ -292,9 +284,8 @@ class G1DdsBackend:
                 self._mode_machine = self._state.mode_machine
                 self._new_state.notify_all()
             if self._state is not None and self._fault is None:
-                age = now - self._rx_s
-                judged = now - self._awake_since >= RECEIVER_CONFIRM_S
-                if age > self.watchdog_s and (judged or age > self.watchdog_s + WATCHDOG_HARD_EXTRA_S):
+                age = self.watch.stale(now)
+                if age is not None:
                     self._trip(f"robot state stale: {age * 1000:.0f} ms since the last {TOPIC_LOWSTATE} (watchdog {self.watchdog_s * 1000:.0f} ms)")
                     return
         for side, reader in self._hand_readers.items():
@@ -628,7 +619,7 @@ class G1DdsBackend:
                 while self._fault is None and self._state.tick < due:
                     self._new_state.wait(0.005)
                 if self._state is not None:
-                    self._ages_ms.append((time.monotonic() - self._rx_s) * 1000.0)
+                    self._ages_ms.append(self.watch.age_s(time.monotonic()) * 1000.0)
                 while self._estop is not None and self._fault is None:
                     self._new_state.wait(0.005)  # braking: the receiver finishes it
             self._raise_if_faulted()
@@ -673,7 +664,7 @@ class G1DdsBackend:
             "state_crc_refused": self.crc_refused,
             "state_age_ms": {"p50": float(np.percentile(ages, 50)), "p99": float(np.percentile(ages, 99)), "max": float(ages.max())},
             "state_latency_ms": {"p50": float(np.percentile(lat, 50)), "p99": float(np.percentile(lat, 99))},
-            "receiver": {"held_up": self.receiver_held, "max_gap_ms": round(self.receiver_max_gap_s * 1000.0, 1)},
+            "receiver": {"held_up": self.watch.held, "max_gap_ms": round(self.watch.max_gap_s * 1000.0, 1)},
             "watchdog_ms": self.watchdog_s * 1000.0,
             "limits": self.limiter.report(),
             "stop": None if self._fault is None else {"reason": self._fault, "last_command_seq": self.stop_seq},
