@@ -8,7 +8,10 @@ real-time (``--priority``) and the client's DDS threads too (``realtime_priority
 robot state now and then, and the watchdog is right to stop it.  As another user they run
 normally: the watchdog judges staleness only while its receiver thread runs on time
 (plugins/g1_dds/watchdog.py), so a loaded machine should not trip it falsely.
-``LFO_BT_DDS_NO_RT=1`` runs them without real-time priority even as root, to check that.
+``LFO_BT_DDS_NO_RT=client`` runs the client side without real-time priority even as root
+(the emulator keeps it: it stands for the robot's own real-time computer), to check that;
+``LFO_BT_DDS_NO_RT=1`` runs both sides without — then a loaded machine can starve the
+emulator itself, which goes silent for 50 ms and more, and the watchdog is right to trip.
 """
 
 from __future__ import annotations
@@ -24,8 +27,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-AS_ROOT = hasattr(os, "geteuid") and os.geteuid() == 0 and os.environ.get("LFO_BT_DDS_NO_RT", "") in ("", "0")
-CLIENT_PRIORITY = 10 if AS_ROOT else 0
+_NO_RT = os.environ.get("LFO_BT_DDS_NO_RT", "")
+AS_ROOT = hasattr(os, "geteuid") and os.geteuid() == 0 and _NO_RT in ("", "0", "client")
+CLIENT_PRIORITY = 10 if AS_ROOT and _NO_RT != "client" else 0
 _next = itertools.count()
 
 

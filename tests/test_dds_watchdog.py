@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import pytest
 
+pytest.importorskip("cyclonedds")
+
 from plugins.g1_dds.watchdog import StateWatchdog
 
 WAKE = 0.002  # the receiver's waitset timeout [s]
@@ -71,3 +73,50 @@ def test_a_receiver_held_again_and_again_trips_at_the_hard_bound():
 def test_bad_settings_are_refused():
     with pytest.raises(ValueError):
         StateWatchdog(limit_s=0.005, held_s=0.010)
+
+
+def test_data_waiting_in_our_sockets_defers_the_verdict_until_the_hard_bound():
+    """Cyclone's receive thread starved (our process slow), the robot still talking: the
+    kernel holds its packets in our sockets, and the verdict waits; once nothing waits, it trips."""
+    busy = {"now": True}
+    w = StateWatchdog(limit_s=0.05, hard_extra_s=0.25, link_busy=lambda: busy["now"])
+    w.woke(0.0)
+    w.received(0.0)
+    assert run(w, WAKE, 0.2, states_every=None) is None and w.deferred > 0
+    busy["now"] = False
+    tripped = run(w, 0.2, 1.0, states_every=None)
+    assert tripped is not None and tripped - 0.2 <= WAKE
+    busy["now"] = True
+    w2 = StateWatchdog(limit_s=0.05, hard_extra_s=0.25, link_busy=lambda: True)
+    w2.woke(0.0)
+    w2.received(0.0)
+    tripped = run(w2, WAKE, 1.0, states_every=None)
+    assert tripped is not None and 0.3 < tripped <= 0.3 + WAKE
+
+
+def test_udp_bytes_waiting_sees_an_unread_datagram_in_this_process():
+    import socket
+    import sys
+
+    from plugins.g1_dds.transport import udp_bytes_waiting
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("reads /proc")
+    a = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    b = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        a.bind(("127.0.0.1", 0))
+        before = udp_bytes_waiting()
+        b.sendto(b"x" * 100, a.getsockname())
+        a.settimeout(1.0)
+        import time
+
+        deadline = time.monotonic() + 1.0
+        while udp_bytes_waiting() == before and time.monotonic() < deadline:
+            time.sleep(0.001)
+        assert udp_bytes_waiting() > before
+        a.recv(1000)
+        assert udp_bytes_waiting() == before
+    finally:
+        a.close()
+        b.close()

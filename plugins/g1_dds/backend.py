@@ -79,7 +79,7 @@ from plugins.g1_dds.loco import LocoClient
 from plugins.g1_dds.joints import ALL_COMMANDED, HAND_ORDER, SLOT_OF, dex3_mode, gains
 from plugins.g1_dds.perception import PerceptionFault, perception_sources
 from plugins.g1_dds.safety import CommandLimiter, RateLimiter
-from plugins.g1_dds.transport import RPC_QOS, DdsLink, interface_exists, set_realtime
+from plugins.g1_dds.transport import RPC_QOS, DdsLink, interface_exists, set_realtime, udp_bytes_waiting
 from plugins.g1_dds.watchdog import StateWatchdog
 
 __all__ = ["G1DdsBackend", "RobotNotReady", "TOPIC_ESTOP", "make_backend"]
@@ -174,7 +174,8 @@ class G1DdsBackend:
         # state
         self._state: LowState_ | None = None
         held = min(RECEIVER_HELD_S, self.watchdog_s / 2)
-        self.watch = StateWatchdog(self.watchdog_s, held, min(RECEIVER_CONFIRM_S, held / 2), WATCHDOG_HARD_EXTRA_S)
+        self.watch = StateWatchdog(self.watchdog_s, held, min(RECEIVER_CONFIRM_S, held / 2), WATCHDOG_HARD_EXTRA_S,
+                                   link_busy=lambda: bool(udp_bytes_waiting()))
         self._latency_ms: collections.deque[float] = collections.deque(maxlen=20000)  # source time -> taken [ms]
         self._ticks: list[int] = []
         self.states_received = 0
@@ -664,7 +665,8 @@ class G1DdsBackend:
             "state_crc_refused": self.crc_refused,
             "state_age_ms": {"p50": float(np.percentile(ages, 50)), "p99": float(np.percentile(ages, 99)), "max": float(ages.max())},
             "state_latency_ms": {"p50": float(np.percentile(lat, 50)), "p99": float(np.percentile(lat, 99))},
-            "receiver": {"held_up": self.watch.held, "max_gap_ms": round(self.watch.max_gap_s * 1000.0, 1)},
+            "receiver": {"held_up": self.watch.held, "max_gap_ms": round(self.watch.max_gap_s * 1000.0, 1),
+                         "stale_verdicts_deferred": self.watch.deferred},
             "watchdog_ms": self.watchdog_s * 1000.0,
             "limits": self.limiter.report(),
             "stop": None if self._fault is None else {"reason": self._fault, "last_command_seq": self.stop_seq},

@@ -31,7 +31,7 @@ from cyclonedds.util import duration
 
 log = logging.getLogger("lfo_bt.g1_dds")
 
-__all__ = ["dds_config_xml", "DdsLink", "realtime", "set_realtime", "STREAM_WRITER_QOS", "STREAM_READER_QOS", "LATCHED_QOS", "RPC_QOS"]
+__all__ = ["dds_config_xml", "DdsLink", "realtime", "set_realtime", "STREAM_WRITER_QOS", "STREAM_READER_QOS", "LATCHED_QOS", "RPC_QOS", "udp_bytes_waiting"]
 
 STREAM_WRITER_QOS = Qos(Policy.Reliability.Reliable(duration(milliseconds=5)), Policy.History.KeepLast(1))
 STREAM_READER_QOS = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(64))
@@ -63,6 +63,37 @@ def interface_exists(network: str) -> bool:
 
 
 _DOMAINS: dict[int, tuple[str, Domain]] = {}
+
+
+def udp_bytes_waiting() -> int | None:
+    """Bytes the kernel holds in this process's UDP receive buffers, not yet read (Linux;
+    None elsewhere).  Why: Cyclone's receive thread is a thread of ours; on a loaded machine
+    it can be off the CPU for 100 ms while the robot keeps sending.  Data waiting in our
+    own sockets proves the robot is not silent — our process is slow — so the watchdog can
+    tell the two apart (:mod:`.watchdog`)."""
+    try:
+        inodes = set()
+        for fd in os.listdir("/proc/self/fd"):
+            try:
+                target = os.readlink(f"/proc/self/fd/{fd}")
+            except OSError:
+                continue
+            if target.startswith("socket:["):
+                inodes.add(target[8:-1])
+        waiting = 0
+        for table in ("/proc/net/udp", "/proc/net/udp6"):
+            try:
+                with open(table) as f:
+                    next(f, None)
+                    for line in f:
+                        cols = line.split()
+                        if len(cols) > 9 and cols[9] in inodes:
+                            waiting += int(cols[4].split(":")[1], 16)
+            except FileNotFoundError:
+                continue
+        return waiting
+    except OSError:
+        return None
 
 
 def set_realtime(priority: int) -> bool:
