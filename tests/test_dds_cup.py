@@ -58,4 +58,4 @@ def test_cup_ends_on_the_shelf_upright_and_released_over_dds(tmp_path, emulator)
     loco = b["locomotion"]
     assert loco["requests_sent"] > 0 and loco["replies_refused"] == [] and loco["replies_ok"] >= loco["requests_sent"] - 2, loco
     assert r["world"]["base"]["mount"] == "mobile"
-    print("base", r["world"]["base"], "loco", loco, "robot time", r["timing"])
+    print("base", r["world"]["base"], "loco", loco, "receiver", b["receiver"], "robot time", r["timing"])
