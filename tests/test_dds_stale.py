@@ -56,8 +56,8 @@ def test_emulator_killed_mid_carry_is_a_stale_state_failure_with_nothing_sent_af
     reader.join(timeout=5)
     r = json.loads(report.read_text())
     assert r["outcome"] == "failure"
-    m = re.fullmatch(r"robot state stale: (\d+) ms since the last rt/lowstate \(watchdog 50 ms\)", r["reason"])
-    assert m and 50 < int(m.group(1)) < 500, r["reason"]
+    m = re.fullmatch(r"robot state stale: (\d+\.\d) ms since the last rt/lowstate \(watchdog 50 ms\)", r["reason"])
+    assert m and 50 < float(m.group(1)) < 500, r["reason"]
     names = {n["name"]: n for n in r["nodes"]}
     assert names["NC-NC"]["status"] == "FAILURE"
     assert "FAILURE: robot state stale" in "".join(out)

@@ -287,7 +287,7 @@ class G1DdsBackend:
             if self._state is not None and self._fault is None:
                 age = self.watch.stale(now)
                 if age is not None:
-                    self._trip(f"robot state stale: {age * 1000:.0f} ms since the last {TOPIC_LOWSTATE} (watchdog {self.watchdog_s * 1000:.0f} ms)")
+                    self._trip(f"robot state stale: {age * 1000:.1f} ms since the last {TOPIC_LOWSTATE} (watchdog {self.watchdog_s * 1000:.0f} ms)")
                     return
         for side, reader in self._hand_readers.items():
             hs = [m for m in reader.take(16) if isinstance(m, HandState_)]
