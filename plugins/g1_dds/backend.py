@@ -527,10 +527,18 @@ class G1DdsBackend:
                 return  # stopped: the base stands
             self.loco.set_velocity(forward, left, turn)
 
-    def base_state(self) -> BaseState:
+    def _latest_scene(self):
+        """The perception source's newest scene state; a message it refuses stops the run."""
+        try:
+            return self.perception.latest()
+        except PerceptionFault as exc:
+            self._trip(str(exc))
+            return None
+
+    def base_state(self, scene=None) -> BaseState:
         """The base as the perception source reports it (the emulator's ground truth), with
         the command being sent; the mount's pose when the source reports no base."""
-        scene = self.perception.latest()
+        scene = scene if scene is not None else self._latest_scene()
         cmd = self.loco.command.copy() if self.loco is not None else np.zeros(3)
         if scene is not None and scene.base is not None:
             b = scene.base
@@ -541,11 +549,7 @@ class G1DdsBackend:
     def world(self) -> WorldState:
         with self._lock:
             st = self._state
-            scene = None
-            try:
-                scene = self.perception.latest()
-            except PerceptionFault as exc:
-                self._trip(str(exc))
+            scene = self._latest_scene()
             key = (st.tick if st else None, scene.tick_ms if scene else None, self.commands_sent, tuple(self._closure.values()),
                    None if self.loco is None else self.loco.requests_sent)
             if self._world is not None and key == self._world_key:
@@ -554,7 +558,7 @@ class G1DdsBackend:
             jv = dict(zip(self._names, self._dq.tolist()))
             targets = dict(zip(self._names, self._target.tolist()))
             tick = st.tick if st else self._t0_tick
-        base = self.base_state()
+        base = self.base_state(scene)
         qk = {n: jp[n] for n in CONTROLLED_JOINTS}
         if self.kin.base_joints:
             qk.update(zip(BASE_JOINTS, base_q_from_world(self._T_world_mount, base.pose).tolist()))
