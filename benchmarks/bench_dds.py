@@ -91,6 +91,7 @@ class Client:
         self.states: list[tuple[float, int, int, int, float]] = []  # (received, tick, echoed seq, apply delay us, source latency s)
         self.every = max(1, round(500.0 / rate_hz))
         self.lead_s = lead_s
+        self.send_late_ms: list[float] = []  # tick clock: sent this much after the planned time [ms]
         self.grid: collections.deque[float] = collections.deque(maxlen=250)  # source time - robot tick [s]
         self.n_states = 0
         self.limit = 0
@@ -140,6 +141,7 @@ class Client:
                         pause = due - self.lead_s - time.time()
                         if pause > 0:
                             time.sleep(pause)
+                        self.send_late_ms.append((time.time() - (due - self.lead_s)) * 1000.0)
                     self.send(newest.tick)
         ws.detach(cond)
 
@@ -207,6 +209,8 @@ class Client:
             "control_rate_hz": len(seqs) / elapsed if elapsed == elapsed else float("nan"),
             "commands_sent": int(len(seqs)),
             "late": late if self.clock in ("state", "tick") else None,
+            "send_late_ms": {"p50": pct(self.send_late_ms, 50), "p99": pct(self.send_late_ms, 99),
+                             "over_0_3": int(np.sum(np.array(self.send_late_ms) > 0.3))} if self.send_late_ms else None,
             "states_lost": int(np.sum(np.maximum(gaps / 2 - 1, 0))),
             "commands_lost": len(never),
         }
