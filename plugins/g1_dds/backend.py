@@ -504,6 +504,14 @@ class G1DdsBackend:
         if self.mount == "mobile" and robot_mount != "mobile":
             raise RobotNotReady(f"the robot reports no walking base (perception source {self.perception.name!r}: mount {robot_mount}); "
                                 f"run with --mount fixed, or start the emulator with `lfo-bt emulate g1 --mount mobile`")
+        if self.mount == "fixed" and scene.base is not None:
+            # a robot that can walk, used as if on a stand: plans start from the mount's pose,
+            # so it must stand there
+            T = self._T_world_mount
+            off = np.hypot(scene.base.pose[0] - T[0, 3], scene.base.pose[1] - T[1, 3])
+            if off > 0.01:
+                raise RobotNotReady(f"--mount fixed, but the robot stands {off:.3f} m from the scene's mount pose; "
+                                    f"run with --mount mobile")
         if self.kin is None or self.kin.mount != robot_mount:
             self.kin = load_kinematics(with_collisions=False, mount=robot_mount)
             self.kin.set_T_world_base(self._T_world_mount)
