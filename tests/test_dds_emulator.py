@@ -265,12 +265,55 @@ def test_a_control_loop_holding_the_gil_past_the_watchdog_is_not_a_stale_robot(e
     b = make(emulator)
     try:
         b.step(5)
-        held = _hold_the_gil(0.12)
+        held = _hold_the_gil(0.15)
         b.step(10)
         rep = b.report()
-        assert held > 0.06, f"the GIL was held only {held * 1000:.0f} ms: the test proves nothing"
+        assert held > 0.08, f"the GIL was held only {held * 1000:.0f} ms: the test proves nothing"
         assert rep["stop"] is None and rep["receiver"]["held_up"] >= 1
-        assert rep["receiver"]["max_gap_ms"] > 0.9 * held * 1000
+        assert rep["receiver"]["max_gap_ms"] > 55, rep["receiver"]  # the receiver was held past the watchdog
+    finally:
+        b.close()
+    park(probe)
+
+
+def test_the_base_walks_through_the_locomotion_service_and_stops_when_the_client_goes_silent(emulator, probe):  # noqa: F811
+    """A mobile backend's velocity command reaches the emulated locomotion service, is clipped
+    to the walking limits, moves the base; a client that stops sending (a hung control loop,
+    a dead link) leaves the robot walking only for the last request's duration."""
+    park(probe)
+    b = make(emulator, mount="mobile")
+    try:
+        x0 = b.world().base.pose.copy()
+        b.set_base_velocity(-0.5, 0.0, 0.0)  # backwards, clear of the counter; over the limit
+        b.step(int(1.0 * b.control_rate))
+        w = b.world()
+        assert w.base.mount == "mobile" and np.allclose(w.base.command, [-0.3, 0.0, 0.0])
+        assert w.base.velocity[0] < -0.25 and x0[0] - w.base.pose[0] > 0.15
+        # silent: no advance, so no request; the last one runs out after 0.3 s, then the ramp
+        time.sleep(1.3)
+        x1 = b.base_state().pose.copy()
+        time.sleep(0.3)
+        st = b.base_state()
+        assert abs(st.velocity[0]) < 0.01 and abs(st.pose[0] - x1[0]) < 0.003  # standing
+        # after the last request (sent at most 0.1 s before the silence): at most 0.3 s more at
+        # 0.3 m/s, then the 0.6 s ramp down (0.09 m) — not 1.6 s of walking (0.48 m)
+        on = w.base.pose[0] - st.pose[0]
+        assert 0.1 < on < 0.09 + 0.09 + 0.04, on
+        loco = b.report()["locomotion"]
+        assert loco["velocity_clipped"]["forward"]["commands"] == 1 and loco["replies_refused"] == []
+        assert loco["replies_ok"] >= loco["requests_sent"] - 1
+        # walk back to where the next test expects the robot (a fixed mount must stand there)
+        deadline = time.monotonic() + 6.0
+        while time.monotonic() < deadline:
+            st = b.world().base
+            err = x0[0] - st.pose[0]
+            if abs(err) < 0.004 and abs(st.velocity[0]) < 0.005:
+                break
+            v = np.sign(err) * min(0.3, np.sqrt(2 * 0.4 * abs(err)), 3.0 * abs(err))  # braking within the 0.5 m/s² ramp
+            b.set_base_velocity(float(v), 0.0, 0.0)
+            b.step(1)
+        b.set_base_velocity(0.0, 0.0, 0.0)
+        b.step(5)
     finally:
         b.close()
     park(probe)

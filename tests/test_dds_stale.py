@@ -19,12 +19,18 @@ from dds_support import CLIENT_PRIORITY, ROOT, emulator  # noqa: F401  (the fixt
 pytestmark = pytest.mark.sim
 pytest.importorskip("cyclonedds")
 
+from cyclonedds.core import Policy, Qos  # noqa: E402
+from cyclonedds.util import duration  # noqa: E402
+
 from plugins.g1_dds.idl import TOPIC_ARM_SDK, LowCmd_  # noqa: E402
+from plugins.g1_dds.idl_api import TOPIC_LOCO_REQUEST, Request_  # noqa: E402
 from plugins.g1_dds.transport import DdsLink  # noqa: E402
 
 
 def test_emulator_killed_mid_carry_is_a_stale_state_failure_with_nothing_sent_after(tmp_path, emulator):  # noqa: F811
-    spy = DdsLink("lo", emulator.domain, realtime_priority=CLIENT_PRIORITY).reader(TOPIC_ARM_SDK, LowCmd_)
+    link = DdsLink("lo", emulator.domain, realtime_priority=CLIENT_PRIORITY)
+    spy = link.reader(TOPIC_ARM_SDK, LowCmd_)
+    loco_spy = link.reader(TOPIC_LOCO_REQUEST, Request_, qos=Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.KeepAll))
     report = tmp_path / "report.json"
     run = subprocess.Popen(
         [sys.executable, "-m", "lfo_bt", "run", str(EXAMPLES / "pick-carry-place-cup.json"), "--report", str(report),
@@ -64,4 +70,11 @@ def test_emulator_killed_mid_carry_is_a_stale_state_failure_with_nothing_sent_af
     # the stop is the last command on the topic: nothing after it
     seqs = [int(c.reserve[0]) for c in spy.take(64) if isinstance(c, LowCmd_)]
     assert seqs and max(seqs) == r["backend"]["stop"]["last_command_seq"]
+    # walking (the default mobile mount): the last velocity request is the stop, zero, and
+    # none came after it (the spy may miss the first few, sent while it was being discovered)
+    reqs = [m for m in loco_spy.take(100_000) if isinstance(m, Request_)]
+    sent = r["backend"]["locomotion"]["requests_sent"]
+    assert reqs and json.loads(reqs[-1].parameter)["velocity"] == [0.0, 0.0, 0.0]
+    ids = [m.header.identity.id for m in reqs]
+    assert ids == sorted(ids) and sent - 5 <= len(reqs) <= sent
     assert time.monotonic() - killed < 30
