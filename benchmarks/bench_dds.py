@@ -32,8 +32,9 @@ Figures per window:
   sequence number or a later one).  It includes the wait for the emulator's next 2 ms step.
 * ``apply`` p50/p99 [ms] — written → applied by the emulator (its ``reserve[3]``).
 * ``lat`` p50 [ms] — a state's source time → received here (one machine, one clock).
-* ``rate`` — commands per second achieved; ``late`` — commands applied a step later than
-  the state clock allows (state clock only); ``lost`` — states lost (gaps in the tick) /
+* ``rate`` — commands per second achieved; ``late`` — commands not reflected in the state
+  right after the one that triggered them (state and tick clocks: applied a step late, or
+  overtaken by the next command in the same step); ``lost`` — states lost (gaps in the tick) /
   commands never applied (their sequence numbers neither echoed nor overtaken).
 
 As root, both sides run real-time round-robin (``--priority``, as the tests do); otherwise

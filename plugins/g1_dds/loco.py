@@ -174,10 +174,6 @@ class LocoClient:
         self._stopped = True
         return True
 
-    def suppress(self) -> None:
-        """Send nothing from now on (the link is dead: a stop would not arrive either)."""
-        self._stopped = True
-
     def _write(self, v: np.ndarray, now: float) -> None:
         req = velocity_request(*v, duration_s=self.duration_s)
         self._send(req)
