@@ -309,7 +309,7 @@ class G1DdsBackend:
                 continue
             self.estop(f"lfo-bt estop: {m.reason}" if m.reason else "lfo-bt estop")
         if self._estop is not None and self._estop.get("braked_s") is None and self._fault is None:
-            self._brake_tick()
+            self._brake_tick(samples)
 
     # --- stopping -----------------------------------------------------------------------------
     def _trip(self, reason: str) -> None:
@@ -362,11 +362,20 @@ class G1DdsBackend:
         e["commands"] = e.get("commands", 0) + 1
         self._publish(q, brake=True, dq=e["v0"] - a * t)
 
-    def _brake_tick(self) -> None:
+    def _brake_tick(self, samples: list[LowState_] = ()) -> None:
+        """One receiver wake while braking: at rest yet?  Judged on every state taken, in the
+        robot's ticks, so a receiver held up (the GIL, the scheduler) reports when the robot
+        came to rest, not when we looked."""
         with self._lock:
             e = self._estop
             if e is None or self._state is None:
                 return
+            for st in sorted(samples, key=lambda m: m.tick):
+                ts = (st.tick - e["requested_tick_ms"]) / 1000.0
+                if ts > BRAKE_S and all(abs(st.motor_state[slot].dq) < _REST_SPEED for slot, _ in self._slots):
+                    e["braked_s"] = ts
+                    self._trip(f"soft e-stop ({e['source']}): braked in {ts * 1000:.0f} ms")
+                    return
             t = (self._state.tick - e["requested_tick_ms"]) / 1000.0
             if t > BRAKE_S and np.all(np.abs(self._dq[self._ctrl]) < _REST_SPEED):
                 e["braked_s"] = t

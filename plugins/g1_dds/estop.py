@@ -1,8 +1,9 @@
 """``lfo-bt estop --backend g1-dds``: ask every g1-dds backend on a domain to brake now.
 
 It publishes one :class:`~plugins.g1_dds.idl_truth.EStop_` on ``rt/lfo_bt/estop`` (our own
-topic, with a CRC of its reason) and keeps it there for ``--hold`` seconds, so a backend
-that is busy still sees it; each backend brakes as on SIGINT (see :mod:`.backend`).  It is a
+topic, with a CRC of its reason) and keeps it there for ``--hold`` seconds once the
+backends on the domain are discovered (up to 3 s of waiting), so a backend that is busy
+still sees it; each backend brakes as on SIGINT (see :mod:`.backend`).  It is a
 *soft* stop through our own software: the robot's own e-stop (its remote) stays the one to
 trust.
 """
@@ -16,7 +17,10 @@ import zlib
 __all__ = ["send_estop", "cli"]
 
 
-def send_estop(network: str, domain: int, reason: str = "", hold_s: float = 0.5) -> None:
+def send_estop(network: str, domain: int, reason: str = "", hold_s: float = 0.5, discover_s: float = 3.0) -> int:
+    """Publish the e-stop for ``hold_s`` seconds after the backends on the domain were
+    discovered (at most ``discover_s`` of waiting: a sample written before a reader matched
+    is lost on a loaded machine); returns how many readers matched."""
     from plugins.g1_dds.backend import TOPIC_ESTOP
     from plugins.g1_dds.idl_truth import EStop_
     from plugins.g1_dds.transport import DdsLink
@@ -24,12 +28,17 @@ def send_estop(network: str, domain: int, reason: str = "", hold_s: float = 0.5)
     link = DdsLink(network, domain)
     writer = link.writer(TOPIC_ESTOP, EStop_)
     msg = EStop_(reason=reason, crc=zlib.crc32(reason.encode()) & 0xFFFFFFFF)
+    deadline = time.monotonic() + discover_s
+    while not writer.get_matched_subscriptions() and time.monotonic() < deadline:
+        writer.write(msg)  # no reader yet: written anyway, in case one matched just now
+        time.sleep(0.01)
     end = time.monotonic() + hold_s
     while True:  # repeated: a backend that joins late, or a lost sample, still hears it
         writer.write(msg)
         if time.monotonic() >= end:
             break
         time.sleep(0.02)
+    return len(writer.get_matched_subscriptions())
 
 
 class _Cli:
@@ -53,8 +62,8 @@ class _Cli:
             raise BadInput("--network", f"no network interface {args.network!r} on this machine")
         if not (0 <= args.domain <= 232):
             raise BadInput("--domain", f"{args.domain} is outside 0..232")
-        send_estop(args.network, args.domain, args.reason, args.hold)
-        print(f"e-stop sent on domain {args.domain} ({args.network})")
+        n = send_estop(args.network, args.domain, args.reason, args.hold)
+        print(f"e-stop sent on domain {args.domain} ({args.network}): {n} backend(s) listening")
         return 0
 
 
