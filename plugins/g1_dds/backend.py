@@ -3,15 +3,18 @@
 The decoder sees the same :class:`~lfo_bt.backend.Backend` as in MuJoCo.  Underneath, a real
 robot is different in four ways, and this module is where each is handled:
 
-* **State arrives on its own.**  A receiver thread takes every ``LowState_`` (500 Hz on the
-  robot), checks its CRC and keeps the newest; :meth:`world` combines it with the newest
+* **State arrives on its own.**  A receiver thread, blocked on a DDS waitset (the GIL free
+  while it waits), takes every ``LowState_`` (500 Hz on the robot) the moment it arrives,
+  checks its CRC and keeps the newest; :meth:`world` combines it with the newest
   scene state of the perception source (``ground-truth`` for the emulator) and forward
   kinematics for the palms.  ``WorldState.time`` is the robot's clock (``LowState_.tick``).
 * **Time is the robot's.**  :meth:`step` sends the current targets, then waits until the
   robot's clock has advanced one control period; a late caller (a long IK solve) is not
   followed by a burst of catch-up periods.
-* **Things go wrong.**  The receiver watches the newest state's age: older than
-  ``watchdog_ms`` (50 ms), or a CRC mismatch, and the backend sends one last command that holds
+* **Things go wrong.**  The receiver watches the newest state's age, on our clock from when
+  it took it, and judged only while the receiver itself runs on time (:mod:`.watchdog`: a
+  loaded machine that held the receiver up is not a dead robot): older than ``watchdog_ms``
+  (50 ms), or a CRC mismatch, and the backend sends one last command that holds
   the last commanded pose, closes its writers for good, and the next :meth:`step` raises
   :class:`~lfo_bt.backend.RobotFault` ("robot state stale: 73 ms ...").  A soft e-stop
   (SIGINT, or ``lfo-bt estop`` on the ``rt/lfo_bt/estop`` topic) brakes at once — hold the
@@ -20,12 +23,21 @@ robot is different in four ways, and this module is where each is handled:
   it; a rate limiter caps the command rate; :meth:`reset` refuses to start when the robot is
   far from the start pose, and ramps the arm-SDK weight in from 0 so nothing jumps.
 
+**The base walks through Unitree's locomotion service.**  With ``mount="mobile"`` (the
+default of ``lfo-bt run``) the backend is a :class:`~lfo_bt.backend.MobileBase`:
+:meth:`set_base_velocity` is clipped to the G1 walking limits and sent as rate-limited
+``SetVelocity`` requests with a short duration (:mod:`.loco`), so a lost link stops the
+walking by itself; a refused request, like a stale state, stops the run.  The base pose
+(``WorldState.base``) comes from the perception source — the emulator's ground truth; on a
+robot it would be odometry or localization.
+
 ``dry_run=True`` sends nothing: every command is printed instead (the robot does not move, so
 a task stops at its first guard that needs the world to change).
 """
 
 from __future__ import annotations
 
+import collections
 import logging
 import math
 import signal
@@ -39,9 +51,11 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from lfo_bt.backend import RobotFault, WorldState, hand_closure
-from lfo_bt.errors import BadInput
-from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, PALM_FRAME, load_kinematics, pose_matrix
+from lfo_bt.backend import BaseState, RobotFault, WorldState, hand_closure
+from lfo_bt.errors import BadInput, TaskFailure
+from lfo_bt.motion.ik import base_q_from_world
+from lfo_bt.motion.kinematics import BASE_JOINTS, CONTROLLED_JOINTS, PALM_FRAME, load_kinematics, pose_matrix
+from lfo_bt.robot import check_mount
 
 from plugins.g1_dds.crc import crc_of_c_layout
 from plugins.g1_dds.gravity import GravityModel
@@ -59,11 +73,14 @@ from plugins.g1_dds.idl import (
     hand_state_topic,
     new_hand_cmd,
 )
+from plugins.g1_dds.idl_api import TOPIC_LOCO_REQUEST, TOPIC_LOCO_RESPONSE, Request_, Response_
 from plugins.g1_dds.idl_truth import EStop_
+from plugins.g1_dds.loco import LocoClient
 from plugins.g1_dds.joints import ALL_COMMANDED, HAND_ORDER, SLOT_OF, dex3_mode, gains
 from plugins.g1_dds.perception import PerceptionFault, perception_sources
 from plugins.g1_dds.safety import CommandLimiter, RateLimiter
-from plugins.g1_dds.transport import DdsLink, interface_exists, set_realtime
+from plugins.g1_dds.transport import RPC_QOS, DdsLink, interface_exists, set_realtime, udp_bytes_waiting
+from plugins.g1_dds.watchdog import StateWatchdog
 
 __all__ = ["G1DdsBackend", "RobotNotReady", "TOPIC_ESTOP", "make_backend"]
 
@@ -73,6 +90,11 @@ TOPIC_ESTOP = "rt/lfo_bt/estop"
 _REST_SPEED = 0.1  # [rad/s] every waist and arm joint slower than this: braked
 BRAKE_S = 0.05  # [s] the soft e-stop's braking curve: any speed to rest in this time
 BRAKE_DAMPING = 3.0  # × kd while braking and holding after: the arm's rebound dies out fast
+RECEIVER_WAKE_S = 0.002  # [s] the receiver wakes at least this often (at once when a message comes)
+RECEIVER_HELD_S = 0.010  # [s] a longer gap between wakes: the receiver itself was held up (watchdog.py)
+RECEIVER_CONFIRM_S = 0.003  # [s] on time again this long before it may call the robot stale
+WATCHDOG_HARD_EXTRA_S = 0.25  # [s] stale beyond watchdog + this trips even a receiver held up again and again
+SWITCH_INTERVAL_S = 0.001  # [s] the interpreter's GIL hand-over interval while a backend runs (Python's default: 5 ms)
 
 
 class RobotNotReady(RobotFault):
@@ -89,7 +111,8 @@ class G1DdsBackend:
                  perception: str = "ground-truth", control_rate: float = 125.0, watchdog_ms: float = 50.0,
                  start_tolerance_rad: float = 0.1, weight_ramp_s: float = 1.0, connect_timeout_s: float = 5.0,
                  max_command_rate_hz: float = 500.0, handle_sigint: bool = True, dry_run_stream: TextIO | None = None,
-                 realtime_priority: int = 0, gravity_feedforward: bool = True):
+                 realtime_priority: int = 0, gravity_feedforward: bool = True, mount: str = "fixed",
+                 loco_rate_hz: float = 50.0, loco_duration_s: float = 0.3):
         if seed is not None or randomize:
             raise BadInput("--seed/--randomize", "the g1-dds backend runs in the robot's world; give the seed to `lfo-bt emulate`")
         if mode not in ("arm_sdk", "lowcmd"):
@@ -98,7 +121,9 @@ class G1DdsBackend:
             raise BadInput("--network", f"no network interface {network!r} on this machine")
         if not (0 <= int(domain) <= 232):
             raise BadInput("--domain", f"{domain} is outside 0..232")
-        for key, v in (("control_rate", control_rate), ("watchdog_ms", watchdog_ms), ("max_command_rate_hz", max_command_rate_hz)):
+        self.mount = check_mount(mount)
+        for key, v in (("control_rate", control_rate), ("watchdog_ms", watchdog_ms), ("max_command_rate_hz", max_command_rate_hz),
+                       ("loco_rate_hz", loco_rate_hz), ("loco_duration_s", loco_duration_s)):
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise BadInput(key, f"must be a positive number, not {v!r}")
         self.scene = scene
@@ -132,23 +157,32 @@ class G1DdsBackend:
         self.hand_states_received = {"left": 0, "right": 0}
         self._cmd_writer = None if self.dry_run else self.link.writer(self._cmd_topic, LowCmd_)
         self._hand_writers = {} if self.dry_run else {s: self.link.writer(hand_cmd_topic(s), HandCmd_) for s in ("left", "right")}
+        # the locomotion service (a mobile mount): velocity requests, their answers
+        self.loco: LocoClient | None = None
+        if self.mount == "mobile":
+            if 1.0 / loco_rate_hz >= loco_duration_s:
+                raise BadInput("loco_duration_s", f"{loco_duration_s} s must be longer than one request period (1/{loco_rate_hz:g} Hz)")
+            self._loco_writer = None if self.dry_run else self.link.writer(TOPIC_LOCO_REQUEST, Request_, qos=RPC_QOS)
+            self._loco_reader = self.link.reader(TOPIC_LOCO_RESPONSE, Response_, qos=RPC_QOS)
+            self.loco = LocoClient(self._send_loco, min_interval_s=1.0 / loco_rate_hz,
+                                   refresh_s=max(1.0 / loco_rate_hz, loco_duration_s / 3), duration_s=loco_duration_s)
         sources = perception_sources()
         if perception not in sources:
             raise BadInput("perception", f"unknown perception source {perception!r}; known: {', '.join(sorted(sources))}")
         self.perception = sources[perception](self.link, closures=lambda: dict(self._closure))
-        self.kin = load_kinematics(with_collisions=False)
+        self.kin = None  # loaded at reset, for the mount the robot reports
         # state
         self._state: LowState_ | None = None
-        self._state_wall = 0.0  # [s, time.time()] of the newest state, on our clock
-        self._offset_s = math.inf  # min over samples of (our receive time - their source time)
+        held = min(RECEIVER_HELD_S, self.watchdog_s / 2)
+        self.watch = StateWatchdog(self.watchdog_s, held, min(RECEIVER_CONFIRM_S, held / 2), WATCHDOG_HARD_EXTRA_S,
+                                   link_busy=lambda: bool(udp_bytes_waiting()))
+        self._latency_ms: collections.deque[float] = collections.deque(maxlen=20000)  # source time -> taken [ms]
         self._ticks: list[int] = []
         self.states_received = 0
         self.states_lost = 0
         self.crc_refused = 0
         self._last_tick: int | None = None
         self._ages_ms: list[float] = []
-        self._stale_since: float | None = None  # [s] first poll that found the state stale
-        self._last_poll = 0.0
         self._q = np.zeros(len(self._names))
         self._dq = np.zeros(len(self._names))
         self._target = np.zeros(len(self._names))  # desired, position-clipped [rad]
@@ -175,9 +209,12 @@ class G1DdsBackend:
         except TimeoutError as exc:
             raise RobotNotReady(f"{exc} (domain {self.domain}, network {network}): is `lfo-bt emulate g1 --domain {self.domain}` "
                                 f"running, or a perception source other than {perception!r} meant?") from None
-        T = pose_matrix(self.environment.robot.base_position, self.environment.robot.base_quaternion)
-        self.kin.set_T_world_base(T)
+        self._T_world_mount = pose_matrix(self.environment.robot.base_position, self.environment.robot.base_quaternion)
         self._running = True
+        # the control loop (Python: IK, timing, the tree) and the receiver share the GIL: a
+        # shorter hand-over interval lets the receiver in within ~1 ms of a state's arrival
+        self._prev_switch = sys.getswitchinterval()
+        sys.setswitchinterval(min(self._prev_switch, SWITCH_INTERVAL_S))
         self._receiver = threading.Thread(target=self._receive_loop, name="g1-dds receiver", daemon=True)
         self._receiver.start()
         try:
@@ -188,42 +225,58 @@ class G1DdsBackend:
 
     # --- receiving ----------------------------------------------------------------------------
     def _receive_loop(self) -> None:
+        """The receiver thread: blocks on a DDS waitset (the GIL is released while it waits), so
+        it wakes the moment a state arrives, not on a polling tick the control loop can delay."""
         if self.realtime_priority:
             set_realtime(self.realtime_priority)
+        from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState, WaitSet
+        from cyclonedds.util import duration
+
+        mask = SampleState.Any | ViewState.Any | InstanceState.Any
+        ws = WaitSet(self.link.participant)
+        readers = [self._state_reader, self._estop_reader, *self._hand_readers.values()]
+        if self.loco is not None:
+            readers.append(self._loco_reader)
+        conds = [ReadCondition(r, mask) for r in readers]
+        for c in conds:
+            ws.attach(c)
+        timeout = duration(seconds=RECEIVER_WAKE_S)
         while self._running:
             try:
+                ws.wait(timeout)
                 self._poll()
             except Exception as exc:  # never die silently: a dead receiver is a stale robot
                 log.exception("receiver failed")
                 self._trip(f"receiver failed: {type(exc).__name__}: {exc}")
                 return
-            time.sleep(0.002)
+        for c in conds:
+            ws.detach(c)
 
     def _poll(self) -> None:
-        # `now` before the take: every sample received by then is in `samples`, so a receiver
-        # held up between the two cannot see a fresh robot as stale.  `after` is an upper bound
-        # of each sample's arrival: the clock offset (their clock to ours, plus the latency) is
-        # the smallest (after - source time) seen, which never undershoots the true one.
-        now = time.time()
+        # Staleness is measured on our clock, by this thread (plugins/g1_dds/watchdog.py):
+        # `now` is taken when it wakes, before the take, and a state's receive time is the
+        # wake that took it; a receiver that was itself held up does not judge the robot until
+        # it has run on time again for a few ms.
+        now = time.monotonic()
+        self.watch.woke(now)
         samples = [m for m in self._state_reader.take(64) if isinstance(m, LowState_)]  # not a writer's goodbye
-        after = time.time()
+        wall = time.time()
         with self._lock:
             for s in samples:
                 if crc_of_c_layout(s.c_struct()) != s.crc:
                     self.crc_refused += 1
                     self._trip(f"CRC mismatch on {TOPIC_LOWSTATE} (tick {s.tick} ms): state refused")
                     return
-                src = s.sample_info.source_timestamp * 1e-9
-                self._offset_s = min(self._offset_s, after - src)
                 if self._last_tick is not None:
-                    gap = s.tick - self._last_tick
-                    if gap <= 0:
+                    dtick = s.tick - self._last_tick
+                    if dtick <= 0:
                         continue  # an old sample, out of order: the newer one is kept
-                    if gap > 2:
-                        self.states_lost += gap // 2 - 1
+                    if dtick > 2:
+                        self.states_lost += dtick // 2 - 1
                 self._last_tick = s.tick
                 self._state = s
-                self._state_wall = src + self._offset_s
+                self.watch.received(now)
+                self._latency_ms.append((wall - s.sample_info.source_timestamp * 1e-9) * 1000.0)
                 self.states_received += 1
             if samples and self._state is not None:
                 ms = self._state.motor_state
@@ -232,15 +285,10 @@ class G1DdsBackend:
                 self._mode_machine = self._state.mode_machine
                 self._new_state.notify_all()
             if self._state is not None and self._fault is None:
-                age = now - self._state_wall
-                # Trip on two stale polls in a row, the second soon after the first.  One is not
-                # proof: after our own process was held up (a long C call holding the GIL),
-                # this thread may run before Cyclone has delivered what arrived meanwhile.
-                if age > self.watchdog_s and self._stale_since is not None and now - self._last_poll < 0.02:
-                    self._trip(f"robot state stale: {age * 1000:.0f} ms since the last {TOPIC_LOWSTATE} (watchdog {self.watchdog_s * 1000:.0f} ms)")
+                age = self.watch.stale(now)
+                if age is not None:
+                    self._trip(f"robot state stale: {age * 1000:.1f} ms since the last {TOPIC_LOWSTATE} (watchdog {self.watchdog_s * 1000:.0f} ms)")
                     return
-                self._stale_since = now if age > self.watchdog_s else None
-            self._last_poll = now
         for side, reader in self._hand_readers.items():
             hs = [m for m in reader.take(16) if isinstance(m, HandState_)]
             if hs:
@@ -249,13 +297,19 @@ class G1DdsBackend:
                     for k, i in enumerate(self._hand_idx[side][: len(newest)]):
                         self._q[i], self._dq[i] = newest[k].q, newest[k].dq
                     self.hand_states_received[side] += len(hs)
+        if self.loco is not None:
+            for m in [m for m in self._loco_reader.take(16) if isinstance(m, Response_)]:
+                with self._lock:
+                    refused = self.loco.on_response(m)
+                if refused is not None:
+                    self._trip(f"locomotion service refused SetVelocity request {refused[0]} (status {refused[1]}): base stopped")
         for m in [m for m in self._estop_reader.take(8) if isinstance(m, EStop_)]:
             if zlib.crc32(m.reason.encode()) & 0xFFFFFFFF != m.crc:
                 log.warning("e-stop message with a bad CRC ignored")
                 continue
             self.estop(f"lfo-bt estop: {m.reason}" if m.reason else "lfo-bt estop")
         if self._estop is not None and self._estop.get("braked_s") is None and self._fault is None:
-            self._brake_tick()
+            self._brake_tick(samples)
 
     # --- stopping -----------------------------------------------------------------------------
     def _trip(self, reason: str) -> None:
@@ -266,6 +320,8 @@ class G1DdsBackend:
             log.error("safe stop: %s", reason)
             if self._estop is None or self._estop.get("braked_s") is None:
                 self._publish(self._sent.copy(), final=True)
+            if self.loco is not None:
+                self.loco.stop()  # stand still (a dead link: the request's duration stops it anyway)
             self._fault = reason
             self._stop_wall = time.monotonic()
             self.stop_seq = self._seq
@@ -290,6 +346,8 @@ class G1DdsBackend:
             self._estop = {"source": source, "requested_tick_ms": int(tick), "braked_s": None, "q0": q0, "v0": v0,
                            "t0": time.monotonic()}
             log.warning("soft e-stop (%s): braking", source)
+            if self.loco is not None:
+                self.loco.stop()  # the locomotion service ramps the base down at its own limits
             self._brake_command()
 
     def _brake_command(self) -> None:
@@ -304,11 +362,20 @@ class G1DdsBackend:
         e["commands"] = e.get("commands", 0) + 1
         self._publish(q, brake=True, dq=e["v0"] - a * t)
 
-    def _brake_tick(self) -> None:
+    def _brake_tick(self, samples: list[LowState_] = ()) -> None:
+        """One receiver wake while braking: at rest yet?  Judged on every state taken, in the
+        robot's ticks, so a receiver held up (the GIL, the scheduler) reports when the robot
+        came to rest, not when we looked."""
         with self._lock:
             e = self._estop
             if e is None or self._state is None:
                 return
+            for st in sorted(samples, key=lambda m: m.tick):
+                ts = (st.tick - e["requested_tick_ms"]) / 1000.0
+                if ts > BRAKE_S and all(abs(st.motor_state[slot].dq) < _REST_SPEED for slot, _ in self._slots):
+                    e["braked_s"] = ts
+                    self._trip(f"soft e-stop ({e['source']}): braked in {ts * 1000:.0f} ms")
+                    return
             t = (self._state.tick - e["requested_tick_ms"]) / 1000.0
             if t > BRAKE_S and np.all(np.abs(self._dq[self._ctrl]) < _REST_SPEED):
                 e["braked_s"] = t
@@ -410,6 +477,7 @@ class G1DdsBackend:
                 raise RobotNotReady(f"no scene state from perception source {self.perception.name!r} within "
                                     f"{self.connect_timeout_s:.0f} s")
             time.sleep(0.01)
+        self._use_mount(self.perception.latest())
         with self._lock:
             q = self._q.copy()
         start = np.clip(0.0, self.limiter.lower, self.limiter.upper)  # the scenes' start pose
@@ -438,22 +506,80 @@ class G1DdsBackend:
         self._world = None
         return self.world()
 
+    def _use_mount(self, scene) -> None:
+        """Check the robot's mount against ours and load the kinematics for it (the palms'
+        forward kinematics needs the base where it stands)."""
+        robot_mount = scene.base.mount if scene.base is not None else "fixed"
+        if self.mount == "mobile" and robot_mount != "mobile":
+            raise RobotNotReady(f"the robot reports no walking base (perception source {self.perception.name!r}: mount {robot_mount}); "
+                                f"run with --mount fixed, or start the emulator with `lfo-bt emulate g1 --mount mobile`")
+        if self.mount == "fixed" and scene.base is not None:
+            # a robot that can walk, used as if on a stand: plans start from the mount's pose,
+            # so it must stand there
+            T = self._T_world_mount
+            off = np.hypot(scene.base.pose[0] - T[0, 3], scene.base.pose[1] - T[1, 3])
+            if off > 0.01:
+                raise RobotNotReady(f"--mount fixed, but the robot stands {off:.3f} m from the scene's mount pose; "
+                                    f"run with --mount mobile")
+        if self.kin is None or self.kin.mount != robot_mount:
+            self.kin = load_kinematics(with_collisions=False, mount=robot_mount)
+            self.kin.set_T_world_base(self._T_world_mount)
+
+    # --- the base -----------------------------------------------------------------------------
+    def _send_loco(self, req: Request_) -> None:
+        if self.dry_run:
+            print(f"dry-run {TOPIC_LOCO_REQUEST} #{req.header.identity.id} api {req.header.identity.api_id} {req.parameter}",
+                  file=self._dry_out)
+        else:
+            self._loco_writer.write(req)
+
+    def set_base_velocity(self, forward: float, left: float, turn: float) -> None:
+        """Walk (see :class:`lfo_bt.backend.MobileBase`): clipped to the walking limits here, sent
+        to the locomotion service from the next :meth:`advance` on, rate-limited."""
+        if self.loco is None:
+            raise TaskFailure("the robot is on a fixed mount: it cannot walk (run with --mount mobile)")
+        with self._lock:
+            if self._estop is not None or self._fault is not None:
+                self.loco.requests_suppressed += 1
+                return  # stopped: the base stands
+            self.loco.set_velocity(forward, left, turn)
+
+    def _latest_scene(self):
+        """The perception source's newest scene state; a message it refuses stops the run."""
+        try:
+            return self.perception.latest()
+        except PerceptionFault as exc:
+            self._trip(str(exc))
+            return None
+
+    def base_state(self, scene=None) -> BaseState:
+        """The base as the perception source reports it (the emulator's ground truth), with
+        the command being sent; the mount's pose when the source reports no base."""
+        scene = scene if scene is not None else self._latest_scene()
+        cmd = self.loco.command.copy() if self.loco is not None else np.zeros(3)
+        if scene is not None and scene.base is not None:
+            b = scene.base
+            return BaseState(self.mount, b.pose.copy(), b.velocity.copy(), cmd, b.height)  # type: ignore[arg-type]
+        T = self._T_world_mount
+        return BaseState(self.mount, np.array([T[0, 3], T[1, 3], math.atan2(T[1, 0], T[0, 0])]), np.zeros(3), cmd, float(T[2, 3]))  # type: ignore[arg-type]
+
     def world(self) -> WorldState:
         with self._lock:
             st = self._state
-            scene = None
-            try:
-                scene = self.perception.latest()
-            except PerceptionFault as exc:
-                self._trip(str(exc))
-            key = (st.tick if st else None, scene.tick_ms if scene else None, self.commands_sent, tuple(self._closure.values()))
+            scene = self._latest_scene()
+            key = (st.tick if st else None, scene.tick_ms if scene else None, self.commands_sent, tuple(self._closure.values()),
+                   None if self.loco is None else self.loco.requests_sent)
             if self._world is not None and key == self._world_key:
                 return self._world
             jp = dict(zip(self._names, self._q.tolist()))
             jv = dict(zip(self._names, self._dq.tolist()))
             targets = dict(zip(self._names, self._target.tolist()))
             tick = st.tick if st else self._t0_tick
-        self.kin.set_q(jp, CONTROLLED_JOINTS)
+        base = self.base_state(scene)
+        qk = {n: jp[n] for n in CONTROLLED_JOINTS}
+        if self.kin.base_joints:
+            qk.update(zip(BASE_JOINTS, base_q_from_world(self._T_world_mount, base.pose).tolist()))
+        self.kin.set_q(qk)
         palms = {s: self.kin.T_world_frame(PALM_FRAME[s]) for s in ("right", "left")}
         hands = {}
         if scene is not None:
@@ -470,6 +596,7 @@ class G1DdsBackend:
             hands=hands,
             palms=palms,
             object_contacts=dict(scene.object_contacts) if scene else {},
+            base=base,
         )
         self._world, self._world_key = w, key
         return w
@@ -504,6 +631,8 @@ class G1DdsBackend:
             with self._lock:
                 if self._estop is None:  # decided under the lock: an e-stop from the receiver cannot slip in between
                     self._publish(self._target)
+                    if self.loco is not None and self._fault is None:
+                        self.loco.tick()
                 now_tick = self._state.tick
                 due = self._due_tick + period_ms
                 if now_tick >= due + period_ms:
@@ -512,7 +641,7 @@ class G1DdsBackend:
                 while self._fault is None and self._state.tick < due:
                     self._new_state.wait(0.005)
                 if self._state is not None:
-                    self._ages_ms.append((time.time() - self._state_wall) * 1000.0)
+                    self._ages_ms.append(self.watch.age_s(time.monotonic()) * 1000.0)
                 while self._estop is not None and self._fault is None:
                     self._new_state.wait(0.005)  # braking: the receiver finishes it
             self._raise_if_faulted()
@@ -539,6 +668,7 @@ class G1DdsBackend:
     def report(self) -> dict[str, Any]:
         """What the run report says about the link and the safety layer."""
         ages = np.asarray(self._ages_ms or [0.0])
+        lat = np.asarray(self._latency_ms or [0.0])
         e = self._estop
         return {
             "name": self.name,
@@ -555,6 +685,9 @@ class G1DdsBackend:
             "states_lost": self.states_lost,
             "state_crc_refused": self.crc_refused,
             "state_age_ms": {"p50": float(np.percentile(ages, 50)), "p99": float(np.percentile(ages, 99)), "max": float(ages.max())},
+            "state_latency_ms": {"p50": float(np.percentile(lat, 50)), "p99": float(np.percentile(lat, 99))},
+            "receiver": {"held_up": self.watch.held, "max_gap_ms": round(self.watch.max_gap_s * 1000.0, 1),
+                         "stale_verdicts_deferred": self.watch.deferred},
             "watchdog_ms": self.watchdog_s * 1000.0,
             "limits": self.limiter.report(),
             "stop": None if self._fault is None else {"reason": self._fault, "last_command_seq": self.stop_seq},
@@ -564,12 +697,17 @@ class G1DdsBackend:
             "perception": self.perception.name,
             "realtime_priority": self.realtime_priority,
             "gravity_feedforward": self.gravity is not None,
+            "mount": self.mount,
+            "locomotion": None if self.loco is None else self.loco.report(),
         }
 
     def close(self) -> None:
         self._running = False
         if self._receiver.is_alive() and threading.current_thread() is not self._receiver:
             self._receiver.join(timeout=1.0)
+        if self._prev_switch is not None:
+            sys.setswitchinterval(self._prev_switch)
+            self._prev_switch = None
         if self._prev_sigint is not None:
             try:
                 signal.signal(signal.SIGINT, self._prev_sigint)
