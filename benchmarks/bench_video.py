@@ -8,7 +8,9 @@ The clip of about 30 s at 30 fps is ``shelf`` (932 frames, 31 s) and ``wipe`` (8
 
     python benchmarks/bench_video.py [--clips wipe shelf] [--rate 15] [--sim] [--json]
 
-``--rate`` is MediaPipe's processing rate [Hz] (default 15: every 2nd frame of a 30 fps clip);
+``--rate`` is MediaPipe's processing rate [Hz]; the default is what ``lfo-bt encode`` uses by
+default (``plugins.video.perception.PROCESS_RATE_HZ`` = 15 Hz: MediaPipe and CSRT run on every
+2nd frame of a 30 fps clip, not on every frame; ``--rate 30`` runs them on every frame);
 ``--sim`` also runs each bound model once in MuJoCo (``lfo-bt run --randomize --seed 1``).
 Timings depend on the machine's load: rerun on a quiet machine.
 """
@@ -74,7 +76,9 @@ def run_sim(model: str) -> tuple[bool, str, float]:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--clips", nargs="*", default=list(ANN))
-    ap.add_argument("--rate", type=float, default=15.0)
+    from plugins.video.perception import PROCESS_RATE_HZ
+
+    ap.add_argument("--rate", type=float, default=PROCESS_RATE_HZ)
     ap.add_argument("--sim", action="store_true")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
@@ -89,8 +93,12 @@ def main() -> int:
     if args.json:
         print(json.dumps(rows, indent=1))
         return 0
-    print(f"MediaPipe at {args.rate:g} Hz; times: wall / process CPU [s]; errors vs hand annotations [s]\n")
-    head = "| clip | length | frames | person | hand | sequence | grasp err | release err | encode wall / CPU |"
+    load = os.getloadavg()
+    print(f"MediaPipe at {args.rate:g} Hz ({'every frame' if args.rate >= 30 else f'every {round(30 / args.rate)}. frame of a 30 fps clip'}; "
+          f"lfo-bt encode's default: {PROCESS_RATE_HZ:g} Hz); {os.cpu_count()} cores, load average {load[0]:.1f} / {load[1]:.1f} / "
+          f"{load[2]:.1f}\ntimes: wall / process CPU (all threads) [s]; per 30 s: scaled to 30 s of video; errors vs hand annotations [s]\n")
+    head = ("| clip | length | frames | person | hand | sequence | grasp err | release err | encode wall / CPU | "
+            "per 30 s wall / CPU |")
     if args.sim:
         head += " run --randomize |"
     print(head)
@@ -99,10 +107,17 @@ def main() -> int:
         line = (f"| {r['clip']} | {r['duration_s']:.1f} s | {r['frames']} | {r['person']} ({r['person'] / r['frames']:.0%}) | "
                 f"{r['hand']} ({r['hand'] / r['frames']:.0%}) | {' '.join(r['sequence'])} {'✓' if r['sequence_ok'] else '✗'} | "
                 f"{r['grasp_err_s']:+.2f} | {r['release_err_s']:+.2f}{' (inferred)' if r['release_inferred'] else ''} | "
-                f"{r['wall_s']:.1f} / {r['cpu_s']:.1f} |")
+                f"{r['wall_s']:.1f} / {r['cpu_s']:.1f} | {30 * r['wall_s'] / r['duration_s']:.1f} / "
+                f"{30 * r['cpu_s'] / r['duration_s']:.1f} |")
         if args.sim:
             line += f" {'success' if r['sim_ok'] else 'FAILURE'} ({r['sim_s']:.0f} s) |"
         print(line)
+    long = [r for r in rows if r["duration_s"] >= 25.0]
+    if long:
+        w = max(30 * r["wall_s"] / r["duration_s"] for r in long)
+        c = max(30 * r["cpu_s"] / r["duration_s"] for r in long)
+        print(f"\n30 s of 30 fps video ({', '.join(r['clip'] for r in long)}): at most {w:.1f} s wall, {c:.1f} s CPU "
+              f"(target ≤ 60 s: wall {'✓' if w <= 60 else '✗'}, CPU {'✓' if c <= 60 else '✗'})")
     return 0
 
 

@@ -150,6 +150,23 @@ def test_bound_models_validate_and_name_scene_things(encoded):
         assert tasks[0].skill.object == target and tasks[-1].skill.location == release
 
 
+def test_a_set_down_axis_one_camera_cannot_tell_is_the_supports_normal(encoded):
+    """pick-place-can's set-down reads 70° off vertical (depth noise over the last few cm): placed
+    along it, the cup was pushed sideways and tipped at release; the shelf's normal is used."""
+    from lfo_bt.encoder.binding import LEAN_MAX_DEG
+
+    res, _ = encoded("pick-place-can")
+    doc = res.encoding.document
+    place = next(t for t in doc.operations[0].tasks if t.type == "NC-PC").skill
+    assert tuple(place.axis) == (0.0, 0.0, -1.0)
+    assert "NC-PC at" in doc.provenance.notes and "the support's normal (down) is used" in doc.provenance.notes
+    lift = next(t for t in doc.operations[0].tasks if t.type == "PC-NC").skill
+    lean = np.degrees(np.arccos(np.clip(lift.axis[2], -1, 1)))
+    assert 0.0 < lean <= LEAN_MAX_DEG  # a lift-off the video can tell is kept as measured
+    arts = encoded("drawer")[0].encoding.document
+    assert "support's normal" not in arts.provenance.notes  # an articulation's axes are its own
+
+
 def test_overlay_video_has_every_processed_frame(encoded, tmp_path):
     from lfo_bt.cli.encode import write_overlay
 
@@ -244,12 +261,11 @@ def test_the_hand_never_closes_on_anything(tmp_path):
 # --- the bound models run in the kitchen ---------------------------------------------------------------
 
 
-# Of the five bound models, only the drawer's runs successfully in the kitchen today
-# (``python benchmarks/bench_video.py --sim`` runs all five): pick-place-can ends its carry
-# 3.3 cm short on the fixed stand and tips the cup at release on the mobile base; the fridge,
-# wipe and shelf models fail as docs/video.md says.  The drawer is the one kept here.
+# Of the five bound models, the drawer's and pick-place-can's run successfully in the kitchen
+# (``python benchmarks/bench_video.py --sim`` runs all five); the fridge, wipe and shelf models
+# fail as docs/video.md says.
 @pytest.mark.sim
-@pytest.mark.parametrize("clip", ["drawer"])
+@pytest.mark.parametrize("clip", ["drawer", "pick-place-can"])
 def test_bound_model_runs_in_the_kitchen(encoded, clip, tmp_path):
     _, model = encoded(clip)
     report = tmp_path / "report.json"

@@ -231,7 +231,27 @@ def encode(args: argparse.Namespace) -> EncodeResult:
             demo = rename_track(demo, demo.objects[0].name, binding.target)
         notes = [f"bound: {binding.describe()}"]
     enc = encode_demonstration(demo, env, source=src, grasp_detector=detector, notes=notes, open_end=open_end)
+    if video:
+        enc = _level_transitions(enc, env, binding, src, notes)
     return EncodeResult(enc, demo, notes, reader, src, video, open_end)
+
+
+def _level_transitions(enc, env, binding, src: str, notes: list[str]):
+    """A video's lift-off / set-down axes that lean past what one camera can tell get the
+    support's normal (:func:`lfo_bt.encoder.binding.level_transitions`); re-validated."""
+    import dataclasses
+
+    from lfo_bt.encoder.binding import level_transitions
+    from lfo_bt.model.taskmodel import validate_document
+
+    doc = enc.document.model_copy(deep=True)
+    extra = level_transitions(doc, env, binding)
+    if not extra:
+        return enc
+    notes.extend(extra)
+    data = doc.model_dump(mode="json")
+    data["provenance"]["notes"] = "; ".join([data["provenance"]["notes"], *extra])
+    return dataclasses.replace(enc, document=validate_document(data, src))
 
 
 def _read_with_progress(reader, path, env):

@@ -33,7 +33,8 @@ from lfo_bt.errors import BadInput
 from lfo_bt.model.demonstration import Demonstration, ObjectTrack, SkeletonFrame
 from lfo_bt.model.environment import EnvironmentModel
 
-__all__ = ["Binding", "parse_bindings", "noun_phrases", "bind_nouns", "place_in_scene", "rename_track", "PLACE_PREPOSITIONS"]
+__all__ = ["Binding", "parse_bindings", "noun_phrases", "bind_nouns", "place_in_scene", "rename_track", "level_transitions",
+           "PLACE_PREPOSITIONS", "LEAN_MAX_DEG"]
 
 _WORD = re.compile(r"[A-Za-z][A-Za-z'-]*")
 _DETERMINERS = frozenset("the a an this that these those its his her their my your our".split())
@@ -306,3 +307,39 @@ def rename_track(demo: Demonstration, old: str, new: str) -> Demonstration:
     out = demo.model_copy(update={"objects": objs})
     out._cache = dict(demo._cache)
     return out
+
+
+#: A lift-off or set-down axis leaning more than this from its support's normal is not taken
+#: from a video [deg]: the transitions are the hand's first or last ~5 cm, and one camera's
+#: depth (from the hand's apparent size) is good to a few centimetres, so such an axis is
+#: mostly depth noise (pick-place-can's set-down read 70° off vertical: a place pushing
+#: sideways into the shelf).
+LEAN_MAX_DEG = 30.0
+
+
+def level_transitions(document, env: EnvironmentModel, binding: Binding) -> list[str]:
+    """Lift-offs (PC-NC) and set-downs (NC-PC) of a free object whose measured axis leans
+    more than :data:`LEAN_MAX_DEG` from the normal of the scene's support they leave or
+    reach get that normal instead (the scene's areas are level: up, +z), with a note that
+    says so and keeps the measured axis.  Edits ``document`` in place; returns the notes.
+    Only for a demonstration whose geometry was placed by the binding (a video's)."""
+    if binding.target is None or any(a.name == binding.target for a in env.articulations):
+        return []
+    notes: list[str] = []
+    up = np.array([0.0, 0.0, 1.0])
+    for op in document.operations:
+        for i, task in enumerate(op.tasks):
+            if task.type not in ("PC-NC", "NC-PC"):
+                continue
+            normal = up if task.type == "PC-NC" else -up
+            axis = np.asarray(task.skill.axis, float)
+            lean = float(np.degrees(np.arccos(np.clip(axis @ normal / max(np.linalg.norm(axis), 1e-12), -1.0, 1.0))))
+            if lean <= LEAN_MAX_DEG:
+                continue
+            op.tasks[i] = task.model_copy(update={"skill": task.skill.model_copy(update={"axis": tuple(normal)})})
+            what = "lift-off" if task.type == "PC-NC" else "set-down"
+            notes.append(f"{task.type} at {task.t_start:.2f} s: the video's {what} axis ({axis[0]:+.2f}, {axis[1]:+.2f}, "
+                         f"{axis[2]:+.2f}) leans {lean:.0f}° from the support's normal, more than one camera's depth can "
+                         f"tell over a few cm (>{LEAN_MAX_DEG:.0f}°): the support's normal "
+                         f"({'up' if task.type == 'PC-NC' else 'down'}) is used")
+    return notes
