@@ -75,9 +75,7 @@ def test_task_sequence_from_real_perception(encoded, clip):
     assert seq == ANNOTATIONS[clip]["sequence"]
 
 
-@pytest.mark.parametrize("clip", [c if c != "shelf" else pytest.param(c, marks=pytest.mark.xfail(
-    strict=True, reason="shelf: the moving camera loses the can's track and the open-handed hold from behind "
-                        "hides the let-go; the release is found at the mid-air hold (-14 s)")) for c in CLIPS])
+@pytest.mark.parametrize("clip", CLIPS)
 def test_grasp_and_release_within_03_s_of_the_hand_annotation(encoded, clip):
     res, _ = encoded(clip)
     ev = res.encoding.events
@@ -85,6 +83,24 @@ def test_grasp_and_release_within_03_s_of_the_hand_annotation(encoded, clip):
     g, r = truth_s(clip)
     assert abs(float(t[ev.grasp_frame]) - g) <= TOLERANCE_S, f"grasp at {t[ev.grasp_frame]:.2f} s, annotated {g:.2f} s"
     assert abs(float(t[ev.release_frame]) - r) <= TOLERANCE_S, f"release at {t[ev.release_frame]:.2f} s, annotated {r:.2f} s"
+
+
+def test_the_objects_colours_tell_a_let_go_from_a_carry(encoded):
+    """shelf: CSRT follows the hand that covers the can, and the open hand seen from behind reads
+    "open" while it carries the can; the can's colours show it carried (294-318, 408-440) and left
+    standing when the hand leaves (872).  Colours that do not stand out (a handle on its door)
+    are not used."""
+    res, _ = encoded("shelf")
+    an = res.reader.analysis(res.source)
+    per, ev = an.per, an.contact
+    assert an.obj.look is not None and "colours stand out" in an.obj.source
+    a = ANNOTATIONS["shelf"]
+    # the edges of the release pause, not the mid-air hold 13 s before (what the grip aperture said)
+    assert abs(int(per.index[ev.let_go]) - a["let_go"]) / FPS <= 2 * TOLERANCE_S
+    assert abs(int(per.index[ev.set_down]) - a["set_down"]) / FPS <= 2 * TOLERANCE_S
+    for clip in ("fridge", "drawer"):
+        r, _ = encoded(clip)
+        assert r.reader.analysis(r.source).obj.look is None
 
 
 def test_a_clip_that_ends_holding_closes_with_an_inferred_release(encoded):

@@ -16,9 +16,10 @@ the robot does it with what its scene has — the kitchen's cup put on the shelf
   video) has positions in its own table frame, not the scene's.  It is moved so that the
   grasped thing's position at the grasp lands on the bound thing in the scene (an
   articulation's handle area; a free object's area), and — when there is a destination —
-  so that the hand's position at the release lands over the destination area, raised or
-  lowered by the difference of the two supports' heights (the object is put down in the
-  bound area as it was picked up from its own).  Between grasp and release the shift is
+  so that the hand's position at the release lands over the destination area, as high above
+  its support as the hand was above the object's own support at the grasp (the object is put
+  down in the bound area as it was picked up from its own; the person's supports need not be
+  the scene's).  Between grasp and release the shift is
   blended along the hand's path, so the demonstrated shape of the motion is kept.
 """
 
@@ -210,11 +211,16 @@ def place_in_scene(demo: Demonstration, env: EnvironmentModel, binding: Binding,
     d1 = d0
     if binding.destination is not None:
         dest, support1 = _anchor_of(env, binding.destination)
-        end_pt = H[release_frame] + d0
-        goal = np.array([dest[0], dest[1], end_pt[2] + (support1 - support0)])
+        # the hand holds the object as it took it: at the release it is as high above the
+        # destination's support as it was above the object's own at the grasp.  (Not the demo's
+        # release height: the person's supports are not the scene's — shelf: picked from the top
+        # board, put on the lower one, 25 cm down, where the kitchen's shelf is 12 cm up.)
+        grasp_pt = H[grasp_frame] + d0
+        goal = np.array([dest[0], dest[1], grasp_pt[2] + (support1 - support0)])
         d1 = goal - H[release_frame]
         notes.append(f"the hand at the release → over {binding.destination} ({goal[0]:+.2f}, {goal[1]:+.2f}, "
-                     f"{goal[2]:+.2f}) m, the supports' height difference {100 * (support1 - support0):+.0f} cm kept")
+                     f"{goal[2]:+.2f}) m, as high above it as above the {binding.target}'s support at the grasp "
+                     f"(the supports' height difference {100 * (support1 - support0):+.0f} cm)")
     # blend d0 → d1 along the hand's path between grasp and release
     s = np.zeros(len(t))
     g, r = grasp_frame, max(release_frame, grasp_frame + 1)

@@ -13,6 +13,12 @@ the object, :mod:`lfo_bt.encoder.grasp`):
   opened (aperture over :data:`OPEN_APERTURE`) and is :data:`OPEN_AWAY_HL` away, for
   :data:`LETGO_S` (the aperture alone is not trusted: a hand seen from behind reads open
   while it holds);
+* where the object's colours stand out (:mod:`plugins.video.appearance`), they decide instead
+  of the aperture: the hand has let go when it leaves a rest (within :data:`LEAVE_S`) and
+  the object is seen staying where the hand rested (within :data:`STAY_HL`, nearer the rest
+  than the hand); an object seen by the hand has been carried, not let go, whatever the
+  aperture reads.  Rests before such a let-go within :data:`REGRIP_HL` of it are re-grips on
+  the set-down object (shelf: the open hand shifts on the can 3 s before it leaves);
 * the pause edges are refined by position (where the palm comes within
   :data:`REST_HL` hand lengths of where it rests), not by a speed threshold, which a slowly
   settling door keeps crossing.
@@ -44,6 +50,9 @@ OPENS_BY = 0.1  #: … the grip opening by at least this much over how it held
 LEAVE_HL = 1.5  #: a hand that moves this far from where it rested [hand lengths], its grip open, has let go
 LETGO_S = 0.3  #: for at least this long [s] (or until the clip ends)
 REST_HL = 0.25  #: a palm within this of its resting point [hand lengths] rests
+REGRIP_HL = 0.6  #: rests before the let-go within this of its resting point [hand lengths] are re-grips of the set-down object
+LEAVE_S = 1.0  #: where the object's colours are checked, the hand leaves its rest within this [s] …
+STAY_HL = 1.2  #: … and the object is seen within this of where the hand rested [hand lengths], nearer it than the hand
 CONTACT_LEAD_S = 0.3  #: contact counts from this long before the hand's pause at the object [s]
 
 
@@ -109,12 +118,18 @@ def contact_events(per: Perception, tr: HandTrack, obj: ObjectTrack2D, cue: Gras
         gone = [k for k in range(b0 + 1, N) if np.linalg.norm(p[k] - rest) / hl >= LEAVE_HL]
         if not gone or not found[gone[0]]:
             continue
+        stays = _stays(obj, p, rest, gone[0], t, hl)
+        if stays is not None:  # the object's colours tell: it stayed at the rest, or went with the hand
+            if stays and t[gone[0]] - t[b0] <= LEAVE_S:
+                cands.append((b0, a0, True))
+                break
+            continue
         seen, seen_after = ap[a0:b0 + 1], ap[b0:gone[0] + 1]
         if not np.isfinite(seen).any() or not np.isfinite(seen_after).any():
             continue  # the grip was not seen: this rule cannot tell
         held, after = float(np.nanmedian(seen)), float(np.nanmax(seen_after))
         if after > OPEN_APERTURE and after >= held + OPENS_BY:
-            cands.append((b0, a0))
+            cands.append((b0, a0, False))
             break
     # (2) the hand is away from the object (or opened beside it) for LETGO_S
     away = np.nan_to_num(np.linalg.norm(palm - centre, axis=1) / hl, nan=0.0)
@@ -124,14 +139,25 @@ def contact_events(per: Perception, tr: HandTrack, obj: ObjectTrack2D, cue: Gras
         if r0 > lift_off and (r1 - r0 + 1 >= min_len or to_end):
             rests = [r for r in runs(sp < PAUSE_HL_S) if r[1] - r[0] + 1 >= min_len and r[0] > lift_off
                      and r[0] <= r0 - 1 and r[1] >= r0 - 1 - min_len]
-            cands.append((r0 - 1, rests[-1][0] if rests else r0 - 1))
+            cands.append((r0 - 1, rests[-1][0] if rests else r0 - 1, False))
             break
     if cands:
-        let_go, set_down = min(cands)
+        let_go, set_down, seen_staying = min(cands)
         inferred = False
-        if let_go - set_down >= 4:  # the set-down edge by position: where the palm comes to its rest
-            q = max(1, (let_go - set_down) // 4)
-            mid = (set_down + let_go) // 2
+        first_end = let_go
+        # where the object was seen staying at the let-go: the hand may have shifted on it by less than
+        # REGRIP_HL between rests before (a re-grip; shelf: 0.5 hand lengths, 4 s before the let-go);
+        # the set-down is the first of those rests
+        final = np.nanmedian(p[set_down:let_go + 1], axis=0)
+        for a0, b0 in reversed([r for r in runs(sp < PAUSE_HL_S) if seen_staying and r[1] - r[0] + 1 >= min_len
+                                and r[0] > lift_off and r[1] < set_down]):
+            if np.all(np.linalg.norm(p[a0:set_down + 1] - final, axis=1) / hl <= REGRIP_HL):
+                set_down, first_end = a0, b0
+            else:
+                break
+        if first_end - set_down >= 4:  # the set-down edge by position: where the palm comes to its rest
+            q = max(1, (first_end - set_down) // 4)
+            mid = (set_down + first_end) // 2
             rest = np.nanmedian(p[mid - q:mid + q + 1], axis=0)
             k = mid
             while k - 1 > lift_off and np.linalg.norm(p[k - 1] - rest) / hl < REST_HL:
@@ -142,3 +168,26 @@ def contact_events(per: Perception, tr: HandTrack, obj: ObjectTrack2D, cue: Gras
     in_contact = np.zeros(N, bool)
     in_contact[contact:let_go + 1] = True
     return ContactEvents(contact, lift_off, set_down, let_go, inferred, in_contact, palm, filled)
+
+
+def _stays(obj: ObjectTrack2D, p: np.ndarray, rest: np.ndarray, gone: int, t: np.ndarray, hl: float) -> bool | None:
+    """Whether the object stayed where the hand rested when the hand left it (``gone``: the first
+    frame :data:`LEAVE_HL` away), seen by the object's colours once the hand is :data:`AWAY_HL`
+    from the rest (or as far as it gets within :data:`LEAVE_S`): True — an object-coloured blob
+    within :data:`STAY_HL` of the rest, nearer it than the hand; False — one by the hand only;
+    None — the colours do not tell (no look, or no blob near either)."""
+    if obj.look is None:
+        return None
+    win = [k for k in range(gone, len(t)) if t[k] - t[gone] <= LEAVE_S]
+    far = [k for k in win if np.linalg.norm(p[k] - rest) / hl >= AWAY_HL]
+    e = far[0] if far else max(win, key=lambda k: float(np.linalg.norm(p[k] - rest)))
+    blobs = obj.look_blobs(e)
+    if blobs is None or not len(blobs):
+        return None
+    d_rest = np.linalg.norm(blobs - rest, axis=1) / hl
+    d_hand = np.linalg.norm(blobs - p[e], axis=1) / hl
+    if np.any((d_rest <= STAY_HL) & (d_rest < d_hand)):
+        return True
+    if np.any(d_hand <= STAY_HL):
+        return False
+    return None

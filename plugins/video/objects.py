@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lfo_bt.errors import BadInput
+from plugins.video.appearance import ObjectLook, learn_look
 from plugins.video.hands import HandTrack
 from plugins.video.perception import Perception, Progress, frames
 from plugins.video.signals import fill_gaps, median_filter, runs, smooth
@@ -50,6 +51,24 @@ class ObjectTrack2D:
     box: np.ndarray  #: (N, 4) x, y, w, h [px, processing size]; NaN where lost
     start: int  #: processed frame the tracker started on
     source: str  #: how the first box was found
+    look: ObjectLook | None = None  #: the object's colours, where they stand out (plugins.video.appearance)
+    look_bits: list | None = None  #: per processed frame, the packed mask of the object's colours
+    look_size: tuple[int, int] = (0, 0)  #: (width, height) of those masks [px]
+    look_scale: float = 1.0  #: their size / the processing size
+
+    def look_mask(self, k: int) -> np.ndarray | None:
+        """(H, W) bool: the pixels of processed frame ``k`` with the object's colours (None: no look)."""
+        if self.look is None or self.look_bits is None or self.look_bits[k] is None:
+            return None
+        w, h = self.look_size
+        return np.unpackbits(self.look_bits[k], count=w * h).reshape(h, w).astype(bool)
+
+    def look_blobs(self, k: int) -> np.ndarray | None:
+        """(n, 2) centroids of object-coloured blobs in frame ``k`` [px, processing size]; None: no look."""
+        m = self.look_mask(k)
+        if m is None:
+            return None
+        return self.look.blobs(m, self.look_scale) / self.look_scale
 
     @property
     def center(self) -> np.ndarray:
@@ -143,6 +162,7 @@ def track_object(per: Perception, tr: HandTrack, cue: GraspCue | None, first_box
     import cv2
 
     N = per.n
+    img0 = None
     if first_box is not None:
         s = per.info.scale
         box0 = np.array(first_box, float) * s
@@ -180,11 +200,16 @@ def track_object(per: Perception, tr: HandTrack, cue: GraspCue | None, first_box
         return t
 
     ap = tr.aperture
+    look = learn_look(img0, box0) if img0 is not None else None
+    bits: list[np.ndarray | None] = [None] * N
+    small = (int(round(w * f)), int(round(h * f)))
     for k, (_, img) in enumerate(frames(per.info)):
         if k >= N:
             break
         if f < 1.0:
-            img = cv2.resize(img, (int(round(w * f)), int(round(h * f))), interpolation=cv2.INTER_AREA)
+            img = cv2.resize(img, small, interpolation=cv2.INTER_AREA)
+        if look is not None:
+            bits[k] = np.packbits(look.mask(img))
         if k == start:
             tracker = new(img, box0)
         elif k > start and tracker is not None:
@@ -209,4 +234,6 @@ def track_object(per: Perception, tr: HandTrack, cue: GraspCue | None, first_box
             progress("object tracking", k + 1, N)
     if reinits:
         source += f"; moved with the hand where the tracker lost it ({reinits} restarts)"
-    return ObjectTrack2D(out, start, source)
+    if look is not None:
+        source += "; its colours stand out (checked at the let-go)"
+    return ObjectTrack2D(out, start, source, look, bits if look is not None else None, small, f)
