@@ -75,9 +75,7 @@ def test_task_sequence_from_real_perception(encoded, clip):
     assert seq == ANNOTATIONS[clip]["sequence"]
 
 
-@pytest.mark.parametrize("clip", [c if c != "shelf" else pytest.param(c, marks=pytest.mark.xfail(
-    strict=True, reason="shelf: the moving camera loses the can's track and the open-handed hold from behind "
-                        "hides the let-go; the release is found at the mid-air hold (-14 s)")) for c in CLIPS])
+@pytest.mark.parametrize("clip", CLIPS)
 def test_grasp_and_release_within_03_s_of_the_hand_annotation(encoded, clip):
     res, _ = encoded(clip)
     ev = res.encoding.events
@@ -85,6 +83,24 @@ def test_grasp_and_release_within_03_s_of_the_hand_annotation(encoded, clip):
     g, r = truth_s(clip)
     assert abs(float(t[ev.grasp_frame]) - g) <= TOLERANCE_S, f"grasp at {t[ev.grasp_frame]:.2f} s, annotated {g:.2f} s"
     assert abs(float(t[ev.release_frame]) - r) <= TOLERANCE_S, f"release at {t[ev.release_frame]:.2f} s, annotated {r:.2f} s"
+
+
+def test_the_objects_colours_tell_a_let_go_from_a_carry(encoded):
+    """shelf: CSRT follows the hand that covers the can, and the open hand seen from behind reads
+    "open" while it carries the can; the can's colours show it carried (294-318, 408-440) and left
+    standing when the hand leaves (872).  Colours that do not stand out (a handle on its door)
+    are not used."""
+    res, _ = encoded("shelf")
+    an = res.reader.analysis(res.source)
+    per, ev = an.per, an.contact
+    assert an.obj.look is not None and "colours stand out" in an.obj.source
+    a = ANNOTATIONS["shelf"]
+    # the edges of the release pause, not the mid-air hold 13 s before (what the grip aperture said)
+    assert abs(int(per.index[ev.let_go]) - a["let_go"]) / FPS <= 2 * TOLERANCE_S
+    assert abs(int(per.index[ev.set_down]) - a["set_down"]) / FPS <= 2 * TOLERANCE_S
+    for clip in ("fridge", "drawer"):
+        r, _ = encoded(clip)
+        assert r.reader.analysis(r.source).obj.look is None
 
 
 def test_a_clip_that_ends_holding_closes_with_an_inferred_release(encoded):
@@ -148,6 +164,23 @@ def test_bound_models_validate_and_name_scene_things(encoded):
         assert main(["validate", str(path)]) == 0
         tasks = res.encoding.document.operations[0].tasks
         assert tasks[0].skill.object == target and tasks[-1].skill.location == release
+
+
+def test_a_set_down_axis_one_camera_cannot_tell_is_the_supports_normal(encoded):
+    """pick-place-can's set-down reads 70° off vertical (depth noise over the last few cm): placed
+    along it, the cup was pushed sideways and tipped at release; the shelf's normal is used."""
+    from lfo_bt.encoder.binding import LEAN_MAX_DEG
+
+    res, _ = encoded("pick-place-can")
+    doc = res.encoding.document
+    place = next(t for t in doc.operations[0].tasks if t.type == "NC-PC").skill
+    assert tuple(place.axis) == (0.0, 0.0, -1.0)
+    assert "NC-PC at" in doc.provenance.notes and "the support's normal (down) is used" in doc.provenance.notes
+    lift = next(t for t in doc.operations[0].tasks if t.type == "PC-NC").skill
+    lean = np.degrees(np.arccos(np.clip(lift.axis[2], -1, 1)))
+    assert 0.0 < lean <= LEAN_MAX_DEG  # a lift-off the video can tell is kept as measured
+    arts = encoded("drawer")[0].encoding.document
+    assert "support's normal" not in arts.provenance.notes  # an articulation's axes are its own
 
 
 def test_overlay_video_has_every_processed_frame(encoded, tmp_path):
@@ -244,12 +277,11 @@ def test_the_hand_never_closes_on_anything(tmp_path):
 # --- the bound models run in the kitchen ---------------------------------------------------------------
 
 
-# Of the five bound models, only the drawer's runs successfully in the kitchen today
-# (``python benchmarks/bench_video.py --sim`` runs all five): pick-place-can ends its carry
-# 3.3 cm short on the fixed stand and tips the cup at release on the mobile base; the fridge,
-# wipe and shelf models fail as docs/video.md says.  The drawer is the one kept here.
+# Of the five bound models, the drawer's and pick-place-can's run successfully in the kitchen
+# (``python benchmarks/bench_video.py --sim`` runs all five); the fridge, wipe and shelf models
+# fail as docs/video.md says.
 @pytest.mark.sim
-@pytest.mark.parametrize("clip", ["drawer"])
+@pytest.mark.parametrize("clip", ["drawer", "pick-place-can"])
 def test_bound_model_runs_in_the_kitchen(encoded, clip, tmp_path):
     _, model = encoded(clip)
     report = tmp_path / "report.json"

@@ -16,9 +16,10 @@ the robot does it with what its scene has — the kitchen's cup put on the shelf
   video) has positions in its own table frame, not the scene's.  It is moved so that the
   grasped thing's position at the grasp lands on the bound thing in the scene (an
   articulation's handle area; a free object's area), and — when there is a destination —
-  so that the hand's position at the release lands over the destination area, raised or
-  lowered by the difference of the two supports' heights (the object is put down in the
-  bound area as it was picked up from its own).  Between grasp and release the shift is
+  so that the hand's position at the release lands over the destination area, as high above
+  its support as the hand was above the object's own support at the grasp (the object is put
+  down in the bound area as it was picked up from its own; the person's supports need not be
+  the scene's).  Between grasp and release the shift is
   blended along the hand's path, so the demonstrated shape of the motion is kept.
 """
 
@@ -33,7 +34,8 @@ from lfo_bt.errors import BadInput
 from lfo_bt.model.demonstration import Demonstration, ObjectTrack, SkeletonFrame
 from lfo_bt.model.environment import EnvironmentModel
 
-__all__ = ["Binding", "parse_bindings", "noun_phrases", "bind_nouns", "place_in_scene", "rename_track", "PLACE_PREPOSITIONS"]
+__all__ = ["Binding", "parse_bindings", "noun_phrases", "bind_nouns", "place_in_scene", "rename_track", "level_transitions",
+           "PLACE_PREPOSITIONS", "LEAN_MAX_DEG"]
 
 _WORD = re.compile(r"[A-Za-z][A-Za-z'-]*")
 _DETERMINERS = frozenset("the a an this that these those its his her their my your our".split())
@@ -209,11 +211,16 @@ def place_in_scene(demo: Demonstration, env: EnvironmentModel, binding: Binding,
     d1 = d0
     if binding.destination is not None:
         dest, support1 = _anchor_of(env, binding.destination)
-        end_pt = H[release_frame] + d0
-        goal = np.array([dest[0], dest[1], end_pt[2] + (support1 - support0)])
+        # the hand holds the object as it took it: at the release it is as high above the
+        # destination's support as it was above the object's own at the grasp.  (Not the demo's
+        # release height: the person's supports are not the scene's — shelf: picked from the top
+        # board, put on the lower one, 25 cm down, where the kitchen's shelf is 12 cm up.)
+        grasp_pt = H[grasp_frame] + d0
+        goal = np.array([dest[0], dest[1], grasp_pt[2] + (support1 - support0)])
         d1 = goal - H[release_frame]
         notes.append(f"the hand at the release → over {binding.destination} ({goal[0]:+.2f}, {goal[1]:+.2f}, "
-                     f"{goal[2]:+.2f}) m, the supports' height difference {100 * (support1 - support0):+.0f} cm kept")
+                     f"{goal[2]:+.2f}) m, as high above it as above the {binding.target}'s support at the grasp "
+                     f"(the supports' height difference {100 * (support1 - support0):+.0f} cm)")
     # blend d0 → d1 along the hand's path between grasp and release
     s = np.zeros(len(t))
     g, r = grasp_frame, max(release_frame, grasp_frame + 1)
@@ -306,3 +313,39 @@ def rename_track(demo: Demonstration, old: str, new: str) -> Demonstration:
     out = demo.model_copy(update={"objects": objs})
     out._cache = dict(demo._cache)
     return out
+
+
+#: A lift-off or set-down axis leaning more than this from its support's normal is not taken
+#: from a video [deg]: the transitions are the hand's first or last ~5 cm, and one camera's
+#: depth (from the hand's apparent size) is good to a few centimetres, so such an axis is
+#: mostly depth noise (pick-place-can's set-down read 70° off vertical: a place pushing
+#: sideways into the shelf).
+LEAN_MAX_DEG = 30.0
+
+
+def level_transitions(document, env: EnvironmentModel, binding: Binding) -> list[str]:
+    """Lift-offs (PC-NC) and set-downs (NC-PC) of a free object whose measured axis leans
+    more than :data:`LEAN_MAX_DEG` from the normal of the scene's support they leave or
+    reach get that normal instead (the scene's areas are level: up, +z), with a note that
+    says so and keeps the measured axis.  Edits ``document`` in place; returns the notes.
+    Only for a demonstration whose geometry was placed by the binding (a video's)."""
+    if binding.target is None or any(a.name == binding.target for a in env.articulations):
+        return []
+    notes: list[str] = []
+    up = np.array([0.0, 0.0, 1.0])
+    for op in document.operations:
+        for i, task in enumerate(op.tasks):
+            if task.type not in ("PC-NC", "NC-PC"):
+                continue
+            normal = up if task.type == "PC-NC" else -up
+            axis = np.asarray(task.skill.axis, float)
+            lean = float(np.degrees(np.arccos(np.clip(axis @ normal / max(np.linalg.norm(axis), 1e-12), -1.0, 1.0))))
+            if lean <= LEAN_MAX_DEG:
+                continue
+            op.tasks[i] = task.model_copy(update={"skill": task.skill.model_copy(update={"axis": tuple(normal)})})
+            what = "lift-off" if task.type == "PC-NC" else "set-down"
+            notes.append(f"{task.type} at {task.t_start:.2f} s: the video's {what} axis ({axis[0]:+.2f}, {axis[1]:+.2f}, "
+                         f"{axis[2]:+.2f}) leans {lean:.0f}° from the support's normal, more than one camera's depth can "
+                         f"tell over a few cm (>{LEAN_MAX_DEG:.0f}°): the support's normal "
+                         f"({'up' if task.type == 'PC-NC' else 'down'}) is used")
+    return notes
