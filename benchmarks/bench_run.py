@@ -6,7 +6,7 @@ world state*, not from the exit status alone (:mod:`lfo_bt.eval.criteria`, read 
 model; a trial succeeds when the run succeeded *and* the criterion is met):
 
 * pick-carry-place-cup: the cup inside ``shelf-top``, tilt < 15°, no hand touching it;
-* open-fridge: door ≥ 60°;  close-fridge: door ≤ 2° at the end (opened and closed again);
+* open-fridge: door ≥ 60°, or 90 % of a smaller demonstrated sweep (RV-RV's rule);  close-fridge: door ≤ 2° at the end (opened and closed again);
 * open-drawer: ≥ 80 % of the travel;  close-drawer: ≤ 6 mm at the end;
 * wipe-table: normal force within ±50 % of the model's for ≥ 80 % of the stroke and the
   demonstrated path covered (the PC-PC behaviour's measurements in the report).
