@@ -39,6 +39,9 @@ def test_wilson_matches_published_values():
     assert lo == 0.0 and round(hi, 4) == 0.2775
     lo, hi = wilson(15, 15)
     assert hi == 1.0 and 0.79 < lo < 0.80  # 15/15 is not "100 ± 0 %"
+    # the interval holds the rate exactly (10/10 and 0/3 used to fall outside by 1e-16,
+    # and the success-rate plot's whiskers came out negative)
+    assert all(wilson(k, n)[0] <= k / n <= wilson(k, n)[1] for n in range(1, 61) for k in range(n + 1))
 
 
 def test_seeds_are_derived_deterministically_and_differ_per_trial():

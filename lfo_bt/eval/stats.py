@@ -28,7 +28,9 @@ def wilson(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
     den = 1.0 + z * z / n
     centre = (p + z * z / (2 * n)) / den
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    return max(0.0, centre - half), min(1.0, centre + half)
+    # the interval holds p exactly: rounded, 10/10 gave an upper bound of 1 − 1e-16 < p,
+    # and the plot's whisker length came out negative (matplotlib refuses: eval crashed)
+    return min(p, max(0.0, centre - half)), max(p, min(1.0, centre + half))
 
 
 def percentile(xs: Sequence[float], q: float) -> float:
