@@ -32,6 +32,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--backend", default="mujoco", help="backend plugin (default mujoco)")
     p.add_argument("--mount", choices=["fixed", "mobile"], default=None,
                    help="the robot's mount, for backends that have one (default: the backend's own, the fixed stand for mujoco)")
+    p.add_argument("--perception-noise", type=float, default=None, metavar="SIGMA",
+                   help="behaviours see objects and articulations through a seeded tracker error of SIGMA [m] (docs/perception-noise.md)")
     p.add_argument("--workers", type=int, default=None, metavar="K", help="Ray workers (default: the cores, or the cluster's CPUs)")
     p.add_argument("--address", default=None, metavar="ray://HOST:PORT", help="run on a Ray cluster instead of a local instance")
     p.add_argument("--timeout", type=float, default=300.0, metavar="S", help="wall-clock limit per trial [s] (default 300)")
@@ -41,6 +43,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--video-failures", action="store_true", help="render an MP4 of each failed trial (a re-run of its seeds)")
     p.add_argument("--display", choices=["auto", "live", "lines", "quiet"], default="auto", help="progress display (auto: bar on a TTY)")
     p.set_defaults(func=run)
+
+
+def _backend_options(args: argparse.Namespace) -> dict:
+    """The backend factory's options (the mount) and the perception-noise wrapper's σ."""
+    from lfo_bt.errors import BadInput
+    from lfo_bt.perception import MAX_SIGMA_M
+
+    opts: dict = {"mount": args.mount} if args.mount else {}
+    if args.perception_noise is not None:
+        if not (0.0 <= args.perception_noise <= MAX_SIGMA_M):
+            raise BadInput("--perception-noise", f"{args.perception_noise:g} m is outside 0..{MAX_SIGMA_M:g} m")
+        if args.perception_noise > 0:
+            opts["perception_noise"] = args.perception_noise
+    return opts
 
 
 def run(args: argparse.Namespace) -> int:
@@ -59,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")
     cfg = EvalConfig(
         models=list(args.models), operations=list(args.one_shot), demos=args.demos or 1, trials=args.trials, seed=args.seed,
-        scene=args.scene, backend=args.backend, backend_options={"mount": args.mount} if args.mount else {}, max_time_s=args.max_time, timeout_s=args.timeout, workers=args.workers,
+        scene=args.scene, backend=args.backend, backend_options=_backend_options(args), max_time_s=args.max_time, timeout_s=args.timeout, workers=args.workers,
         address=args.address, out=args.out, resume=args.resume, video_failures=args.video_failures,
     )
     live = {"auto": None, "live": True, "lines": False, "quiet": False}[args.display]

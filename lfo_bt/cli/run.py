@@ -19,6 +19,7 @@ from lfo_bt.errors import BadInput, TaskFailure
 from lfo_bt.fileio import check_output_path
 from lfo_bt.model.bounds import MAX_HAND_FORCE_N
 from lfo_bt.model.taskmodel import load_task_model
+from lfo_bt.perception import MAX_SIGMA_M, with_perception_noise
 from lfo_bt.plugins import get_registry
 
 
@@ -36,6 +37,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--report", metavar="FILE", help="write a JSON report (outcome, reason, nodes, final world state)")
     p.add_argument("--video", metavar="FILE", help="render the run offscreen to an MP4")
     p.add_argument("--force", type=float, metavar="N", help=f"override every task's force magnitude [N], 0..{MAX_HAND_FORCE_N:g} (what the hand exerts)")
+    p.add_argument("--perception-noise", type=float, default=None, metavar="SIGMA",
+                   help="see objects and door/drawer readings through a seeded, drifting tracker error of SIGMA [m] "
+                        "(SIGMA/0.1 m in rad for angles); see docs/perception-noise.md")
     p.add_argument("--viewer", action="store_true", help="watch in the MuJoCo viewer (needs a display), at real time")
     p.add_argument("--posture-weight", type=float, default=0.1, metavar="W",
                    help="weight of the demonstrated arm posture in the IK (0: ignore it; default 0.1)")
@@ -92,6 +96,8 @@ def run(args: argparse.Namespace) -> int:
         raise BadInput("--force", f"{args.force:g} N is outside 0..{MAX_HAND_FORCE_N:g} N, what the G1's hand can exert")
     if not (0.0 <= args.posture_weight <= 10.0):
         raise BadInput("--posture-weight", f"{args.posture_weight} is outside 0..10")
+    if args.perception_noise is not None and not (0.0 <= args.perception_noise <= MAX_SIGMA_M):
+        raise BadInput("--perception-noise", f"{args.perception_noise:g} m is outside 0..{MAX_SIGMA_M:g} m")
     if args.viewer and not os.environ.get("DISPLAY") and sys.platform.startswith("linux"):
         raise BadInput("--viewer", "no display (DISPLAY is not set); use --video FILE to render offscreen")
     for flag in ("report", "video"):
@@ -115,6 +121,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     args.mount = getattr(backend, "mount", opts.get("mount", "fixed"))
+    backend = with_perception_noise(backend, args.perception_noise, seed=args.seed)  # unchanged without the flag
     from lfo_bt.decoder import execute
     from lfo_bt.decoder.report import write_report
 
@@ -131,7 +138,7 @@ def run(args: argparse.Namespace) -> int:
             backend.close()
         if args.report:
             ex.report.update(task_model=args.file, scene=args.scene, mount=args.mount, seed=args.seed, randomize=args.randomize,
-                             force_override=args.force)
+                             force_override=args.force, perception_noise_m=args.perception_noise)
             if ex.result.outcome == "interrupted":
                 ex.report["interrupt"] = {"signal": stop.signal_name, "exit_code": stop.exit_code}
             write_report(ex.report, args.report)

@@ -26,6 +26,7 @@ from lfo_bt.model.display import describe
 from lfo_bt.model.environment import EnvironmentModel
 from lfo_bt.model.scene_bounds import point_problems
 from lfo_bt.model.taskmodel import TaskModelDocument
+from lfo_bt.perception import last_true_world, true_world
 
 __all__ = ["preflight", "world_report", "Execution", "execute"]
 
@@ -53,7 +54,7 @@ def preflight(doc: TaskModelDocument, env: EnvironmentModel, source: str = "task
 
 def world_report(backend: Any) -> dict[str, Any]:
     """The final world state in the report's shape (see :mod:`lfo_bt.decoder.report`)."""
-    w = backend.world()
+    w = true_world(backend)  # ground truth, not what a noisy perception saw (lfo_bt.perception)
     env = backend.environment
     return {
         "time": w.time,
@@ -128,7 +129,7 @@ def execute(
 
     def cycle(ctx: DecoderContext) -> None:  # the world is built every cycle anyway (joint limits)
         if travel is not None:
-            travel.update(ctx.world())
+            travel.update(last_true_world(backend, ctx.world()))
         if on_cycle is not None:
             on_cycle(ctx)
 
@@ -137,7 +138,7 @@ def execute(
     root.setup_with_descendants()
     monitor = TreeMonitor(root)
     live = {"auto": None, "live": True, "lines": False, "quiet": False}[display]
-    travel = ObjectTravel(context.world())
+    travel = ObjectTravel(last_true_world(backend, context.world()))
     with TreeDisplay(monitor, stream=stream, live=live, quiet=display == "quiet") as shown:
         result = run_tree(root, context, monitor, max_time=max_time, realtime=realtime, interrupt=interrupt)
     if display != "quiet":

@@ -24,6 +24,7 @@ from typing import Any
 
 from lfo_bt.eval.criteria import judge
 from lfo_bt.eval.specs import DemoSpec, TrialSpec
+from lfo_bt.perception import with_perception_noise
 
 __all__ = ["TrialRunner", "trial_record", "world_summary"]
 
@@ -105,7 +106,10 @@ class TrialRunner:
         differ in the last bits of the world state.)"""
         b = self.backends.get(scene)
         if b is None:
-            b = self.backends[scene] = self.factory(scene, seed=0, randomize=True, **self.backend_options)
+            opts = dict(self.backend_options)
+            sigma = opts.pop("perception_noise", None)  # not the factory's: a wrapper of any backend (lfo_bt.perception)
+            b = self.factory(scene, seed=0, randomize=True, **opts)
+            b = self.backends[scene] = with_perception_noise(b, sigma, seed=0)
         b.reset(seed, True)
         return b
 
