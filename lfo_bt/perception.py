@@ -162,6 +162,12 @@ class NoisyPerception:
     def wait(self, seconds: float) -> WorldState:
         return self._perceive(self.inner.wait(seconds))
 
+    @property
+    def perception_sigma_m(self) -> float:
+        """The σ [m] of this perception's readings, as a tracker reports its uncertainty (the
+        decoder's estimator, :mod:`lfo_bt.skills.estimation`, weighs readings by it)."""
+        return self.sigma_m
+
     def true_world(self) -> WorldState:
         """The exact state (what the report and the evaluator judge), no time passes."""
         return self.inner.world()

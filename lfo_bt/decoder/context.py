@@ -94,6 +94,9 @@ class DecoderContext:
         #: what was executed short of the demonstration, and why (``report.retargeted``)
         self.retargeted: list[dict[str, Any]] = []
         self._world: WorldState | None = None
+        #: the belief about objects and articulations when perception is noisy (None: the
+        #: world as the backend gives it; :mod:`lfo_bt.skills.estimation`)
+        self.estimator = _estimator(self, backend)
         self._lim = limits_arrays(CONTROLLED_JOINTS)
         self.max_limit_violation = 0.0  #: largest excursion of a measured joint past its limit [rad]
         self.worst_joint = ""
@@ -104,7 +107,8 @@ class DecoderContext:
     # --- the clock and the world ----------------------------------------------------------
     def world(self) -> WorldState:
         if self._world is None:
-            self._world = self.backend.world()
+            w = self.backend.world()
+            self._world = w if self.estimator is None else self.estimator(w)
         return self._world
 
     def time(self) -> float:
@@ -397,3 +401,12 @@ class DecoderContext:
 
     def failure_reason(self) -> str:
         return f"{self.failures[0][0]}: {self.failures[0][1]}" if self.failures else ""
+
+
+def _estimator(ctx: DecoderContext, backend: Any) -> Any:
+    """A :class:`lfo_bt.skills.estimation.WorldEstimator` when the backend's perception reports
+    an error (``perception_sigma_m`` > 0, :mod:`lfo_bt.perception`), else None."""
+    from lfo_bt.skills.estimation import WorldEstimator, perception_sigma  # lazy: skills imports this module
+
+    sigma = perception_sigma(backend)
+    return WorldEstimator(ctx, sigma) if sigma > 0 else None
