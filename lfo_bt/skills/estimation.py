@@ -165,7 +165,8 @@ class _Grip:
     side: str
     closure: float
     T_palm_obj: np.ndarray | None = None  # a free object's pose in the palm frame
-    closed_point: np.ndarray | None = None  # a handle's: the tool point carried back to the closed stop
+    closed_point: np.ndarray | None = None  # a handle's: its grasp point with the joint closed
+    opened: bool = False  # the hand has started to let go
 
 
 class WorldEstimator:
@@ -189,18 +190,28 @@ class WorldEstimator:
 
     # --- grips ----------------------------------------------------------------------------
     def _gripping(self, w: WorldState, name: str) -> str | None:
-        """The side that grips ``name`` now, or None (the grip ends as the hand opens)."""
+        """The side that grips ``name`` now, or None.  A grip ends for good once the hand
+        starts opening (what it held stays where it was felt last, however the open hand then
+        moves), and is forgotten when no hand holds ``name`` any more."""
         ctx = self.ctx
+        grip = self._grips.get(name)
+        body = ctx.body_of(name)
         for side, held in ctx.held.items():
             if held != name or side not in w.hands or side not in w.palms:
                 continue
             hand = w.hands[side]
-            if ctx.body_of(name) not in hand.bodies:
-                continue  # not touching: nothing is felt
-            grip = self._grips.get(name)
-            if grip is not None and grip.side == side and hand.closure < grip.closure - OPENING:
-                return None  # opening: what it held stays where it was felt last
-            return side
+            if grip is not None and grip.side == side:
+                if grip.opened or hand.closure < grip.closure - OPENING:
+                    grip.opened = True
+                    return None
+                # held, not opening: it moves with the hand even through a flicker of contact
+                # (a hand that really lost it fails the holding guard)
+                grip.closure = max(grip.closure, hand.closure)
+                return side
+            if body in hand.bodies:
+                return side  # a new grip (the caller starts it)
+        if grip is not None and name not in ctx.held.values():
+            del self._grips[name]
         return None
 
     def _tool_point(self, w: WorldState, side: str, name: str) -> np.ndarray:
@@ -240,13 +251,11 @@ class WorldEstimator:
                 T_wo[:3, :3] = ObjectPose(p_before, q_before).rotation
                 T_wo[:3, 3] = self._tool_point(w, side, name)
                 grip = self._grips[name] = _Grip(side, closure, np.linalg.inv(T_palm) @ T_wo)
-            grip.closure = max(grip.closure, closure)
             T = T_palm @ grip.T_palm_obj
             pose = ObjectPose(T[:3, 3].copy(), _quat_from_matrix(T[:3, :3]), seen.linear_velocity)
             self._felt_obj[name] = (pose.position, pose.quaternion)
             self._obj_mean.pop(name, None)
             return pose
-        self._grips.pop(name, None)
         p, q = np.asarray(seen.position, float), np.asarray(seen.quaternion, float)
         moving = float(np.linalg.norm(seen.linear_velocity)) > MOVING_M_S
         felt = self._felt_obj.get(name)
@@ -285,12 +294,10 @@ class WorldEstimator:
             if grip is None or grip.side != side or grip.closed_point is None:
                 # the grip closes: from now on the part is where the hand holds its bar
                 grip = self._grips[name] = _Grip(side, closure, closed_point=closed_handle_point(ctx, art))
-            grip.closure = max(grip.closure, closure)
             value = float(np.clip(felt_articulation_value(art, grip.closed_point, tool), lo, hi))
             self._felt_art[name] = value
             self._art_mean.pop(name, None)
             return replace(seen, value=value)
-        self._grips.pop(name, None)
         gate = self.gate_rad if seen.kind == "revolute" else self.gate_m
         moving = abs(seen.velocity) > (MOVING_RAD_S if seen.kind == "revolute" else MOVING_M_S)
         v = float(np.clip(seen.value, lo, hi))
