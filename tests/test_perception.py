@@ -113,8 +113,10 @@ def test_felt_articulation_value_inverts_the_joint_geometry():
     assert felt_articulation_value(drawer, closed, closed + np.array([-0.13, 0.01, 0.02])) == pytest.approx(0.13)
 
 
-@pytest.mark.parametrize("example", ["pick-carry-place-cup", "open-drawer"])
+@pytest.mark.parametrize("example", ["open-fridge", "close-drawer"])
 def test_the_examples_run_on_the_fake_backend_with_noise(tmp_path, example):
+    """The door's reading is 0.1 rad off (the handle 3.5 cm), the drawer's 1 cm: the goal
+    checks servo on the value the hand feels (read raw, the fridge runs fail on the fake)."""
     report = tmp_path / "r.json"
     rc = main(["run", str(EXAMPLES / f"{example}.json"), "--backend", "fake", "--seed", "4", "--perception-noise", "0.01",
                "--display", "quiet", "--report", str(report)])

@@ -32,7 +32,9 @@ class DetachBehaviour(TaskBehaviour):
         T = ctx.tool_pose(side, point)
         T[:3, 3] += np.asarray(self.task.skill.axis) * DETACH_DISTANCE
         self.progress(f"lift {obj} off")
-        ctx.move(side, [T], point, f"lift {obj} off", speed=0.5, orientation="upright")
+        # 5 mm: a lift needs no finer aim, and a grasp a little off (noisy perception) ends
+        # near where the IK's 2 mm default fails
+        ctx.move(side, [T], point, f"lift {obj} off", speed=0.5, orientation="upright", tolerance=0.005)
 
 
 def behaviour(task: Task, context: DecoderContext) -> DetachBehaviour:
