@@ -97,6 +97,7 @@ def test_failure_reasons_group_by_node_and_reason_without_numbers():
         (["eval", DRAWER, "--backend", "gazebo"], "gazebo"),
         (["eval", "no-such-model.json"], "no-such-model.json"),
         (["eval", DRAWER, "--trials", "x"], "invalid int"),
+        (["eval", DRAWER, "--perception-noise", "0.5"], "--perception-noise"),
     ],
 )
 def test_bad_arguments_exit_2_and_write_nothing(tmp_path, capsys, argv, needle):

@@ -4,8 +4,7 @@ internals (``lfo_bt.decoder.*``, ``lfo_bt.motion.*``, ``lfo_bt.encoder.*``).
 * **Writing a task**: :class:`TaskSpec`, :class:`TaskPlugin`, :class:`TaskBehaviour`,
   :class:`Check`, :class:`TaskFailure`, :data:`TRANSITION_TRAVEL_M`.
 * **Grasping** (:mod:`lfo_bt.skills.grasping`): grasp geometry, reach-and-close, open-and-retreat.
-* **Contact moves** (:mod:`lfo_bt.skills.contact`): move a held object until a surface is felt;
-  move the hand until it touches an object.
+* **Contact moves** (:mod:`lfo_bt.skills.contact`): move a held object until a surface is felt.
 * **Estimation** (:mod:`lfo_bt.skills.estimation`): the decoder's belief under noisy perception
   (felt while held, remembered after, averaged when seen; docs/perception-noise.md).
 * **Articulations** (:mod:`lfo_bt.skills.articulation`): drive a held handle along an arc or a
@@ -32,7 +31,7 @@ from lfo_bt.motion.ik import PALM_NORMAL
 from lfo_bt.motion.primitives import arc_poses, line_poses, rotation_about, waypoint_poses
 from lfo_bt.motion.retarget import Retargeted
 from lfo_bt.skills.articulation import ArticulationAim, closed_on_stop, articulation_feedback, drive_handle, held_articulation, slide_handle, turn_handle
-from lfo_bt.skills.contact import CONTACT_FORCE_N, TOUCH_FORCE_N, SurfaceContact, move_until_contact, move_until_touch, surface_force
+from lfo_bt.skills.contact import CONTACT_FORCE_N, SurfaceContact, move_until_contact, surface_force
 from lfo_bt.skills.estimation import WorldEstimator, felt_articulation_value, perception_sigma
 from lfo_bt.skills.force import ForceTrace, regulated_slide
 from lfo_bt.skills.grasping import HAND_TURN, Displacement, GraspPlan, where_is, grasp_plan, grasp_point, handle_point, open_and_retreat, reach_and_grasp
@@ -67,8 +66,6 @@ __all__ = [
     # contact moves
     "SurfaceContact",
     "move_until_contact",
-    "move_until_touch",
-    "TOUCH_FORCE_N",
     # estimation under noisy perception (lfo_bt.skills.estimation)
     "WorldEstimator",
     "felt_articulation_value",

@@ -14,16 +14,15 @@ import numpy as np
 
 from lfo_bt.backend import WorldState
 from lfo_bt.errors import TaskFailure
-from lfo_bt.motion.primitives import PrimitiveResult, line_poses
+from lfo_bt.motion.primitives import line_poses
 from lfo_bt.skills.grasping import grasp_point
 
 if TYPE_CHECKING:
     from lfo_bt.decoder.context import DecoderContext
 
-__all__ = ["SurfaceContact", "move_until_contact", "move_until_touch", "surface_force", "CONTACT_FORCE_N", "TOUCH_FORCE_N"]
+__all__ = ["SurfaceContact", "move_until_contact", "surface_force", "CONTACT_FORCE_N"]
 
 CONTACT_FORCE_N = 1.0  #: [N] a surface is met when the object presses on it this hard
-TOUCH_FORCE_N = 1.0  #: [N] the open hand has met an object when it presses on it this hard
 CONTACT_SPEED = 0.25  #: share of the planner's limits while seeking contact
 CONTACT_STEP_M = 0.005  #: [m] spacing of the straight path's samples
 
@@ -78,32 +77,3 @@ def move_until_contact(ctx: DecoderContext, side: str, obj: str, axis: Sequence[
     found = SurfaceContact(obj, touched["force"], moved, bodies, ctx.time())
     ctx.notes.setdefault("contacts", []).append({"what": what, "object": obj, "force_N": found.force_N, "on": list(bodies), "moved_m": moved, "t": found.t})
     return found
-
-
-def move_until_touch(ctx: DecoderContext, side: str, body: str, poses: Sequence[np.ndarray], p_palm_tool: Sequence[float], what: str,
-                     min_force: float = TOUCH_FORCE_N, **move_kw) -> PrimitiveResult:
-    """Move the hand's tool point through ``poses`` (``DecoderContext.move``), stopping where the
-    palm first presses on ``body`` with ``min_force`` [N] (the whole hand, on a backend that
-    does not split its forces by part; open fingers brushing it on the way in do not count).  Why: an object
-    seen with an error is met earlier or later than planned; where the hand touches it is
-    where it is — going on would push it away.  Returns the move's result; a stop on the touch
-    is a success, with ``detail["touched_N"]`` (and ``ctx.notes["touched"]``)."""
-    touched: dict[str, float] = {}
-
-    def guard(w: WorldState) -> str | None:
-        h = w.hands[side]
-        split = h.thumb_force_by_body or h.finger_force_by_body or h.palm_force_by_body
-        # the palm meeting it: it is in the hand (open fingers brush it on the way in)
-        f = float((h.palm_force_by_body if split or not h.bodies else h.force_by_body).get(body, 0.0))
-        if f >= min_force:
-            touched["force"] = f
-            return f"touched {body} ({f:.1f} N)"
-        return None
-
-    try:
-        return ctx.move(side, poses, p_palm_tool, what, guard=guard, **move_kw)
-    except TaskFailure:
-        if "force" not in touched:
-            raise
-    ctx.notes.setdefault("touched", []).append({"what": what, "body": body, "force_N": round(touched["force"], 3), "t": ctx.time()})
-    return PrimitiveResult(True, f"{what}: stopped on touching {body}", ctx.world(), 0.0, {"touched_N": touched["force"]})
