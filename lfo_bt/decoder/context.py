@@ -106,7 +106,7 @@ class DecoderContext:
 
     # --- the clock and the world ----------------------------------------------------------
     def world(self) -> WorldState:
-        if self._world is None:
+        if self._world is None or (self.estimator is not None and self.estimator.stale()):
             w = self.backend.world()
             self._world = w if self.estimator is None else self.estimator(w)
         return self._world

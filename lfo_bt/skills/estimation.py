@@ -187,6 +187,15 @@ class WorldEstimator:
         self._felt_obj: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # last felt (position, quaternion)
         self._felt_art: dict[str, float] = {}  # last felt joint value
         self._last: WorldState | None = None
+        self._held: tuple = ()
+
+    def stale(self) -> bool:
+        """Whether a hand took or let go of something since the last belief (believe again,
+        even within the same instant: what it grips is felt from now on)."""
+        return self._held_now() != self._held
+
+    def _held_now(self) -> tuple:
+        return tuple(sorted((k, v) for k, v in self.ctx.held.items() if v is not None))
 
     # --- grips ----------------------------------------------------------------------------
     def _gripping(self, w: WorldState, name: str) -> str | None:
@@ -225,12 +234,12 @@ class WorldEstimator:
 
     # --- the belief -----------------------------------------------------------------------
     def __call__(self, w: WorldState) -> WorldState:
-        new_sample = self._t is None or w.time > self._t
-        if not new_sample and self._last is not None and self._last.time == w.time:
+        held = self._held_now()
+        if self._last is not None and self._last.time == w.time and held == self._held:
             # the same instant read again (a command reset the context's cache): only the
             # joint targets and hand closures may differ, the belief about things does not
             return replace(w, objects=self._last.objects, articulations=self._last.articulations)
-        self._t = w.time
+        self._t, self._held = w.time, held  # (a grasp taken or let go this instant: believe again)
         objects = {n: self._object(w, n, p) for n, p in w.objects.items()}
         arts = {n: self._articulation(w, n, a) for n, a in w.articulations.items()}
         out = replace(w, objects=objects, articulations=arts)

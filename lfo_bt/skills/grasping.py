@@ -165,6 +165,21 @@ FLAT_SIDE_GAP_M = 0.015
 FLAT_YAW_RAD = (0.0, 0.2)  #: [rad] range of a flat object's grasp yaw (left hand, the right's is mirrored: fingers a little outward, the forearm away from the shelf); the gap covers the rest of the object's own yaw
 
 
+#: Under uncertain perception a tall object is grasped this many perception σ lower than it is
+#: believed to stand (never below :data:`FINGER_CLEARANCE_M`): measured on the cup at σ = 1 cm,
+#: a grasp more than ~1 cm above its centre let it turn out of the thumb on the way (the
+#: holding guard's "thumb 0 N"), one below held.
+SEEN_LOWER_SIGMAS = 2.0
+
+
+def _seen_grasp_height(ctx: DecoderContext, z: float) -> float:
+    """The grasp height for a tall object believed at height ``z`` [m]: ``z`` itself with exact
+    perception, :data:`SEEN_LOWER_SIGMAS` σ lower when the decoder estimates the world
+    (:mod:`lfo_bt.skills.estimation`)."""
+    estimator = getattr(ctx, "estimator", None)
+    return z if estimator is None else z - SEEN_LOWER_SIGMAS * float(estimator.sigma_m)
+
+
 def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None = None) -> GraspPlan:
     """Grasp pose for ``obj`` as it is now, the hand yawed toward it from the shoulder (a
     natural reach that keeps the wrist off its limits).  A flat object is taken from above,
@@ -180,7 +195,7 @@ def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None
         p = np.asarray(w.objects[obj].position, float)
         if surface_z is not None:
             flat = p[2] - surface_z < FLAT_M
-            p[2] = surface_z + FLAT_PALM_HEIGHT_M if flat else max(p[2], surface_z + FINGER_CLEARANCE_M)
+            p[2] = surface_z + FLAT_PALM_HEIGHT_M if flat else max(_seen_grasp_height(ctx, p[2]), surface_z + FINGER_CLEARANCE_M)
     else:
         raise TaskFailure(f"{obj} is not in the scene")
     if ctx.is_articulation(obj):
