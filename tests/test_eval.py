@@ -260,3 +260,14 @@ def test_resume_after_a_kill_does_not_repeat_trials(tmp_path):
     kept = {x["id"]: x for x in final}
     assert all(kept[x["id"]] == x for x in first)  # finished trials were kept, not re-run
     assert json.loads((out / "summary.json").read_text())["trials"]["finished"] == 4
+
+
+def test_the_success_plot_draws_a_group_that_never_failed():
+    """10/10: Wilson's upper bound is 0.9999999999999999, a whisker of −1e-14 % (matplotlib
+    refused it, and a benchmark of an all-success example died before its table)."""
+    from lfo_bt.eval.plots import success_rate_png
+    from lfo_bt.eval.stats import wilson
+
+    lo, hi = wilson(10, 10)
+    png = success_rate_png([{"group": "cup", "rate": 1.0, "ci_low": lo, "ci_high": hi, "successes": 10, "trials": 10}])
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"

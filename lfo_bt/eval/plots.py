@@ -38,8 +38,9 @@ def success_rate_png(rows: list[dict[str, Any]], title: str = "") -> bytes:
     ax = fig.add_subplot()
     names = [r["group"] for r in rows][::-1]
     rate = [100 * r["rate"] for r in rows][::-1]
-    lo = [100 * (r["rate"] - r["ci_low"]) for r in rows][::-1]
-    hi = [100 * (r["ci_high"] - r["rate"]) for r in rows][::-1]
+    # clipped at 0: at a rate of 0 or 1 the Wilson bound can land a rounding error past it
+    lo = [max(0.0, 100 * (r["rate"] - r["ci_low"])) for r in rows][::-1]
+    hi = [max(0.0, 100 * (r["ci_high"] - r["rate"])) for r in rows][::-1]
     y = range(len(rows))
     ax.barh(list(y), rate, color=_OK, alpha=0.85, height=0.6)
     ax.errorbar(rate, list(y), xerr=[lo, hi], fmt="none", ecolor="black", capsize=4, lw=1.2)
