@@ -38,6 +38,7 @@ def success_rate_png(rows: list[dict[str, Any]], title: str = "") -> bytes:
     ax = fig.add_subplot()
     names = [r["group"] for r in rows][::-1]
     rate = [100 * r["rate"] for r in rows][::-1]
+    # clipped at 0: at a rate of 0 or 1 the Wilson bound can land a rounding error past it
     lo = [max(0.0, 100 * (r["rate"] - r["ci_low"])) for r in rows][::-1]
     hi = [max(0.0, 100 * (r["ci_high"] - r["rate"])) for r in rows][::-1]
     y = range(len(rows))

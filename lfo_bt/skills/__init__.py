@@ -5,6 +5,8 @@ internals (``lfo_bt.decoder.*``, ``lfo_bt.motion.*``, ``lfo_bt.encoder.*``).
   :class:`Check`, :class:`TaskFailure`, :data:`TRANSITION_TRAVEL_M`.
 * **Grasping** (:mod:`lfo_bt.skills.grasping`): grasp geometry, reach-and-close, open-and-retreat.
 * **Contact moves** (:mod:`lfo_bt.skills.contact`): move a held object until a surface is felt.
+* **Estimation** (:mod:`lfo_bt.skills.estimation`): the decoder's belief under noisy perception
+  (felt while held, remembered after, averaged when seen; docs/perception-noise.md).
 * **Articulations** (:mod:`lfo_bt.skills.articulation`): drive a held handle along an arc or a
   rail until the joint reads its target, guarded against a part that does not follow.
 * **Force** (:mod:`lfo_bt.skills.force`): slide or press under an admittance-regulated force;
@@ -31,6 +33,7 @@ from lfo_bt.motion.primitives import arc_poses, line_poses, rotation_about, wayp
 from lfo_bt.motion.retarget import Retargeted
 from lfo_bt.skills.articulation import ArticulationAim, closed_on_stop, articulation_feedback, drive_handle, force_limit, held_articulation, record_limit, slide_handle, turn_handle
 from lfo_bt.skills.contact import CONTACT_FORCE_N, SurfaceContact, move_until_contact, surface_force
+from lfo_bt.skills.estimation import WorldEstimator, felt_articulation_value, perception_sigma
 from lfo_bt.skills.force import (
     FORCE_MARGIN,
     ForceLimit,
@@ -79,6 +82,10 @@ __all__ = [
     # contact moves
     "SurfaceContact",
     "move_until_contact",
+    # estimation under noisy perception (lfo_bt.skills.estimation)
+    "WorldEstimator",
+    "felt_articulation_value",
+    "perception_sigma",
     "surface_force",
     "CONTACT_FORCE_N",
     # retargeting (report.retargeted)

@@ -56,7 +56,9 @@ class DetachBehaviour(TaskBehaviour):
 
         self.progress(f"lift {obj} off")
         try:
-            ctx.move(side, [T], point, f"lift {obj} off", guard=pull, speed=0.5, orientation="upright")
+            # 5 mm: a lift needs no finer aim, and a grasp a little off (noisy perception) ends
+            # near where the IK's 2 mm default fails
+            ctx.move(side, [T], point, f"lift {obj} off", guard=pull, speed=0.5, orientation="upright", tolerance=0.005)
         finally:
             record_force(ctx, self.task, ForceRecord(MEANING, float(self.task.skill.force), limit.model_N, limit.measured_N,
                                                      limit.limit_N, limit.peak_N <= limit.limit_N))
