@@ -36,13 +36,10 @@ def encode_clip(clip: str, rate: float, out: Path) -> dict:
     from lfo_bt.cli import build_parser
     from lfo_bt.cli.encode import encode
 
+    from plugins.video.annotations import annotated_times_s, encode_argv
+
     a = ANN[clip]
-    argv = ["encode", str(VIDEO / a["file"]), "-o", str(out), "--scene", "kitchen", "--instruction", a["instruction"]]
-    for b in a["bind"]:
-        argv += ["--bind", b]
-    if a["camera"]:
-        argv += ["--camera", str(VIDEO / a["camera"])]
-    argv += ["--rate", str(rate)]
+    argv = encode_argv(a, VIDEO, out) + ["--rate", str(rate)]
     args = build_parser().parse_args(argv)
     w0, c0 = time.perf_counter(), time.process_time()
     res = encode(args)
@@ -53,8 +50,7 @@ def encode_clip(clip: str, rate: float, out: Path) -> dict:
     ev = res.encoding.events
     t = ev.hand.t
     fps = 30.0
-    g_true = (a["contact"] + a["lift_off"]) / 2 / fps
-    r_true = a["let_go"] / fps if a.get("release_inferred") else (a["set_down"] + a["let_go"]) / 2 / fps
+    g_true, r_true = annotated_times_s(a, fps)
     seq = [tk.type for tk in res.encoding.document.operations[0].tasks]
     return {
         "clip": clip, "frames": an.per.n, "person": int(an.per.pose_found().sum()),

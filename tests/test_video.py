@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, SHARED_DATA
+from plugins.video.annotations import annotated_times_s, encode_argv
 
 pytest.importorskip("mediapipe")
 cv2 = pytest.importorskip("cv2")
@@ -30,20 +31,11 @@ pytestmark = pytest.mark.skipif(not VIDEO.exists(), reason="shared/data/video is
 
 
 def _args(clip: str, out: Path, *extra: str) -> list[str]:
-    a = ANNOTATIONS[clip]
-    argv = ["encode", str(VIDEO / a["file"]), "-o", str(out), "--scene", "kitchen", "--instruction", a["instruction"]]
-    for b in a["bind"]:
-        argv += ["--bind", b]
-    if a["camera"]:
-        argv += ["--camera", str(VIDEO / a["camera"])]
-    return argv + list(extra)
+    return encode_argv(ANNOTATIONS[clip], VIDEO, out) + list(extra)
 
 
 def truth_s(clip: str) -> tuple[float, float]:
-    a = ANNOTATIONS[clip]
-    g = (a["contact"] + a["lift_off"]) / 2 / FPS
-    r = a["let_go"] / FPS if a.get("release_inferred") else (a["set_down"] + a["let_go"]) / 2 / FPS
-    return g, r
+    return annotated_times_s(ANNOTATIONS[clip], FPS)
 
 
 @pytest.fixture(scope="module")

@@ -43,6 +43,7 @@ import numpy as np
 from lfo_bt.backend import ArticulationState, ObjectPose, WorldState
 from lfo_bt.model.environment import Articulation
 from lfo_bt.motion.ik import GRASP_POINT_BAR, PALM_NORMAL
+from lfo_bt.motion.ik_targets import rotation_angle
 
 if TYPE_CHECKING:
     from lfo_bt.decoder.context import DecoderContext
@@ -132,10 +133,6 @@ def _upright(q: np.ndarray) -> np.ndarray:
     R = ObjectPose(np.zeros(3), q).rotation
     yaw = math.atan2(R[1, 0], R[0, 0]) if abs(R[2, 0]) < 0.99 else math.atan2(-R[0, 1], R[1, 1])
     return np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
-
-
-def _rotation_angle(R: np.ndarray) -> float:
-    return math.acos(max(-1.0, min(1.0, (float(np.trace(R)) - 1.0) / 2.0)))
 
 
 @dataclass
@@ -270,7 +267,7 @@ class WorldEstimator:
         felt = self._felt_obj.get(name)
         if felt is not None:
             R_off = ObjectPose(felt[0], felt[1]).rotation.T @ seen.rotation
-            if moving or float(np.linalg.norm(p - felt[0])) > self.gate_m or _rotation_angle(R_off) > self.gate_rad:
+            if moving or float(np.linalg.norm(p - felt[0])) > self.gate_m or rotation_angle(R_off) > self.gate_rad:
                 del self._felt_obj[name]  # it moved: see it again
             else:
                 return ObjectPose(felt[0], felt[1], seen.linear_velocity)
