@@ -108,17 +108,6 @@ def felt_articulation_value(art: Articulation, closed_point: np.ndarray, tool_po
     return float(math.atan2(float(np.cross(r0, r1) @ a), float(r0 @ r1)))
 
 
-def closed_handle_point(ctx: DecoderContext, art: Articulation) -> np.ndarray:
-    """Where the handle's bar is grasped with the joint on its closed stop [m, world] (the
-    point :func:`lfo_bt.skills.grasping.handle_point` carries along the joint)."""
-    from lfo_bt.skills.grasping import HANDLE_HEIGHT_M
-
-    area = ctx.environment.area(art.handle_area)
-    c = np.asarray(area.center, float)
-    c[2] = area.center[2] - area.size[2] / 2 + min(HANDLE_HEIGHT_M[0], HANDLE_HEIGHT_M[1] * area.size[2])
-    return c
-
-
 def _quat_from_matrix(R: np.ndarray) -> np.ndarray:
     w = math.sqrt(max(0.0, 1.0 + R[0, 0] + R[1, 1] + R[2, 2])) / 2
     x = math.copysign(math.sqrt(max(0.0, 1.0 + R[0, 0] - R[1, 1] - R[2, 2])) / 2, R[2, 1] - R[1, 2])
@@ -289,6 +278,8 @@ class WorldEstimator:
         return np.asarray(seen.position, float), np.asarray(seen.quaternion, float)
 
     def _articulation(self, w: WorldState, name: str, seen: ArticulationState) -> ArticulationState:
+        from lfo_bt.skills import grasping  # (grasping imports the decoder context, which builds this)
+
         ctx = self.ctx
         art = ctx.environment.articulation(name)
         lo, hi = seen.range
@@ -299,7 +290,7 @@ class WorldEstimator:
             tool = self._tool_point(w, side, name)
             if grip is None or grip.side != side or grip.closed_point is None:
                 # the grip closes: from now on the part is where the hand holds its bar
-                grip = self._grips[name] = _Grip(side, closure, closed_point=closed_handle_point(ctx, art))
+                grip = self._grips[name] = _Grip(side, closure, closed_point=grasping.closed_handle_point(ctx, art))
             value = float(np.clip(felt_articulation_value(art, grip.closed_point, tool), lo, hi))
             self._felt_art[name] = value
             self._art_mean.pop(name, None)

@@ -27,6 +27,7 @@ from lfo_bt.motion.primitives import PrimitiveResult, line_poses, rotation_about
 
 if TYPE_CHECKING:
     from lfo_bt.decoder.context import DecoderContext
+    from lfo_bt.model.environment import Articulation
     from lfo_bt.model.taskmodel import Task
 
 __all__ = [
@@ -143,14 +144,21 @@ def _shoulder_xy(ctx: DecoderContext, side: str) -> np.ndarray:
     return kin.T_world_frame(SEGMENT_POINT_FRAMES[side][0])[:3, 3][:2]
 
 
+def closed_handle_point(ctx: DecoderContext, art: Articulation) -> np.ndarray:
+    """Where the handle's bar is grasped with the joint on its closed stop [m, world]: in its
+    area (where the bar is when closed), :data:`HANDLE_HEIGHT_M` up the bar."""
+    area = ctx.environment.area(art.handle_area)
+    c = np.asarray(area.center, float)
+    c[2] = area.center[2] - area.size[2] / 2 + min(HANDLE_HEIGHT_M[0], HANDLE_HEIGHT_M[1] * area.size[2])
+    return c
+
+
 def handle_point(ctx: DecoderContext, articulation: str) -> np.ndarray:
     """Where on its bar a handle is grasped, now: its area is where the bar is when closed,
     and an open door or drawer has carried it along the joint."""
     art = ctx.environment.articulation(articulation)
-    area = ctx.environment.area(art.handle_area)
     value = ctx.world().articulations[art.name].value
-    c = np.asarray(area.center, float)
-    c[2] = area.center[2] - area.size[2] / 2 + min(HANDLE_HEIGHT_M[0], HANDLE_HEIGHT_M[1] * area.size[2])
+    c = closed_handle_point(ctx, art)
     a = np.asarray(art.axis, float)
     if art.kind == "prismatic":
         return c + a * value
