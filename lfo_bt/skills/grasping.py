@@ -281,6 +281,111 @@ def _flat_close_in(ctx: DecoderContext, side: str, obj: str, T_side: np.ndarray,
     return max(r1.detail.get("tracking_error", 0.0), r2.detail.get("tracking_error", 0.0))
 
 
+#: --- a flat object under uncertain perception: found by touch (issue 15) -------------------
+#: Under perception noise (``ctx.estimator``) the side gap of the descent beside a flat object
+#: grows by this many σ (not more: beyond the sponge's side the shelf leaves 3 cm for the hand)
+SEEN_SIDE_GAP_SIGMAS = 0.5
+#: ... and the sideways leg goes on up to this many σ past the believed grasp pose, stopping
+#: where the hand first feels the object (its side is where the palm meets it).
+SEEN_TOUCH_BEYOND_SIGMAS = 3.0
+TOUCH_N = 0.1  #: [N] contact force of the hand on the object that counts as touching it
+TOUCH_SPEED = 0.15  #: share of the planner's limits while feeling for the object sideways
+#: [m] felt on the way down (the object is under the hand): up again and this much farther
+#: off its side, or back along the fingers when the thumb felt it (the object is farther back)
+SEEN_RETRY_SHIFT_M = 0.015
+SEEN_DESCENTS = 3  #: at most this many descents beside a flat object
+SEEN_LIFT_M = 0.07  #: [m] up off a flat object felt on the way down: the palm's lower edge clears its top
+
+def _touching(ctx: DecoderContext, side: str, body: str, parts: str = "any") -> Callable:
+    """A guard that stops a motion once the ``side`` hand touches ``body`` with at least
+    :data:`TOUCH_N` (contacts are felt exactly, whatever the perception's error); what touched
+    goes into ``felt["part"]``."""
+    felt: dict = {}
+
+    def guard(w) -> str | None:
+        h = w.hands[side]
+        by = {"palm": h.palm_force_by_body.get(body, 0.0), "thumb": h.thumb_force_by_body.get(body, 0.0),
+              "finger": h.finger_force_by_body.get(body, 0.0)}
+        if not any(by.values()) and body in h.bodies:  # a backend that cannot tell the parts apart
+            by["palm"] = h.force_by_body.get(body, 0.0)
+        part = max(by, key=by.get)
+        if by[part] >= TOUCH_N and (parts == "any" or part in parts):
+            felt.update(part=part, force_N=by[part], t=w.time)
+            return f"touched {body} with the {part} ({by[part]:.2f} N)"
+        return None
+
+    guard.felt = felt  # type: ignore[attr-defined]
+    return guard
+
+
+def _flat_touch_in(ctx: DecoderContext, side: str, obj: str, plan: GraspPlan, progress: Progress) -> tuple[GraspPlan, float]:
+    """A flat object's grasp from above when its pose is only seen (perception noise): the
+    last legs of :func:`_flat_close_in`, re-estimated by touch.  Returns the plan whose goal is
+    where the palm felt the object, and the larger joint tracking error of the legs [rad].
+
+    Why: at σ = 1 cm the sponge's side is believed ~7 mm off (the averaged reading's bias), and
+    the palm, planned 3 mm off its side, landed on its top (knocking it over) or closed in air.
+    Here the hand comes down :data:`SEEN_SIDE_GAP_SIGMAS` σ farther off; a touch on the way
+    down (the object is under the hand) sends it up and farther off; at the bottom it moves
+    sideways toward the object until the hand feels it — the palm meets the object's side —
+    and the grasp closes from there.  Along the fingers the thumb's advance while closing
+    (:func:`_close_advancing`) takes up the rest."""
+    sigma = float(ctx.estimator.sigma_m)
+    p = plan.p_palm_tool
+    R = plan.T_goal[:3, :3]
+    normal = R @ np.asarray(PALM_NORMAL[side], float)  # toward the object
+    along = R[:, 0]
+    gap = FLAT_SIDE_GAP_M + SEEN_SIDE_GAP_SIGMAS * sigma
+    shift = np.zeros(3)  # away from where the object was felt on the way down
+    err = 0.0
+    for attempt in range(SEEN_DESCENTS):
+        T_side = plan.T_goal.copy()
+        T_side[:3, 3] += shift - gap * normal
+        guard = _touching(ctx, side, plan.body)
+        try:
+            r = ctx.move(side, [T_side], p, f"down beside {obj}", guard=guard, speed=0.5, settle=0.2, step=0.007)
+            err = max(err, r.detail.get("tracking_error", 0.0))
+            break
+        except TaskFailure:
+            if not guard.felt:  # type: ignore[attr-defined]
+                raise
+        part = guard.felt["part"]  # type: ignore[attr-defined]
+        ctx.notes.setdefault("touch", []).append({"what": f"down beside {obj}", "part": part, "t": round(ctx.time(), 3)})
+        progress(f"felt {obj} under the {part}: again, farther off")
+        # the thumb stands behind the object's rear end: felt by it, the object is farther back;
+        # felt by the palm or a finger, it is nearer the palm than believed
+        shift = shift - SEEN_RETRY_SHIFT_M * (along if part == "thumb" else normal)
+        T_up = ctx.tool_pose(side, p)
+        T_up[2, 3] += SEEN_LIFT_M
+        T_over = plan.T_goal.copy()
+        T_over[:3, 3] += shift - gap * normal + np.array([0.0, 0.0, SEEN_LIFT_M])
+        ctx.move(side, [T_up, T_over], p, f"up off {obj}", speed=0.5, tolerance=0.005)
+    else:
+        raise TaskFailure(f"cannot come down beside {obj}: felt it under the hand {SEEN_DESCENTS} times")
+    # sideways until felt, aimed with the measured tool point (as _flat_close_in)
+    off = ctx.measured_tool_pose(side, p)[:3, 3] - ctx.tool_pose(side, p)[:3, 3]
+    n = float(np.linalg.norm(off))
+    if n > FLAT_CORRECTION_MAX_M:
+        off *= FLAT_CORRECTION_MAX_M / n
+    T_far = plan.T_goal.copy()
+    T_far[:3, 3] += shift + SEEN_TOUCH_BEYOND_SIGMAS * sigma * normal - off
+    guard = _touching(ctx, side, plan.body)
+    progress(f"feeling for {obj}")
+    try:
+        r = ctx.move(side, [T_far], p, f"feel for {obj}", guard=guard, speed=TOUCH_SPEED, settle=0.1, step=0.003)
+        err = max(err, r.detail.get("tracking_error", 0.0))
+    except TaskFailure:
+        if not guard.felt:  # type: ignore[attr-defined]
+            raise
+    if not guard.felt:  # type: ignore[attr-defined]
+        raise TaskFailure(f"felt no {obj} within {(gap + SEEN_TOUCH_BEYOND_SIGMAS * sigma) * 100:.0f} cm beside the hand")
+    T_here = ctx.tool_pose(side, p)
+    moved = T_here[:3, 3] - plan.T_goal[:3, 3]
+    ctx.notes.setdefault("touch", []).append({"what": f"feel for {obj}", "part": guard.felt["part"], "t": round(ctx.time(), 3),  # type: ignore[attr-defined]
+                                              "normal_m": round(float(moved @ normal), 4), "along_m": round(float(moved @ along), 4)})
+    return dataclasses.replace(plan, T_goal=T_here), err
+
+
 def _held_point(plan: GraspPlan) -> tuple[float, float, float]:
     """Where the closed hand holds a flat object, in the palm frame [m]."""
     x, y, z = plan.p_palm_tool
@@ -350,7 +455,13 @@ def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda
         # near contact the arm keeps the shape it reached with (the IK stays close to its warm
         # start); a posture target here would re-shape the arm while the fingers close in
         approach = [*([T_side] if T_side is not None else []), plan.T_goal]
-        if T_side is not None:
+        seen = T_side is not None and getattr(ctx, "estimator", None) is not None
+        if seen:
+            # issue 15: under perception noise, plan again from the belief averaged over the
+            # reach, then find the object by touch (exact perception keeps the seen plan)
+            plan = grasp_plan(ctx, side, s.object, surface_z=area.center[2] - area.size[2] / 2)
+            plan, err = _flat_touch_in(ctx, side, s.object, plan, progress)
+        elif T_side is not None:
             err = _flat_close_in(ctx, side, s.object, T_side, plan)
         else:
             err = ctx.move(side, approach, plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007).detail.get("tracking_error", 0.0)
@@ -368,7 +479,9 @@ def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda
             except PlanningError as exc:
                 raise TaskFailure(f"approach {s.object} blocked, and no pre-grasp with the elbow in: {exc}") from None
             ctx.execute(np.vstack([q0, (q0 + res.q_array) / 2, res.q_array]), "to pre-grasp, elbow in", speed=0.5)
-            if T_side is not None:
+            if seen:
+                plan, _ = _flat_touch_in(ctx, side, s.object, grasp_plan(ctx, side, s.object, surface_z=area.center[2] - area.size[2] / 2), progress)
+            elif T_side is not None:
                 _flat_close_in(ctx, side, s.object, T_side, plan)
             else:
                 ctx.move(side, approach, plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007)
