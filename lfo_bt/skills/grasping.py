@@ -294,6 +294,7 @@ TOUCH_SPEED = 0.15  #: share of the planner's limits while feeling for the objec
 #: off its side, or back along the fingers when the thumb felt it (the object is farther back)
 SEEN_RETRY_SHIFT_M = 0.015
 SEEN_DESCENTS = 3  #: at most this many descents beside a flat object
+SEEN_END_BACK_M = 0.003  #: [m] off the object's rear end once the thumb felt it (sideways, it would drag it)
 SEEN_LIFT_M = 0.07  #: [m] up off a flat object felt on the way down: the palm's lower edge clears its top
 
 def _touching(ctx: DecoderContext, side: str, body: str, parts: str = "any") -> Callable:
@@ -362,6 +363,36 @@ def _flat_touch_in(ctx: DecoderContext, side: str, obj: str, plan: GraspPlan, pr
         ctx.move(side, [T_up, T_over], p, f"up off {obj}", speed=0.5, tolerance=0.005)
     else:
         raise TaskFailure(f"cannot come down beside {obj}: felt it under the hand {SEEN_DESCENTS} times")
+    # along the fingers until the thumb (standing out behind the object) feels its rear end:
+    # from there, the hand closes in place but for a few millimetres
+    T0 = ctx.tool_pose(side, p)
+    T_fwd = T0.copy()
+    T_fwd[:3, 3] += (FLAT_ALONG_M - FLAT_HELD_ALONG_M + SEEN_TOUCH_BEYOND_SIGMAS * sigma) * along
+    guard = _touching(ctx, side, plan.body)
+    progress(f"feeling for {obj}'s rear end")
+    try:
+        ctx.move(side, [T_fwd], p, f"feel for {obj}'s end", guard=guard, speed=TOUCH_SPEED, settle=0.1, step=0.003)
+    except TaskFailure:
+        if not guard.felt:  # type: ignore[attr-defined]
+            raise
+    if guard.felt:  # type: ignore[attr-defined]
+        T_at = ctx.tool_pose(side, p)
+        adv = float((T_at[:3, 3] - T0[:3, 3]) @ along)
+        ctx.notes.setdefault("touch", []).append({"what": f"feel for {obj}'s end", "part": guard.felt["part"], "t": round(ctx.time(), 3),  # type: ignore[attr-defined]
+                                                  "along_m": round(adv - (FLAT_ALONG_M - FLAT_HELD_ALONG_M), 4)})
+        if guard.felt["part"] == "thumb":  # type: ignore[attr-defined]
+            T_back = T_at.copy()
+            T_back[:3, 3] -= SEEN_END_BACK_M * along
+            ctx.move(side, [T_back], p, f"off {obj}'s end", speed=TOUCH_SPEED, settle=0.1, step=0.003)
+            shift = shift + (adv - SEEN_END_BACK_M) * along
+            ctx.notes["_flat_advance_m"] = SEEN_END_BACK_M
+        else:
+            shift = shift + adv * along
+            ctx.notes["_flat_advance_m"] = max(0.0, FLAT_ALONG_M - FLAT_HELD_ALONG_M - adv)
+    else:
+        # felt nothing (the thumb passed beside it): back where the closing would start as
+        # planned, the thumb's advance while closing kept
+        ctx.notes["_flat_advance_m"] = FLAT_ALONG_M - FLAT_HELD_ALONG_M
     # sideways until felt, aimed with the measured tool point (as _flat_close_in)
     off = ctx.measured_tool_pose(side, p)[:3, 3] - ctx.tool_pose(side, p)[:3, 3]
     n = float(np.linalg.norm(off))
@@ -392,7 +423,7 @@ def _held_point(plan: GraspPlan) -> tuple[float, float, float]:
     return (FLAT_HELD_ALONG_M, y, z)
 
 
-def _close_advancing(ctx: DecoderContext, side: str, plan: GraspPlan) -> PrimitiveResult:
+def _close_advancing(ctx: DecoderContext, side: str, plan: GraspPlan, advance_m: float | None = None) -> PrimitiveResult:
     """Close on a flat object while the hand moves forward along the fingers by
     :data:`FLAT_ALONG_M` − :data:`FLAT_HELD_ALONG_M`, the closure tied to the measured travel,
     then verify the grip (``Primitives.grasp``, already closed).
@@ -401,7 +432,7 @@ def _close_advancing(ctx: DecoderContext, side: str, plan: GraspPlan) -> Primiti
     place, the curling fingertips hooked its far end and pulled it 2 cm back onto the thumb
     (the wipe's sponge moved 24 mm, ``benchmarks/bench_release.py``).  Advancing the hand as
     the fingers curl brings the thumb to the object instead of the object to the thumb."""
-    d = FLAT_ALONG_M - FLAT_HELD_ALONG_M
+    d = FLAT_ALONG_M - FLAT_HELD_ALONG_M if advance_m is None else advance_m  # (what is left after a felt rear end)
     T0 = ctx.tool_pose(side, (0.0, 0.0, 0.0))
     ahead = T0[:3, 0].copy()
     T1 = T0.copy()
@@ -486,7 +517,7 @@ def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda
             else:
                 ctx.move(side, approach, plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007)
     progress(f"closing on {s.object}")
-    r = _close_advancing(ctx, side, plan) if T_side is not None else prims.grasp(side, plan.body)
+    r = _close_advancing(ctx, side, plan, ctx.notes.pop("_flat_advance_m", None)) if T_side is not None else prims.grasp(side, plan.body)
     if not r:
         raise TaskFailure(r.reason)
     ctx.held[side] = s.object
