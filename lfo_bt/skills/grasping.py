@@ -206,6 +206,17 @@ def _seen_grasp_height(ctx: DecoderContext, z: float) -> float:
     return z if estimator is None else z - SEEN_LOWER_SIGMAS * float(estimator.sigma_m)
 
 
+def _rest_height(ctx: DecoderContext, obj: str, seen_m: float) -> float:
+    """How high ``obj``'s centre stands above its surface [m]: as seen (``seen_m``) with exact
+    perception; under perception noise its object model's half height when the environment
+    model gives its size (issue 15: the sponge's centre stands 3.5 cm high, the cup's 4.5 cm,
+    and a reading 1 cm off in height took the sponge for a tall object, grasped from the side)."""
+    if getattr(ctx, "estimator", None) is None:
+        return seen_m
+    info = next((o for o in ctx.environment.objects if o.name == obj), None)
+    return seen_m if info is None or info.size is None else float(info.size[2]) / 2
+
+
 def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None = None) -> GraspPlan:
     """Grasp pose for ``obj`` as it is now, the hand yawed toward it from the shoulder (a
     natural reach that keeps the wrist off its limits).  A flat object is taken from above,
@@ -220,7 +231,7 @@ def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None
     elif obj in w.objects:
         p = np.asarray(w.objects[obj].position, float)
         if surface_z is not None:
-            flat = p[2] - surface_z < FLAT_M
+            flat = _rest_height(ctx, obj, p[2] - surface_z) < FLAT_M
             p[2] = surface_z + FLAT_PALM_HEIGHT_M if flat else max(_seen_grasp_height(ctx, p[2]), surface_z + FINGER_CLEARANCE_M)
     else:
         raise TaskFailure(f"{obj} is not in the scene")
