@@ -151,3 +151,26 @@ def test_a_drawer_opens_in_mujoco_through_one_centimetre_noise():
     assert drawer["fraction_open"] >= 0.8, drawer
     assert max(abs(e) for e in seen) > 0.005, "the drawer's reading was perturbed during the run"
     assert not math.isnan(drawer["value"])
+
+
+@pytest.mark.sim
+def test_the_sponge_is_found_by_touch_and_wiped_through_one_centimetre_noise():
+    """σ = 1 cm on the sponge (seed 7: its first reading 1 cm off across the palm).  Planned
+    from that reading the palm came down on the sponge's top and knocked it over ("sponge not
+    pinched"); found by touch — the thumb on its rear end, the palm on its side — it is
+    grasped and the stroke covers the path, judged on the sponge's true state."""
+    from lfo_bt.plugins import get_registry
+
+    backend = get_registry().backend("mujoco")("kitchen", seed=7, randomize=True, mount="fixed")
+    noisy = with_perception_noise(backend, SIGMA, seed=7)
+    try:
+        ex = execute(load_task_model(EXAMPLES / "wipe-table.json"), noisy, display="quiet", max_time=90.0)
+    finally:
+        noisy.close()
+    assert ex.result.outcome == "success", ex.result.reason
+    notes = ex.report["notes"]
+    felt = {(t["what"].split(" for ")[-1], t["part"]) for t in notes["touch"]}
+    assert ("sponge's end", "thumb") in felt and any(w == "sponge" for w, _ in felt), notes["touch"]
+    assert notes["wipe"]["coverage"] >= 0.8 and notes["wipe"]["force_in_band"] >= 0.8, notes["wipe"]
+    sponge = ex.report["world"]["objects"]["sponge"]  # the true state: standing, not knocked over
+    assert sponge["tilt_deg"] < 15.0, sponge
