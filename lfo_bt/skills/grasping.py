@@ -110,6 +110,9 @@ class GraspPlan:
     p_palm_tool: tuple[float, float, float]
     approach: np.ndarray  # unit direction of the final straight motion
     moved: Displacement | None = None
+    #: a flat object found by touch: how far the hand still advances while closing [m]
+    #: (None: :data:`FLAT_ALONG_M` − :data:`FLAT_HELD_ALONG_M`, as planned)
+    advance_m: float | None = None
 
 
 #: Where a bar handle sits in the palm frame [m] (G1-NOTES; ``scenes.kitchen.scripted``).
@@ -308,7 +311,8 @@ SEEN_DESCENTS = 3  #: at most this many descents beside a flat object
 SEEN_END_BACK_M = 0.003  #: [m] off the object's rear end once the thumb felt it (sideways, it would drag it)
 SEEN_LIFT_M = 0.07  #: [m] up off a flat object felt on the way down: the palm's lower edge clears its top
 
-def _touching(ctx: DecoderContext, side: str, body: str, parts: str = "any") -> Callable:
+
+def _touching(ctx: DecoderContext, side: str, body: str) -> Callable:
     """A guard that stops a motion once the ``side`` hand touches ``body`` with at least
     :data:`TOUCH_N` (contacts are felt exactly, whatever the perception's error); what touched
     goes into ``felt["part"]``."""
@@ -321,7 +325,7 @@ def _touching(ctx: DecoderContext, side: str, body: str, parts: str = "any") -> 
         if not any(by.values()) and body in h.bodies:  # a backend that cannot tell the parts apart
             by["palm"] = h.force_by_body.get(body, 0.0)
         part = max(by, key=by.get)
-        if by[part] >= TOUCH_N and (parts == "any" or part in parts):
+        if by[part] >= TOUCH_N:
             felt.update(part=part, force_N=by[part], t=w.time)
             return f"touched {body} with the {part} ({by[part]:.2f} N)"
         return None
@@ -335,13 +339,16 @@ def _flat_touch_in(ctx: DecoderContext, side: str, obj: str, plan: GraspPlan, pr
     last legs of :func:`_flat_close_in`, re-estimated by touch.  Returns the plan whose goal is
     where the palm felt the object, and the larger joint tracking error of the legs [rad].
 
-    Why: at σ = 1 cm the sponge's side is believed ~7 mm off (the averaged reading's bias), and
-    the palm, planned 3 mm off its side, landed on its top (knocking it over) or closed in air.
-    Here the hand comes down :data:`SEEN_SIDE_GAP_SIGMAS` σ farther off; a touch on the way
-    down (the object is under the hand) sends it up and farther off; at the bottom it moves
-    sideways toward the object until the hand feels it — the palm meets the object's side —
-    and the grasp closes from there.  Along the fingers the thumb's advance while closing
-    (:func:`_close_advancing`) takes up the rest."""
+    Why: at σ = 1 cm the sponge is believed ~7 mm off per coordinate (the averaged reading's
+    bias), and the palm, planned 3 mm off its side, landed on its top (knocking it over) or
+    closed in air; the thumb, 1.6 cm behind its rear end, closed on nothing or twisted it.  Here
+    the hand comes down :data:`SEEN_SIDE_GAP_SIGMAS` σ farther off its side; a touch on the way
+    down (the object is under the hand) sends it up and farther off — back along the fingers
+    when the thumb felt it.  At the bottom the open hand advances along the fingers until the
+    thumb, standing out behind the object, feels its rear end (where the closed hand holds it,
+    :data:`FLAT_HELD_ALONG_M`), backs off :data:`SEEN_END_BACK_M`, then moves sideways until the
+    palm feels its side; the grasp closes from there, advancing what is left
+    (``advance_m`` of the returned plan).  Contacts are exact; the noisy pose only aims."""
     sigma = float(ctx.estimator.sigma_m)
     p = plan.p_palm_tool
     R = plan.T_goal[:3, :3]
@@ -396,14 +403,14 @@ def _flat_touch_in(ctx: DecoderContext, side: str, obj: str, plan: GraspPlan, pr
             T_back[:3, 3] -= SEEN_END_BACK_M * along
             ctx.move(side, [T_back], p, f"off {obj}'s end", speed=TOUCH_SPEED, settle=0.1, step=0.003)
             shift = shift + (adv - SEEN_END_BACK_M) * along
-            ctx.notes["_flat_advance_m"] = SEEN_END_BACK_M
+            advance = SEEN_END_BACK_M
         else:
             shift = shift + adv * along
-            ctx.notes["_flat_advance_m"] = max(0.0, FLAT_ALONG_M - FLAT_HELD_ALONG_M - adv)
+            advance = max(SEEN_END_BACK_M, FLAT_ALONG_M - FLAT_HELD_ALONG_M - adv)
     else:
         # felt nothing (the thumb passed beside it): back where the closing would start as
         # planned, the thumb's advance while closing kept
-        ctx.notes["_flat_advance_m"] = FLAT_ALONG_M - FLAT_HELD_ALONG_M
+        advance = None
     # sideways until felt, aimed with the measured tool point (as _flat_close_in)
     off = ctx.measured_tool_pose(side, p)[:3, 3] - ctx.tool_pose(side, p)[:3, 3]
     n = float(np.linalg.norm(off))
@@ -425,7 +432,7 @@ def _flat_touch_in(ctx: DecoderContext, side: str, obj: str, plan: GraspPlan, pr
     moved = T_here[:3, 3] - plan.T_goal[:3, 3]
     ctx.notes.setdefault("touch", []).append({"what": f"feel for {obj}", "part": guard.felt["part"], "t": round(ctx.time(), 3),  # type: ignore[attr-defined]
                                               "normal_m": round(float(moved @ normal), 4), "along_m": round(float(moved @ along), 4)})
-    return dataclasses.replace(plan, T_goal=T_here), err
+    return dataclasses.replace(plan, T_goal=T_here, advance_m=advance), err
 
 
 def _held_point(plan: GraspPlan) -> tuple[float, float, float]:
@@ -528,7 +535,7 @@ def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda
             else:
                 ctx.move(side, approach, plan.p_palm_tool, f"approach {s.object}", speed=0.5, settle=0.2, step=0.007)
     progress(f"closing on {s.object}")
-    r = _close_advancing(ctx, side, plan, ctx.notes.pop("_flat_advance_m", None)) if T_side is not None else prims.grasp(side, plan.body)
+    r = _close_advancing(ctx, side, plan, plan.advance_m) if T_side is not None else prims.grasp(side, plan.body)
     if not r:
         raise TaskFailure(r.reason)
     ctx.held[side] = s.object
