@@ -15,7 +15,7 @@ Three ways of clocking the client (``--clock``; default ``all``: state, tick, ti
   step, so the state after that step reflects it: the round trip is at most one robot period
   unless a step is missed (``late`` counts those).
 * ``tick`` — phase-locked to the robot's tick: on each state, the command goes out
-  ``--lead-ms`` (0.6 ms) before the emulator's next step is due, so it waits only that long
+  ``--lead-ms`` (default 1.0 ms) before the emulator's next step is due, so it waits only that long
   to be applied.  When a step is due comes from the robot's clock: ``LowState_.tick`` [ms]
   maps to our clock by the smallest (source time − tick) of the last 0.5 s (the steps that
   were not published late), plus one period.  The round trip is then the
@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import gc
 import json
 import os
 import re
@@ -57,6 +58,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+SPIN_S = 3e-4  #: tick clock: the last part of the wait before a send is spun, as the emulator's step wait
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -139,9 +142,12 @@ class Client:
                 if self.n_states % self.every == 0:
                     if self.clock == "tick":  # just before the robot's next step is due
                         due = min(self.grid) + newest.tick / 1000.0 + ROBOT_PERIOD_S
-                        pause = due - self.lead_s - time.time()
-                        if pause > 0:
-                            time.sleep(pause)
+                        send_at = due - self.lead_s
+                        pause = send_at - time.time()
+                        if pause > SPIN_S:  # sleep, then spin the last part: a sleeper wakes late
+                            time.sleep(pause - SPIN_S)
+                        while time.time() < send_at:
+                            pass
                         self.send_late_ms.append((time.time() - (due - self.lead_s)) * 1000.0)
                     self.send(newest.tick)
         ws.detach(cond)
@@ -223,7 +229,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seconds", type=float, default=10.0, help="length of each window [s] (default 10)")
     ap.add_argument("--rate", type=float, default=500.0, help="client command rate [Hz] (default 500)")
     ap.add_argument("--clock", choices=["all", "state", "tick", "timer"], default="all", help="how the client is clocked (default all)")
-    ap.add_argument("--lead-ms", type=float, default=0.6, help="tick clock: send this long before the robot's next step [ms] (default 0.6)")
+    ap.add_argument("--lead-ms", type=float, default=1.0, help="tick clock: send this long before the robot's next step [ms] (default 1.0)")
     ap.add_argument("--domain", type=int, default=None, help="DDS domain (default: from the process id)")
     ap.add_argument("--no-priority", action="store_true", help="normal scheduling even as root")
     ap.add_argument("--json", action="store_true", help="end with one JSON line of figures")
@@ -252,6 +258,8 @@ def main(argv: list[str] | None = None) -> int:
         time.sleep(0.5)  # discovery
         for _ in reader.take(64):
             pass
+        gc.collect()
+        gc.freeze()  # collections then scan only what the windows allocate (the emulator does the same)
         clocks = ["state", "tick", "timer"] if args.clock == "all" else [args.clock]
         seq = 0
         for clock in clocks:

@@ -87,6 +87,7 @@ __all__ = ["G1Emulator", "main", "ARM_SDK_SLOTS", "MODE_MACHINE"]
 log = logging.getLogger("lfo_bt.g1_dds.emulator")
 
 ARM_SDK_SLOTS = tuple(range(12, 29))  #: slots the arm-SDK topic commands (waist + arms)
+SPIN_S = 3e-4  #: the last part of the wait for a step is spun, not slept (see G1Emulator.run)
 MODE_MACHINE = 5  #: the emulated robot's variant code (a client echoes it back)
 
 
@@ -162,6 +163,7 @@ class G1Emulator:
         self.refused_crc = 0
         self.applied = 0
         self.overruns = 0
+        self.late_starts = 0  #: steps that started more than 0.1 ms after they were due
         self.longest_step_s = 0.0
         self._stop = False
 
@@ -291,18 +293,35 @@ class G1Emulator:
         self.longest_step_s = max(self.longest_step_s, time.perf_counter() - t)
 
     def run(self, duration_s: float | None = None, ready: callable = None) -> None:
-        """Step in real time until stopped (SIGINT/SIGTERM) or ``duration_s`` of robot time."""
+        """Step in real time until stopped (SIGINT/SIGTERM) or ``duration_s`` of robot time.
+
+        The wait for each step sleeps until ``SPIN_S`` before it is due and spins the rest:
+        a sleeping thread wakes 0.05–0.3 ms late on a virtual machine, and a step that starts
+        late delays every command waiting for it.  Objects built before the loop are frozen
+        out of the garbage collector (``gc.freeze``), so its collections scan only what the
+        loop allocates and stay far below a step.
+        """
+        import gc
+
         self._publish_state()
+        gc.collect()
+        gc.freeze()
         if ready is not None:
             ready()
         nxt = time.perf_counter()
         t_end = None if duration_s is None else self.sim.data.time + duration_s
         while not self._stop and (t_end is None or self.sim.data.time < t_end):
+            late_s = time.perf_counter() - nxt
+            if late_s > 1e-4:
+                self.late_starts += 1
             self.step()
             nxt += self.dt
             pause = nxt - time.perf_counter()
+            if pause > SPIN_S:
+                time.sleep(pause - SPIN_S)
             if pause > 0:
-                time.sleep(pause)
+                while time.perf_counter() < nxt:
+                    pass
             elif pause < -self.dt:
                 self.overruns += 1
                 time.sleep(0.0002)  # at real-time priority a late loop must still yield the core
@@ -368,7 +387,7 @@ def run_from_args(args: argparse.Namespace) -> int:
         emu.run(args.duration, ready)
     finally:
         print(f"g1 emulator stopped at t={emu.sim.data.time:.3f} s: {emu.applied} commands applied, "
-              f"{emu.refused_crc} refused (CRC), {emu.overruns} overruns, longest step {emu.longest_step_s * 1000:.1f} ms"
+              f"{emu.refused_crc} refused (CRC), {emu.overruns} overruns, {emu.late_starts} steps started > 0.1 ms late, longest step {emu.longest_step_s * 1000:.1f} ms"
               + ("" if emu.loco is None else f"; locomotion: {emu.loco.accepted} velocity requests accepted, {emu.loco.refused} refused, "
                                              f"{emu.loco.expired} ran out"), flush=True)
         emu.close()
