@@ -90,6 +90,31 @@ def test_palm_axis_target_leaves_rotation_free(kin):
     assert float(T[:3, 1] @ axis) > math.cos(math.radians(1.0))
 
 
+#: The kitchen's cup, scene seed 480 on the fixed stand, at the start of its carry: the joints
+#: measured then, the cup's axis read from the holding palm (so the target axis *is* the palm's),
+#: and the first waypoint 9 mm above (logged from ``lfo-bt run pick-carry-place-cup.json
+#: --randomize --seed 480 --mount fixed``).
+CARRY_480_Q = [0.037988526847337264, 0.05711511073453023, -0.06830703621797204, -0.2162835050147514,
+               -0.06494351695688516, -0.06523885617213515, 0.8353478102736368, -0.026306163980401122,
+               -0.5641159326160395, -0.3180299052986217] + [0.0] * 7
+CARRY_480_TARGET = [0.2739851563470489, 0.04081691434293479, 0.8439909605550676]
+CARRY_480_AXIS = [-1.9293711961410054e-07, -2.392474055534777e-07, 0.9999999999999529]
+
+
+def test_an_axis_target_read_from_the_palm_itself_is_solved(kin):
+    """Where the target axis is the palm's own, placo's axis task normalizes a zero cross
+    product and its QP returned "NaN in the QP solution": seed 480's carry failed at its
+    first waypoint (and so did 1 of the 500 soak episodes)."""
+    opts = IKOptions(posture_seed_iterations=0, position_tolerance=0.006, waist_regularization=1e-2,
+                     arm_regularization=1e-3, restarts=0)  # the carry's own (path_ik_options)
+    axis_palm = np.array([0.0, 0.0, 1.0])
+    t = HandTarget(side="left", position_world=np.array(CARRY_480_TARGET), orientation="axis", axis_palm=axis_palm,
+                   axis_world=np.array(CARRY_480_AXIS), p_palm_tool=(0.054, -0.0456, 0.0), orientation_weight=0.5)
+    res = solve_ik(kin, [t], q_start=np.array(CARRY_480_Q), options=opts)
+    assert res.reached and res.hands["left"].position_error < 1e-3
+    assert float(kin.T_world_frame(PALM_FRAME["left"])[:3, :3] @ axis_palm @ np.array(CARRY_480_AXIS)) > math.cos(math.radians(1.0))
+
+
 def test_unreachable_target_raises_planning_error_with_reason(kin):
     with pytest.raises(PlanningError, match="right hand .* mm"):
         solve_ik(kin, [HandTarget.from_pose("right", pose_matrix([1.5, -0.2, 0.9]))], q_start=ZERO)

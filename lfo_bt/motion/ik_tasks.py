@@ -35,6 +35,29 @@ def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.eye(3) + K + K @ K / (1.0 + c)
 
 
+#: [rad] an axis target closer than this to the palm axis is turned this far aside
+AXIS_NUDGE_RAD = 1e-6
+
+
+def axis_off_exact(current: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """``target``, or — when the palm axis ``current`` lies on its line, within
+    :data:`AXIS_NUDGE_RAD` — ``target`` turned twice that aside.
+
+    Why: placo's axis-align task is singular where the two axes coincide.  When the target
+    axis was read from the palm itself (a held cup's axis at the start of its carry), their
+    dot product rounds to 1 + 2e-16 and the QP returns "NaN in the QP solution" (cup seed 480
+    failed its carry at the first waypoint).  Two microradians are far below any tolerance
+    and keep the error defined."""
+    v = cross(current, target)
+    if float(v @ v) > AXIS_NUDGE_RAD**2:
+        return target
+    helper = np.array([1.0, 0.0, 0.0]) if abs(target[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    n = cross(target, helper)
+    n /= np.linalg.norm(n)
+    out = target + 2.0 * AXIS_NUDGE_RAD * n
+    return out / np.linalg.norm(out)
+
+
 def basis_with_third(axis: np.ndarray) -> np.ndarray:
     """Rows: two unit vectors normal to ``axis``, then ``axis`` (an orthonormal basis)."""
     helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
@@ -150,3 +173,5 @@ class HandTask:
             self.frame_task.T_world_frame = T
         else:
             self.pos.target_world = p_goal - T_palm[:3, :3] @ self.tool
+            if self.axis is not None:
+                self.axis.targetAxis_world = axis_off_exact(T_palm[:3, :3] @ t.axis_palm, t.axis_world)
