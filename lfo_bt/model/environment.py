@@ -49,6 +49,9 @@ class ObjectInfo(_Strict):
     body: str = Field(description="MuJoCo body name")
     position: Vec3 | None = Field(
         default=None, description="where it starts in this reset [m, world], when the scene knows (a demonstrator reads it)")
+    size: Vec3 | None = Field(
+        default=None, description="its bounding box's full edges in its own frame, resting upright [m]: the object model a "
+                                  "tracker fits (under perception noise a grasp tells a flat object from a tall one by it)")
 
 
 class Articulation(_Strict):
