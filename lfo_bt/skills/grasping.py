@@ -447,6 +447,8 @@ def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
             return
         # off a drawer's bar straight along −normal: 0.3 mm of drawer travel instead of 7.3 mm
         back = -(T0[:3, :3] @ np.asarray(PALM_NORMAL[side], float))
+        _open_off_rail(ctx, side, obj, back, c0)
+        return
     else:
         approach = ctx.grasp_approaches.get((side, obj))
         if approach is None:
@@ -474,6 +476,51 @@ def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
 
     Q = ctx.plan(side, line_poses(T0, T1, 0.002)[1:], (0.0, 0.0, 0.0), what="open, backing out", tolerance=0.002)
     ctx.execute(Q, "open, backing out", guard=opening, speed=OPEN_SPEED, settle=0.1)
+
+
+#: [m/(N·s)] how fast the hand gives way along a drawer's rail per newton it pushes or pulls
+#: the drawer with while its fingers open (:func:`_open_off_rail`)
+RAIL_ADMITTANCE_M_PER_NS = 0.012
+#: [m] farthest the hand gives way along the rail while opening
+RAIL_GIVE_MAX_M = 0.03
+#: [m/s] how fast the opening hand backs off a drawer's bar
+RAIL_OFF_SPEED_M_S = 0.05
+
+
+def _open_off_rail(ctx: DecoderContext, side: str, obj: str, back: np.ndarray, c0: float) -> None:
+    """Open the hand on a drawer's bar while it backs :data:`OPEN_BACK_M` off along ``back``
+    (unit, world), the closure tied to the measured travel, and give way along the rail to
+    whatever the hand pushes or pulls the drawer with (an admittance on the felt force along
+    the rail, :func:`lfo_bt.skills.force.hand_force_along`).
+
+    Why: uncurling fingertips sit between the bar and the drawer's front.  On one-shot models,
+    whose wrist stands a little differently on the bar than the example's, a fingertip
+    swung into the front as the hand opened and kicked the drawer 10–13 mm shut
+    (``lfo-bt eval --one-shot open-drawer``); the thumb, before it let go, dragged it 2 mm
+    open.  A hand that follows the rail's force lets go of a drawer it no longer moves."""
+    from lfo_bt.skills.force import FORCE_FILTER, _press_direction, hand_force_along  # force imports this module
+
+    body = ctx.body_of(obj)
+    rail = opening_direction(ctx, obj)
+    point = (0.0, 0.0, 0.0)
+    T0 = ctx.tool_pose(side, point)
+    D_back = _press_direction(ctx, side, point, T0, back)
+    D_rail = _press_direction(ctx, side, point, T0, rail)
+    q0 = np.array([ctx.world().joint_targets[n] for n in CONTROLLED_JOINTS])
+    start = np.asarray(ctx.world().palms[side][:3, 3], float)
+    n = max(1, int(round(OPEN_BACK_M / RAIL_OFF_SPEED_M_S / ctx.dt)))
+    give, f_filt = 0.0, hand_force_along(ctx.world(), side, rail, [body])
+    for k in range(1, n + 1):
+        w = ctx.world()
+        f_filt += FORCE_FILTER * (hand_force_along(w, side, rail, [body]) - f_filt)
+        # pulling it open (f > 0): give way inward; pushing it shut: outward
+        give = float(np.clip(give - RAIL_ADMITTANCE_M_PER_NS * f_filt * ctx.dt, -RAIL_GIVE_MAX_M, RAIL_GIVE_MAX_M))
+        travel = float((np.asarray(w.palms[side][:3, 3]) - start) @ back)
+        ctx.command_hand(side, c0 * float(np.clip(1.0 - travel / OPEN_BACK_M, 0.0, 1.0)))
+        ctx.command_joints(dict(zip(CONTROLLED_JOINTS, (q0 + D_back * (OPEN_BACK_M * k / n) + D_rail * give).tolist())))
+        ctx.robot.step()
+    for _ in range(max(1, int(round(0.1 / ctx.dt)))):  # settle, as a streamed motion's end does
+        ctx.robot.step()
 
 
 #: [s] held after the arm's targets are set to where it is, before the fingers open
