@@ -39,6 +39,8 @@ def test_shown_once_done_elsewhere(tmp_path, operation, check):
         assert check(rep["world"]), rep["world"]
     if operation == "wipe-table":
         wiped(rep, json.loads(model.read_text()))
+    if operation == "open-drawer":  # letting go leaves the drawer where the robot pulled it
+        assert rep["notes"]["release"][-1]["moved_m"] < 0.005, rep["notes"]["release"]
 
 
 def wiped(rep: dict, model: dict) -> None:
