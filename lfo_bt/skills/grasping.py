@@ -213,7 +213,8 @@ def _rest_height(ctx: DecoderContext, obj: str, seen_m: float) -> float:
     """How high ``obj``'s centre stands above its surface [m]: as seen (``seen_m``) with exact
     perception; under perception noise its object model's half height when the environment
     model gives its size (issue 15: the sponge's centre stands 3.5 cm high, the cup's 4.5 cm,
-    and a reading 1 cm off in height took the sponge for a tall object, grasped from the side)."""
+    and a first reading up to 1.5 cm off in height took the sponge for a tall object, grasped
+    from the side, on 10 of seeds 1–40 at σ = 1 cm, and the cup for a flat one on 8)."""
     if getattr(ctx, "estimator", None) is None:
         return seen_m
     info = next((o for o in ctx.environment.objects if o.name == obj), None)
