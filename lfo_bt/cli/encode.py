@@ -232,20 +232,26 @@ def encode(args: argparse.Namespace) -> EncodeResult:
         notes = [f"bound: {binding.describe()}"]
     enc = encode_demonstration(demo, env, source=src, grasp_detector=detector, notes=notes, open_end=open_end)
     if video:
-        enc = _level_transitions(enc, env, binding, src, notes)
+        enc = _fit_to_scene(enc, env, binding, src, notes)
     return EncodeResult(enc, demo, notes, reader, src, video, open_end)
 
 
-def _level_transitions(enc, env, binding, src: str, notes: list[str]):
-    """A video's lift-off / set-down axes that lean past what one camera can tell get the
-    support's normal (:func:`lfo_bt.encoder.binding.level_transitions`); re-validated."""
+def _fit_to_scene(enc, env, binding, src: str, notes: list[str]):
+    """What the scene decides of a video's model (:mod:`lfo_bt.encoder.binding`): lift-off /
+    set-down axes that lean past what one camera can tell get the support's normal, the hand
+    is the one on the operation's side of the robot, the carries lose the camera's jitter and
+    end over a levelled set-down, the strokes lie on the scene's surface; every change is a note.  Re-validated."""
     import dataclasses
 
-    from lfo_bt.encoder.binding import level_transitions
+    from lfo_bt.encoder.binding import bind_hand, fit_carries, fit_strokes, level_transitions
     from lfo_bt.model.taskmodel import validate_document
 
     doc = enc.document.model_copy(deep=True)
-    extra = level_transitions(doc, env, binding)
+    levelled: set[int] = set()
+    extra = level_transitions(doc, env, binding, levelled)
+    extra += bind_hand(doc, env, binding)
+    extra += fit_carries(doc, env, binding, levelled)
+    extra += fit_strokes(doc, env, binding)
     if not extra:
         return enc
     notes.extend(extra)

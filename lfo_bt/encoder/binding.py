@@ -35,7 +35,8 @@ from lfo_bt.model.demonstration import Demonstration, ObjectTrack, SkeletonFrame
 from lfo_bt.model.environment import EnvironmentModel
 
 __all__ = ["Binding", "parse_bindings", "noun_phrases", "bind_nouns", "place_in_scene", "rename_track", "level_transitions",
-           "PLACE_PREPOSITIONS", "LEAN_MAX_DEG"]
+           "PLACE_PREPOSITIONS", "LEAN_MAX_DEG", "bind_hand", "fit_carries", "fit_strokes", "CARRY_NOISE_M",
+           "SURFACE_LEAN_MAX_DEG"]
 
 _WORD = re.compile(r"[A-Za-z][A-Za-z'-]*")
 _DETERMINERS = frozenset("the a an this that these those its his her their my your our".split())
@@ -187,7 +188,14 @@ def _anchor_of(env: EnvironmentModel, name: str) -> tuple[np.ndarray, float]:
     objs = {o.name: o for o in env.objects}
     area = env.area(objs[name].area) if name in objs else env.area(name)
     c = np.asarray(area.center, float)
-    return c, float(c[2] - area.size[2] / 2)
+    support = float(c[2] - area.size[2] / 2)
+    if name in objs and objs[name].position is not None:
+        # an object where the scene puts it, not its area's centre: the area is where it may
+        # be (the kitchen's table-top spans 46 × 58 cm; the cup stands 25 cm from its centre),
+        # and a carry laid from the centre made the stance step walk toward a cup that was not
+        # there, leaving the real one too close to the body for the approach
+        return np.asarray(objs[name].position, float), support
+    return c, support
 
 
 def place_in_scene(demo: Demonstration, env: EnvironmentModel, binding: Binding, grasp_frame: int,
@@ -323,12 +331,13 @@ def rename_track(demo: Demonstration, old: str, new: str) -> Demonstration:
 LEAN_MAX_DEG = 30.0
 
 
-def level_transitions(document, env: EnvironmentModel, binding: Binding) -> list[str]:
+def level_transitions(document, env: EnvironmentModel, binding: Binding, levelled: set[int] | None = None) -> list[str]:
     """Lift-offs (PC-NC) and set-downs (NC-PC) of a free object whose measured axis leans
     more than :data:`LEAN_MAX_DEG` from the normal of the scene's support they leave or
     reach get that normal instead (the scene's areas are level: up, +z), with a note that
     says so and keeps the measured axis.  Edits ``document`` in place; returns the notes.
-    Only for a demonstration whose geometry was placed by the binding (a video's)."""
+    Only for a demonstration whose geometry was placed by the binding (a video's).
+    ``levelled``, if given, receives the indices of the levelled tasks."""
     if binding.target is None or any(a.name == binding.target for a in env.articulations):
         return []
     notes: list[str] = []
@@ -343,9 +352,181 @@ def level_transitions(document, env: EnvironmentModel, binding: Binding) -> list
             if lean <= LEAN_MAX_DEG:
                 continue
             op.tasks[i] = task.model_copy(update={"skill": task.skill.model_copy(update={"axis": tuple(normal)})})
+            if levelled is not None:
+                levelled.add(i)
             what = "lift-off" if task.type == "PC-NC" else "set-down"
             notes.append(f"{task.type} at {task.t_start:.2f} s: the video's {what} axis ({axis[0]:+.2f}, {axis[1]:+.2f}, "
                          f"{axis[2]:+.2f}) leans {lean:.0f}° from the support's normal, more than one camera's depth can "
                          f"tell over a few cm (>{LEAN_MAX_DEG:.0f}°): the support's normal "
                          f"({'up' if task.type == 'PC-NC' else 'down'}) is used")
+    return notes
+
+
+# --- the hand, the carry: what the scene decides ------------------------------------------------
+
+
+def _mirror_code(code) -> str:
+    """A posture direction seen in a mirror through the body's sagittal plane (left ↔ right)."""
+    name = getattr(code, "value", code)
+    return "-".join({"left": "right", "right": "left"}.get(w, w) for w in name.split("-"))
+
+
+def _mirrored_posture(posture):
+    """The posture sequence of the other arm: each arm gets the other's codes, mirrored."""
+    if posture is None:
+        return None
+    frames = [f.model_copy(update={"right_upper_arm": _mirror_code(f.left_upper_arm), "right_forearm": _mirror_code(f.left_forearm),
+                                   "left_upper_arm": _mirror_code(f.right_upper_arm), "left_forearm": _mirror_code(f.right_forearm)})
+              for f in posture.frames]
+    return posture.model_copy(update={"frames": frames})
+
+
+def bind_hand(document, env: EnvironmentModel, binding: Binding) -> list[str]:
+    """The robot's hand for the operation: the one on the side of the robot where the operation
+    lies in the scene — the bound thing where it is grasped and, if the instruction names one,
+    the destination (their mean lateral offset from the robot's base, in its frame).
+
+    A person takes the hand their own layout calls for (the eraser on their right, the right
+    hand); the scene's layout is not theirs.  A hand reaching across the robot's midline carries
+    its forearm through the space in front of the body, where the other side's furniture stands
+    (the kitchen's sponge and shelf are left of the robot: the right hand's approach to the
+    sponge was blocked, and the cup was lost on a carry across to the shelf).  When this differs
+    from the demonstrated hand, the hand is changed and the postures mirrored (each arm takes the
+    other's codes, left and right swapped), with a note.  Edits ``document`` in place."""
+    if binding.target is None:
+        return []
+    pts = [_anchor_of(env, binding.target)[0]]
+    if binding.destination is not None:
+        pts.append(_anchor_of(env, binding.destination)[0])
+    base = np.asarray(env.robot.base_position, float)
+    w, x, y, z = env.robot.base_quaternion
+    yaw = float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+    lateral = float(np.mean([-np.sin(yaw) * (p[0] - base[0]) + np.cos(yaw) * (p[1] - base[1]) for p in pts]))
+    side = "left" if lateral > 0 else "right"
+    notes: list[str] = []
+    for op in document.operations:
+        grasp = op.tasks[0]
+        shown = grasp.skill.hand
+        if grasp.type != "grasp" or shown == side:
+            continue
+        op.tasks[0] = grasp.model_copy(update={"skill": grasp.skill.model_copy(update={"hand": side})})
+        op.tasks[:] = [t.model_copy(update={"posture": _mirrored_posture(t.posture)}) for t in op.tasks]
+        notes.append(f"hand: the person used their {shown} hand; in {env.scene!r} the {binding.target}"
+                     f"{' and ' + binding.destination if binding.destination else ''} lie {100 * abs(lateral):.0f} cm to the "
+                     f"robot's {side} of its midline, so the {side} hand (postures mirrored)")
+    return notes
+
+
+#: A video's hand path is good to a few centimetres (its depth comes from the hand's apparent
+#: size): a carry's waypoints that deviate less than this from the straight line between their
+#: neighbours are noise, not a shown move [m] (Ramer–Douglas–Peucker tolerance).
+CARRY_NOISE_M = 0.03
+
+
+def _simplified(P: np.ndarray, tol: float) -> np.ndarray:
+    """Ramer–Douglas–Peucker: the fewest of ``P``'s points whose polyline stays within ``tol`` of it."""
+    if len(P) < 3:
+        return P
+    a, b = P[0], P[-1]
+    ab = b - a
+    n = float(np.linalg.norm(ab))
+    d = np.linalg.norm(P - a, axis=1) if n < 1e-9 else np.linalg.norm(np.cross(P - a, ab / n), axis=1)
+    i = int(np.argmax(d))
+    if d[i] <= tol:
+        return np.vstack([a, b])
+    return np.vstack([_simplified(P[:i + 1], tol)[:-1], _simplified(P[i:], tol)])
+
+
+def fit_carries(document, env: EnvironmentModel, binding: Binding, levelled: set[int]) -> list[str]:
+    """A video's carries (NC-NC) without the jitter one camera adds, ending over the set-down.
+
+    * the waypoints are thinned to those that deviate more than :data:`CARRY_NOISE_M` from
+      the line through their neighbours (shelf: 3–5 cm back-and-forth of the hand's depth
+      reading, 32 waypoints in a 15 s carry);
+    * when the set-down after the carry was levelled (:func:`level_transitions`: its measured
+      axis leaned too far to be believed) and the instruction names where the object goes, the
+      set-down is straight down, so the carry must end above that place — the destination
+      area's centre, where the binding put the hand at the release: the carry's end is moved
+      there horizontally, the move blended in along the carry (pick-place-can: the carry ended
+      9 cm off the shelf's middle, 4 cm from its edge, and the cup was set down half on it).
+    ``levelled``: indices (in each operation's task list) of the levelled set-downs.  Edits
+    ``document`` in place; returns the notes."""
+    notes: list[str] = []
+    dest = _anchor_of(env, binding.destination)[0] if binding.destination is not None else None
+    for op in document.operations:
+        for i, task in enumerate(op.tasks):
+            if task.type != "NC-NC":
+                continue
+            W = np.asarray(task.skill.waypoints, float)
+            S = _simplified(W, CARRY_NOISE_M)
+            if len(S) < len(W):
+                notes.append(f"NC-NC at {task.t_start:.2f} s: {len(W)} waypoints thinned to {len(S)} (those within "
+                             f"{100 * CARRY_NOISE_M:.0f} cm of the line through their neighbours are one camera's depth noise)")
+            nxt = op.tasks[i + 1] if i + 1 < len(op.tasks) else None
+            if dest is not None and nxt is not None and nxt.type == "NC-PC" and (i + 1) in levelled:
+                off = np.zeros(3)
+                off[:2] = dest[:2] - S[-1, :2]
+                seg = np.linalg.norm(np.diff(S, axis=0), axis=1)
+                s = np.concatenate([[0.0], np.cumsum(seg)]) / max(float(seg.sum()), 1e-9)
+                S = S + s[:, None] * off[None, :]
+                notes.append(f"NC-NC at {task.t_start:.2f} s: its end moved ({100 * off[0]:+.0f}, {100 * off[1]:+.0f}) cm "
+                             f"to above the middle of {binding.destination}, where the object is set down (the set-down is "
+                             "straight down now), blended in along the carry")
+            op.tasks[i] = task.model_copy(update={"skill": task.skill.model_copy(update={"waypoints": [tuple(map(float, p)) for p in S]})})
+    return notes
+
+
+#: A wiping plane that leans less than this from level is the scene's level surface, measured
+#: with one camera's depth error (wipe: 26° over a 14 cm stroke is ±3 cm of depth) [deg].
+SURFACE_LEAN_MAX_DEG = 45.0
+
+
+def fit_strokes(document, env: EnvironmentModel, binding: Binding) -> list[str]:
+    """A video's wiping strokes (PC-PC) on the scene's surface.
+
+    * the stroke's plane: the scene's areas are level, so a plane that leans less than
+      :data:`SURFACE_LEAN_MAX_DEG` is taken as the level surface it was measured on: the stroke
+      is projected onto it (its shape seen from above kept) and pressed straight down;
+    * where: on the instruction's destination ("wipe the whiteboard" bound to an area), the
+      stroke centred on the area (the person's whiteboard stood elsewhere than the kitchen's
+      wipe-area) and, when it is larger than the area, scaled down to fit it, its shape kept.
+    Edits ``document`` in place; returns the notes."""
+    notes: list[str] = []
+    area = env.area(binding.destination) if binding.destination is not None else None
+    up = np.array([0.0, 0.0, 1.0])
+    for op in document.operations:
+        for i, task in enumerate(op.tasks):
+            if task.type != "PC-PC":
+                continue
+            sk = task.skill
+            u, v = (np.asarray(a, float) for a in sk.plane_axes)
+            n = np.cross(u, v)
+            n = n / np.linalg.norm(n)
+            lean = float(np.degrees(np.arccos(min(1.0, abs(float(n @ up))))))
+            if lean > SURFACE_LEAN_MAX_DEG:
+                continue
+            T = np.asarray(sk.trajectory, float)
+            P = np.asarray(sk.origin, float) + T[:, :1] * u + T[:, 1:] * v
+            c = P.mean(axis=0)
+            shift, scale = np.zeros(3), 1.0
+            where = ""
+            if area is not None:
+                ext = P.max(axis=0)[:2] - P.min(axis=0)[:2]
+                size = np.asarray(area.size, float)[:2]
+                scale = float(min(1.0, *(size / np.maximum(ext, 1e-9))))
+                shift[:2] = np.asarray(area.center, float)[:2] - c[:2]
+                where = (f"; centred on {binding.destination} (moved {100 * shift[0]:+.0f}, {100 * shift[1]:+.0f} cm)" +
+                         (f", scaled ×{scale:.2f} from {100 * ext[0]:.0f} × {100 * ext[1]:.0f} cm to fit its "
+                          f"{100 * size[0]:.0f} × {100 * size[1]:.0f} cm" if scale < 1.0 else ""))
+            Q = c + shift + scale * (P - c)
+            Q[:, 2] = c[2]
+            eu, ev = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
+            origin = Q[0]
+            traj = [(float((q - origin) @ eu), float((q - origin) @ ev)) for q in Q]
+            op.tasks[i] = task.model_copy(update={"skill": sk.model_copy(update={
+                "origin": tuple(map(float, origin)), "plane_axes": (tuple(eu), tuple(ev)), "trajectory": traj,
+                "axis": (0.0, 0.0, -1.0)})})
+            notes.append(f"PC-PC at {task.t_start:.2f} s: the stroke's plane leaned {lean:.0f}° (normal "
+                         f"({n[0]:+.2f}, {n[1]:+.2f}, {n[2]:+.2f})): one camera's depth over its extent; laid on the level "
+                         f"surface and pressed straight down{where}")
     return notes
