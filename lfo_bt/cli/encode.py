@@ -232,23 +232,27 @@ def encode(args: argparse.Namespace) -> EncodeResult:
         notes = [f"bound: {binding.describe()}"]
     enc = encode_demonstration(demo, env, source=src, grasp_detector=detector, notes=notes, open_end=open_end)
     if video:
-        enc = _fit_to_scene(enc, env, binding, src, notes)
+        arm = [f"{j}_{ev.hand.hand.upper()}" for j in ("SHOULDER", "ELBOW", "WRIST")]
+        seen_t = [f.t for f in demo.frames if all(f.confidence.get(j, 0.0) > 0.0 for j in arm)]
+        enc = _fit_to_scene(enc, env, binding, src, notes, seen_t)
     return EncodeResult(enc, demo, notes, reader, src, video, open_end)
 
 
-def _fit_to_scene(enc, env, binding, src: str, notes: list[str]):
+def _fit_to_scene(enc, env, binding, src: str, notes: list[str], seen_t: list[float]):
     """What the scene decides of a video's model (:mod:`lfo_bt.encoder.binding`): lift-off /
     set-down axes that lean past what one camera can tell get the support's normal, the hand
     is the one on the operation's side of the robot, the carries lose the camera's jitter and
-    end over a levelled set-down, the strokes lie on the scene's surface; every change is a note.  Re-validated."""
+    end over a levelled set-down, the strokes lie on the scene's surface, and the postures are
+    those of frames that saw the arm (``seen_t``: their times); every change is a note.  Re-validated."""
     import dataclasses
 
-    from lfo_bt.encoder.binding import bind_hand, fit_carries, fit_strokes, level_transitions
+    from lfo_bt.encoder.binding import bind_hand, fit_carries, fit_strokes, level_transitions, seen_postures
     from lfo_bt.model.taskmodel import validate_document
 
     doc = enc.document.model_copy(deep=True)
     levelled: set[int] = set()
-    extra = level_transitions(doc, env, binding, levelled)
+    extra = seen_postures(doc, seen_t)
+    extra += level_transitions(doc, env, binding, levelled)
     extra += bind_hand(doc, env, binding)
     extra += fit_carries(doc, env, binding, levelled)
     extra += fit_strokes(doc, env, binding)

@@ -36,7 +36,7 @@ from lfo_bt.model.environment import EnvironmentModel
 
 __all__ = ["Binding", "parse_bindings", "noun_phrases", "bind_nouns", "place_in_scene", "rename_track", "level_transitions",
            "PLACE_PREPOSITIONS", "LEAN_MAX_DEG", "bind_hand", "fit_carries", "fit_strokes", "CARRY_NOISE_M",
-           "SURFACE_LEAN_MAX_DEG"]
+           "SURFACE_LEAN_MAX_DEG", "seen_postures", "CHORD_MIN_M"]
 
 _WORD = re.compile(r"[A-Za-z][A-Za-z'-]*")
 _DETERMINERS = frozenset("the a an this that these those its his her their my your our".split())
@@ -208,14 +208,24 @@ def place_in_scene(demo: Demonstration, env: EnvironmentModel, binding: Binding,
     """
     if binding.target is None:
         return demo, []
-    t = demo.times()
     track = demo.objects[0] if demo.objects else None
     H = demo.positions(f"HAND_{hand.upper()}")
     start_pt = np.asarray(track.positions[grasp_frame], float) if track is not None else H[grasp_frame]
     anchor0, support0 = _anchor_of(env, binding.target)
-    d0 = anchor0 - start_pt
     notes = [f"placed in {env.scene!r}: the {binding.target_phrase or binding.target} at the grasp → "
              f"{binding.target} ({anchor0[0]:+.2f}, {anchor0[1]:+.2f}, {anchor0[2]:+.2f}) m"]
+    arts_ = {a.name for a in env.articulations}
+    if binding.destination is not None and binding.target not in arts_:
+        angle = _heading_turn(H[grasp_frame], H[max(release_frame, grasp_frame + 1)], anchor0 - start_pt,
+                              _anchor_of(env, binding.destination)[0])
+        if angle is not None:
+            demo = _turned(demo, start_pt, angle)
+            H = demo.positions(f"HAND_{hand.upper()}")
+            notes.append(f"the demonstration turned {np.degrees(angle):+.0f}° about the vertical through the "
+                         f"{binding.target_phrase or binding.target} at the grasp, so the carry heads where "
+                         f"{binding.destination} lies from the {binding.target} (its detours turn with it)")
+    t = demo.times()
+    d0 = anchor0 - start_pt
     d1 = d0
     if binding.destination is not None:
         dest, support1 = _anchor_of(env, binding.destination)
@@ -260,6 +270,49 @@ def place_in_scene(demo: Demonstration, env: EnvironmentModel, binding: Binding,
                                         scene=env.scene, sensor=sensor, frames=frames, objects=objects,
                                         repairs=list(demo.repairs))
     return out, notes
+
+
+#: A carry's horizontal chord (grasp to release) shorter than this has no direction one camera
+#: can tell (twice :data:`CARRY_NOISE_M`) [m]: the demonstration is not turned.
+CHORD_MIN_M = 0.06
+
+
+def _heading_turn(h_grasp: np.ndarray, h_release: np.ndarray, d0: np.ndarray, dest: np.ndarray) -> float | None:
+    """The turn about the vertical [rad] that makes the person's carry (the hand from grasp to
+    release, horizontally) head the way the scene's does (from the hand at the grasp, moved by
+    ``d0``, to the destination ``dest``).  None when either chord is too short to have a
+    direction (:data:`CHORD_MIN_M`).
+
+    A person's layout is not the scene's: the shelf clip's person took the can 36 cm to their
+    right and 26 cm down; the kitchen's cup goes 30 cm to the robot's left and 13 cm up.
+    Shifted only, blended along the path, the person's path swung 17 cm to the robot's right
+    first and then back across, 18 cm in front of its chest at 1.1 m, where the arm lost the
+    cup; turned to the scene's heading, its detours lie along the way to the shelf."""
+    cp = (np.asarray(h_release, float) - np.asarray(h_grasp, float))[:2]
+    ck = (np.asarray(dest, float) - (np.asarray(h_grasp, float) + d0))[:2]
+    if np.linalg.norm(cp) < CHORD_MIN_M or np.linalg.norm(ck) < CHORD_MIN_M:
+        return None
+    a = float(np.arctan2(ck[1], ck[0]) - np.arctan2(cp[1], cp[0]))
+    return float((a + np.pi) % (2 * np.pi) - np.pi)
+
+
+def _turned(demo: Demonstration, center: np.ndarray, angle: float) -> Demonstration:
+    """The demonstration turned by ``angle`` [rad] about the vertical through ``center``: every
+    joint and object position, every frame (a rigid motion: postures, in the body's frame, keep)."""
+    c, sn = np.cos(angle), np.sin(angle)
+    R = np.array([[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]])
+    o = np.asarray(center, float)
+
+    def tr(p) -> tuple[float, float, float]:
+        q = R @ (np.asarray(p, float) - o) + o
+        return (float(q[0]), float(q[1]), float(q[2]))
+
+    frames = [SkeletonFrame.model_construct(t=f.t, joints={n: tr(v) for n, v in f.joints.items()},
+                                            confidence=dict(f.confidence)) for f in demo.frames]
+    objects = [ObjectTrack(name=ob.name, t=list(ob.t), positions=[tr(p) for p in ob.positions]) for ob in demo.objects]
+    return Demonstration.model_construct(schema_version=demo.schema_version, instruction=demo.instruction,
+                                         scene=demo.scene, sensor=demo.sensor, frames=frames, objects=objects,
+                                         repairs=list(demo.repairs))
 
 
 def _onto_articulation(demo: Demonstration, art, anchor: np.ndarray, shift: np.ndarray, g: int, r: int, hand: str,
@@ -472,6 +525,21 @@ def fit_carries(document, env: EnvironmentModel, binding: Binding, levelled: set
                 notes.append(f"NC-NC at {task.t_start:.2f} s: its end moved ({100 * off[0]:+.0f}, {100 * off[1]:+.0f}) cm "
                              f"to above the middle of {binding.destination}, where the object is set down (the set-down is "
                              "straight down now), blended in along the carry")
+            if dest is not None and nxt is not None and nxt.type == "NC-PC" and len(S) > 2:
+                # over the destination the object is held at least as high as where its set-down
+                # starts: lower passes there were the person's object resting or sliding on their
+                # own support (shelf: slid along the lower board), which over the scene's
+                # destination drags it across that surface (the cup caught on the shelf's board)
+                a = env.area(binding.destination)
+                lo = np.asarray(a.center, float)[:2] - np.asarray(a.size, float)[:2] / 2
+                hi = np.asarray(a.center, float)[:2] + np.asarray(a.size, float)[:2] / 2
+                mid = S[1:-1]  # not the first: the lift-off's end, just off the object's own support
+                over = np.all((mid[:, :2] >= lo) & (mid[:, :2] <= hi), axis=1) & (mid[:, 2] < S[-1, 2])
+                if over.any():
+                    S[1:-1, 2][over] = S[-1, 2]
+                    notes.append(f"NC-NC at {task.t_start:.2f} s: {int(over.sum())} waypoint(s) over {binding.destination} "
+                                 f"raised to the set-down's start ({S[-1, 2]:.2f} m): lower, the person's object rested on "
+                                 "their own support there")
             op.tasks[i] = task.model_copy(update={"skill": task.skill.model_copy(update={"waypoints": [tuple(map(float, p)) for p in S]})})
     return notes
 
@@ -529,4 +597,29 @@ def fit_strokes(document, env: EnvironmentModel, binding: Binding) -> list[str]:
             notes.append(f"PC-PC at {task.t_start:.2f} s: the stroke's plane leaned {lean:.0f}° (normal "
                          f"({n[0]:+.2f}, {n[1]:+.2f}, {n[2]:+.2f})): one camera's depth over its extent; laid on the level "
                          f"surface and pressed straight down{where}")
+    return notes
+
+
+def seen_postures(document, seen_t: np.ndarray) -> list[str]:
+    """Keep only the posture frames of times at which the person's manipulating arm was seen.
+
+    A video's skeleton has gaps (MediaPipe found the body in 16 % of the shelf clip's frames);
+    the demonstration bridges them by interpolation, so the posture codes of a gap frame are
+    the interpolation's, not the person's (shelf: none of the grasp's 65 frames saw the arm,
+    and the interpolated "forward-high" reach sent the hand to the pre-grasp with the elbow up,
+    past the cup).  ``seen_t``: the times [s] of the frames in which the arm's shoulder, elbow
+    and wrist were all detected.  A task none of whose frames saw the arm has no posture (the
+    decoder then leaves the arm to the IK).  Edits ``document`` in place; returns the notes."""
+    seen_t = np.asarray(seen_t, float)
+    notes: list[str] = []
+    for op in document.operations:
+        for i, task in enumerate(op.tasks):
+            if task.posture is None or not task.posture.frames:
+                continue
+            keep = [f for f in task.posture.frames if seen_t.size and float(np.min(np.abs(seen_t - f.t))) < 1e-6]
+            if len(keep) == len(task.posture.frames):
+                continue
+            op.tasks[i] = task.model_copy(update={"posture": task.posture.model_copy(update={"frames": keep})})
+            notes.append(f"{task.type} at {task.t_start:.2f} s: posture from the {len(keep)} of its {len(task.posture.frames)} "
+                         "frames that saw the arm (the others are the skeleton's interpolation over a gap)")
     return notes
