@@ -11,7 +11,10 @@ The clip of about 30 s at 30 fps is ``shelf`` (932 frames, 31 s) and ``wipe`` (8
 ``--rate`` is MediaPipe's processing rate [Hz]; the default is what ``lfo-bt encode`` uses by
 default (``plugins.video.perception.PROCESS_RATE_HZ`` = 15 Hz: MediaPipe and CSRT run on every
 2nd frame of a 30 fps clip, not on every frame; ``--rate 30`` runs them on every frame);
-``--sim`` also runs each bound model once in MuJoCo (``lfo-bt run --randomize --seed 1``).
+``--sim`` also runs each bound model in MuJoCo (``lfo-bt run --randomize --seed N``, the mobile
+mount, for every seed of ``--seeds``, default 1 2 3 4 5) and judges each run from its report's
+final world state (the cup on the shelf-top and upright, the door or drawer open, the sponge
+released in its area), not from the exit code alone.
 Timings depend on the machine's load: rerun on a quiet machine.
 """
 
@@ -61,12 +64,40 @@ def encode_clip(clip: str, rate: float, out: Path) -> dict:
     }
 
 
-def run_sim(model: str) -> tuple[bool, str, float]:
+def _world_ok(clip: str, report: dict) -> str:
+    """What the reported final world state says of the clip's operation ('' = it happened)."""
+    w = report.get("world") or {}
+    objs, arts, areas = w.get("objects", {}), w.get("articulations", {}), w.get("areas", {})
+
+    def inside(obj: str, area: str) -> bool:
+        a = areas[area]
+        return all(abs(p - c) <= s / 2 for p, c, s in zip(objs[obj]["position"], a["center"], a["size"]))
+
+    if clip in ("pick-place-can", "shelf"):
+        cup = objs["cup"]
+        return "" if inside("cup", "shelf-top") and cup["tilt_deg"] < 30 else "cup not upright on shelf-top"
+    if clip in ("fridge", "drawer"):
+        name = "fridge-door" if clip == "fridge" else "drawer"
+        return "" if arts[name]["fraction_open"] > 0.25 else f"{name} not open"
+    if clip == "wipe":
+        return "" if inside("sponge", "table-top") else "sponge not on the table"
+    return ""
+
+
+def run_sim(clip: str, model: str, seed: int) -> tuple[bool, str, float]:
+    """One ``lfo-bt run MODEL --randomize --seed SEED`` (mobile mount): (success, why not, wall s).
+    Success = exit 0, report outcome "success" and the world state the clip's operation leaves."""
     w0 = time.perf_counter()
-    p = subprocess.run([sys.executable, "-m", "lfo_bt", "run", model, "--randomize", "--seed", "1", "--display", "quiet"],
-                       capture_output=True, text=True, env={**os.environ, "MUJOCO_GL": "egl"}, timeout=900)
+    with tempfile.TemporaryDirectory() as tmp:
+        rep = Path(tmp) / "report.json"
+        p = subprocess.run([sys.executable, "-m", "lfo_bt", "run", model, "--randomize", "--seed", str(seed), "--display", "quiet",
+                            "--report", str(rep)], capture_output=True, text=True, env={**os.environ, "MUJOCO_GL": "egl"}, timeout=900)
+        report = json.loads(rep.read_text()) if rep.exists() else {}
     last = (p.stdout.strip().splitlines() or [""])[-1]
-    return p.returncode == 0, last[:120], time.perf_counter() - w0
+    why = "" if p.returncode == 0 and report.get("outcome") == "success" else (report.get("reason") or last)[:160]
+    if not why:
+        why = _world_ok(clip, report)
+    return not why, why, time.perf_counter() - w0
 
 
 def main() -> int:
@@ -76,6 +107,7 @@ def main() -> int:
 
     ap.add_argument("--rate", type=float, default=PROCESS_RATE_HZ)
     ap.add_argument("--sim", action="store_true")
+    ap.add_argument("--seeds", type=int, nargs="*", default=[1, 2, 3, 4, 5], help="seeds of the --sim runs")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     rows = []
@@ -83,7 +115,7 @@ def main() -> int:
         for clip in args.clips:
             r = encode_clip(clip, args.rate, Path(tmp) / f"{clip}.json")
             if args.sim:
-                r["sim_ok"], r["sim_last"], r["sim_s"] = run_sim(r["model"])
+                r["sim"] = {s: run_sim(clip, r["model"], s) for s in args.seeds}
             rows.append(r)
             print(f"{clip}: done in {r['wall_s']:.1f} s", file=sys.stderr, flush=True)
     if args.json:
@@ -96,7 +128,7 @@ def main() -> int:
     head = ("| clip | length | frames | person | hand | sequence | grasp err | release err | encode wall / CPU | "
             "per 30 s wall / CPU |")
     if args.sim:
-        head += " run --randomize |"
+        head += f" run --randomize, seeds {' '.join(map(str, args.seeds))} |"
     print(head)
     print("|" + "---|" * (head.count("|") - 1))
     for r in rows:
@@ -106,8 +138,15 @@ def main() -> int:
                 f"{r['wall_s']:.1f} / {r['cpu_s']:.1f} | {30 * r['wall_s'] / r['duration_s']:.1f} / "
                 f"{30 * r['cpu_s'] / r['duration_s']:.1f} |")
         if args.sim:
-            line += f" {'success' if r['sim_ok'] else 'FAILURE'} ({r['sim_s']:.0f} s) |"
+            ok = [s for s, (good, _, _) in r["sim"].items() if good]
+            line += f" {len(ok)}/{len(r['sim'])} ({' '.join('✓' if r['sim'][s][0] else '✗' for s in r['sim'])}) |"
         print(line)
+    if args.sim:
+        print("\nfailed runs:" if any(not v[0] for r in rows for v in r["sim"].values()) else "\nevery run succeeded")
+        for r in rows:
+            for seed, (good, why, wall) in r["sim"].items():
+                if not good:
+                    print(f"  {r['clip']} seed {seed}: {why}")
     long = [r for r in rows if r["duration_s"] >= 25.0]
     if long:
         w = max(30 * r["wall_s"] / r["duration_s"] for r in long)

@@ -135,7 +135,10 @@ def test_handedness_is_unmirrored(encoded):
     # the person takes the can with their own right hand (it stands on their right, image left)
     res, _ = encoded("pick-place-can")
     assert res.encoding.events.hand.hand == "right"
-    assert res.encoding.document.operations[0].tasks[0].skill.hand == "right"
+    # ... and the robot takes the kitchen's cup, left of its midline, with its left hand, saying so
+    assert res.encoding.document.operations[0].tasks[0].skill.hand == "left"
+    assert "the person used their right hand" in res.encoding.document.provenance.notes
+    assert encoded("fridge")[0].encoding.document.operations[0].tasks[0].skill.hand == "right"  # the handle is on its right
 
 
 def test_marker_gives_the_table_plane(encoded):
@@ -173,6 +176,35 @@ def test_a_set_down_axis_one_camera_cannot_tell_is_the_supports_normal(encoded):
     assert 0.0 < lean <= LEAN_MAX_DEG  # a lift-off the video can tell is kept as measured
     arts = encoded("drawer")[0].encoding.document
     assert "support's normal" not in arts.provenance.notes  # an articulation's axes are its own
+
+
+def test_bound_geometry_is_what_the_kitchen_can_host(encoded):
+    """What the binding changed of the person's geometry, each change said in the notes: the
+    carry without the camera's jitter, ending over the destination's middle and not dipping
+    onto it; the wipe on the level wipe-area; no posture invented over a skeleton gap."""
+    from lfo_bt.scene import load_environment
+
+    env = load_environment("kitchen")
+    shelf = env.area("shelf-top")
+    for clip in ("pick-place-can", "shelf"):
+        doc = encoded(clip)[0].encoding.document
+        tasks = doc.operations[0].tasks
+        W = np.asarray(next(t for t in tasks if t.type == "NC-NC").skill.waypoints)
+        assert np.allclose(W[-1, :2], shelf.center[:2], atol=1e-6)  # the set-down is straight down onto the middle
+        over = np.all(np.abs(W[1:-1, :2] - np.asarray(shelf.center[:2])) <= np.asarray(shelf.size[:2]) / 2, axis=1)
+        assert np.all(W[1:-1, 2][over] >= W[-1, 2] - 1e-9)
+        assert len(W) <= 12  # of 11 (pick-place-can) and 34 (shelf) hand-path samples every 5 cm
+        assert "thinned" in doc.provenance.notes and "turned" in doc.provenance.notes
+    shelf_grasp = encoded("shelf")[0].encoding.document.operations[0].tasks[0]
+    assert shelf_grasp.posture is None or not shelf_grasp.posture.frames  # the arm was never seen while it reached
+    wipe = encoded("wipe")[0].encoding.document
+    stroke = next(t for t in wipe.operations[0].tasks if t.type == "PC-PC").skill
+    assert tuple(stroke.axis) == (0.0, 0.0, -1.0) and abs(stroke.plane_axes[0][2]) < 1e-9 and abs(stroke.plane_axes[1][2]) < 1e-9
+    area = env.area("wipe-area")
+    o, u, v = (np.asarray(x, float) for x in (stroke.origin, *stroke.plane_axes))
+    P = np.array([o + a * u + b * v for a, b in stroke.trajectory])
+    assert np.all(np.abs(P[:, :2] - np.asarray(area.center[:2])) <= np.asarray(area.size[:2]) / 2 + 1e-6)
+    assert "laid on the level surface" in wipe.provenance.notes
 
 
 def test_overlay_video_has_every_processed_frame(encoded, tmp_path):
@@ -269,11 +301,11 @@ def test_the_hand_never_closes_on_anything(tmp_path):
 # --- the bound models run in the kitchen ---------------------------------------------------------------
 
 
-# Of the five bound models, the drawer's and pick-place-can's run successfully in the kitchen
-# (``python benchmarks/bench_video.py --sim`` runs all five); the fridge, wipe and shelf models
-# fail as docs/video.md says.
+# The bound models of the drawer, pick-place-can and the fridge run here on seed 1 (the shortest
+# runs); ``python benchmarks/bench_video.py --sim`` runs all five on seeds 1–5 (the wipe's fails
+# in the decoder's sponge carry, as docs/video.md says).
 @pytest.mark.sim
-@pytest.mark.parametrize("clip", ["drawer", "pick-place-can"])
+@pytest.mark.parametrize("clip", ["drawer", "pick-place-can", "fridge"])
 def test_bound_model_runs_in_the_kitchen(encoded, clip, tmp_path):
     _, model = encoded(clip)
     report = tmp_path / "report.json"
@@ -285,5 +317,8 @@ def test_bound_model_runs_in_the_kitchen(encoded, clip, tmp_path):
         cup = r["world"]["objects"]["cup"]["position"]
         area = r["world"]["areas"]["shelf-top"]
         assert all(abs(a - c) <= s / 2 for a, c, s in zip(cup, area["center"], area["size"]))
-    else:
+    elif clip == "drawer":
         assert r["world"]["articulations"]["drawer"]["value"] > 0.05
+    else:  # the door swung past the 60° the fridge's RV-RV asks, and the hand let go of it
+        assert r["world"]["articulations"]["fridge-door"]["value"] > np.radians(60)
+        assert not r["world"]["hands"]["right"]["contacts"]
