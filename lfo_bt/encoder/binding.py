@@ -576,6 +576,7 @@ def fit_strokes(document, env: EnvironmentModel, binding: Binding) -> list[str]:
             T = np.asarray(sk.trajectory, float)
             P = np.asarray(sk.origin, float) + T[:, :1] * u + T[:, 1:] * v
             c = P.mean(axis=0)
+            c[:2] = (P.max(axis=0)[:2] + P.min(axis=0)[:2]) / 2  # the middle of its extent: it fits the area
             shift, scale = np.zeros(3), 1.0
             where = ""
             if area is not None:
