@@ -15,12 +15,20 @@ the robot does it with what its scene has — the kitchen's cup put on the shelf
 * **places** (:func:`place_in_scene`): a demonstration whose camera pose was estimated (a
   video) has positions in its own table frame, not the scene's.  It is moved so that the
   grasped thing's position at the grasp lands on the bound thing in the scene (an
-  articulation's handle area; a free object's area), and — when there is a destination —
+  articulation's handle area; a free object where the scene puts it), turned about the
+  vertical so the carry heads for the destination (:func:`_heading_turn`), and — when there
+  is a destination —
   so that the hand's position at the release lands over the destination area, as high above
   its support as the hand was above the object's own support at the grasp (the object is put
   down in the bound area as it was picked up from its own; the person's supports need not be
   the scene's).  Between grasp and release the shift is
   blended along the hand's path, so the demonstrated shape of the motion is kept.
+* **what the scene decides** of the encoded model (:func:`bind_hand`, :func:`fit_carries`,
+  :func:`fit_strokes`, :func:`seen_postures`, :func:`level_transitions`): the robot's hand
+  on the operation's side, carries without the camera's jitter ending over the destination,
+  strokes on the scene's level surface, postures only where the arm was seen.  Each change is
+  a note for ``provenance.notes`` that keeps the measured value; no number is made up: what
+  replaces a measurement is the scene's own geometry.
 """
 
 from __future__ import annotations
