@@ -6,12 +6,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfo_bt.skills import Check, DecoderContext, Task, TaskBehaviour, WorldState, grasp_point
+from lfo_bt.skills import Check, DecoderContext, PlanningError, Task, TaskBehaviour, WorldState, grasp_point, waypoint_poses
 
 #: The tool point must end within this distance of the last (re-anchored) waypoint [m].
 END_TOLERANCE_M = 0.03
 CARRY_SPEED = 0.8  #: share of the planner's limits while carrying
 CARRY_TOLERANCE_M = 0.006  #: [m] IK position tolerance along the carry (free space)
+CARRY_STEP_M = 0.01  #: [m] spacing of the carry path's samples
+#: [rad] largest joint step between the carry's samples as it is timed: larger steps are
+#: split by joint-space interpolation.  Why: the IK's first sample takes the demonstrated
+#: posture, and that re-shapes the arm in one leap from how it grasped (measured on the
+#: kitchen's cup: 1.2 rad of wrist yaw and elbow, every seed, 1 cm from the start).  Timed as
+#: one sample step beside 1-cm steps, the leap gave toppra's spline a knot it crawled
+#: through: the whole carry took 3-5 times its lower bound (19.6 s for 3.9 s on seed 4).  The
+#: held cup creeps down a closed Dex3 hand at ~0.8 mm/s, so that carry slid it 1.6 cm, past
+#: the index finger's reach to its rim: the cup turned 10° in the hand, the place pressed it
+#: on its edge and the release moved it 18 mm (issue 12).
+CARRY_JOINT_STEP_RAD = 0.05
 
 
 @dataclass(frozen=True)
@@ -47,7 +58,32 @@ class CarryBehaviour(TaskBehaviour):
             poses.append(T)
         self.outcome = CarryOutcome(tuple(float(x) for x in W[-1]))
         self.progress(f"carry {obj} ({len(poses)} waypoints)")
-        ctx.move(side, poses, point, f"carry {obj}", speed=CARRY_SPEED, orientation="upright", tolerance=CARRY_TOLERANCE_M, task=self.task)
+        what = f"carry {obj}"
+        path = waypoint_poses([T0, *poses], step=CARRY_STEP_M)[1:]
+        postures = ctx.posture_targets(self.task.posture, side, len(path), self.task.t_end)
+        try:
+            Q = ctx.plan(side, path, point, postures, what=what, orientation="upright", tolerance=CARRY_TOLERANCE_M)
+            if postures and ctx.running is not None and ctx.posture_weight > 0:
+                ctx.posture_targeted[ctx.running.name] = True
+        except PlanningError as exc:
+            if not postures:
+                raise
+            # the posture is a preference, the carry is the task (as DecoderContext.move does)
+            ctx.notes.setdefault("posture_dropped", []).append({"what": what, "why": str(exc)[:200]})
+            Q = ctx.plan(side, path, point, (), what=what, orientation="upright", tolerance=CARRY_TOLERANCE_M)
+        ctx.execute(split_leaps(Q, CARRY_JOINT_STEP_RAD), what, speed=CARRY_SPEED)
+
+
+def split_leaps(Q: np.ndarray, max_step_rad: float) -> np.ndarray:
+    """The joint path ``Q`` (N × joints) with every step larger than ``max_step_rad`` in any
+    joint split into equal joint-space steps (the samples themselves are kept)."""
+    out = [Q[0]]
+    for a, b in zip(Q[:-1], Q[1:]):
+        n = int(np.ceil(float(np.max(np.abs(b - a))) / max_step_rad))
+        for k in range(1, max(n, 1)):
+            out.append(a + (b - a) * (k / n))
+        out.append(b)
+    return np.vstack(out)
 
 
 def behaviour(task: Task, context: DecoderContext) -> CarryBehaviour:
