@@ -49,6 +49,12 @@ class ObjectInfo(_Strict):
     body: str = Field(description="MuJoCo body name")
     position: Vec3 | None = Field(
         default=None, description="where it starts in this reset [m, world], when the scene knows (a demonstrator reads it)")
+    #: static geometry of the object's model, not its state (a tracker tracks a known model):
+    #: what tells a flat object from a tall one, and where a tall one's centre stands, when a
+    #: noisy reading of its height cannot (lfo_bt.skills.grasping.grasp_plan)
+    height_m: float | None = Field(
+        default=None, strict=True, allow_inf_nan=False, gt=0.0, le=2.0,
+        description="its height standing upright on a surface [m], when the scene knows")
 
 
 class Articulation(_Strict):

@@ -166,9 +166,13 @@ def handle_point(ctx: DecoderContext, articulation: str) -> np.ndarray:
     return o + rotation_about(a, value) @ (c - o)
 
 
-#: The tool point stays this high above the surface an object rests on, so the lowest
-#: finger of a side grasp clears it [m].
-FINGER_CLEARANCE_M = 0.032
+#: The tool point of a side grasp stays this high above the surface an object rests on, so the
+#: open hand clears it [m].  Measured on the G1's Dex3 collision model, upright side grasp: the
+#: palm link reaches 4.4 cm below the palm origin (the fingers 4.2 cm).  (It was 3.2 cm, "the
+#: lowest finger": a grasp aimed lower pressed the palm onto the table with up to 100 N and
+#: the arm, held off its target, shoved the cup 1-2 cm as the hand closed; under perception
+#: noise, where a tall object is grasped 2 σ lower than it is seen, that was every cup grasp.)
+FINGER_CLEARANCE_M = 0.045
 #: An object whose centre is less than this above its surface is flat: grasped from above [m]
 #: (the 7 cm sponge: 3.5 cm; the cup: 4.5 cm).
 FLAT_M = 0.04
@@ -206,6 +210,14 @@ def _seen_grasp_height(ctx: DecoderContext, z: float) -> float:
     return z if estimator is None else z - SEEN_LOWER_SIGMAS * float(estimator.sigma_m)
 
 
+def _model_height(ctx: DecoderContext, obj: str) -> float | None:
+    """The object's height from the environment model [m] (static geometry), or None."""
+    for o in ctx.environment.objects:
+        if o.name == obj:
+            return o.height_m
+    return None
+
+
 def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None = None) -> GraspPlan:
     """Grasp pose for ``obj`` as it is now, the hand yawed toward it from the shoulder (a
     natural reach that keeps the wrist off its limits).  A flat object is taken from above,
@@ -218,10 +230,19 @@ def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None
     if ctx.is_articulation(obj):
         p = handle_point(ctx, obj)
     elif obj in w.objects:
-        p = np.asarray(w.objects[obj].position, float)
+        p = np.array(w.objects[obj].position, float)  # a copy: the world's belief is not ours to change
         if surface_z is not None:
+            height = _model_height(ctx, obj)
+            if height is not None:
+                # a known object resting on the surface: its centre stands half its height up.
+                # Its seen height is off by the tracker's error (σ/√2 of bias per coordinate,
+                # ~7 mm at σ = 1 cm), more than the 1 cm between the cup's centre and the
+                # sponge's: read raw, it took one cup in five at σ = 1 cm for a flat object,
+                # grasped it from above and lost it (bench_run, seeds 1-40)
+                p[2] = surface_z + height / 2
             flat = p[2] - surface_z < FLAT_M
-            p[2] = surface_z + FLAT_PALM_HEIGHT_M if flat else max(_seen_grasp_height(ctx, p[2]), surface_z + FINGER_CLEARANCE_M)
+            seen_z = p[2] if height is not None else _seen_grasp_height(ctx, p[2])
+            p[2] = surface_z + FLAT_PALM_HEIGHT_M if flat else max(seen_z, surface_z + FINGER_CLEARANCE_M)
     else:
         raise TaskFailure(f"{obj} is not in the scene")
     if ctx.is_articulation(obj):

@@ -264,8 +264,10 @@ def environment_model(layout: KitchenLayout) -> EnvironmentModel:
             _area("drawer-inside", drawer_inside),
         ],
         objects=[
-            ObjectInfo(name="cup", attributes={"color": "red", "shape": "cylinder"}, area="table-top", body="cup", position=tuple(layout.cup_position())),
-            ObjectInfo(name="sponge", attributes={"color": "yellow", "shape": "box"}, area="wipe-area", body="sponge", position=tuple(layout.sponge_position())),
+            ObjectInfo(name="cup", attributes={"color": "red", "shape": "cylinder"}, area="table-top", body="cup", position=tuple(layout.cup_position()),
+                       height_m=layout.cup_height),
+            ObjectInfo(name="sponge", attributes={"color": "yellow", "shape": "box"}, area="wipe-area", body="sponge", position=tuple(layout.sponge_position()),
+                       height_m=layout.sponge_size[2]),
         ],
         articulations=articulations,
     )
