@@ -151,3 +151,29 @@ def test_a_drawer_opens_in_mujoco_through_one_centimetre_noise():
     assert drawer["fraction_open"] >= 0.8, drawer
     assert max(abs(e) for e in seen) > 0.005, "the drawer's reading was perturbed during the run"
     assert not math.isnan(drawer["value"])
+
+
+@pytest.mark.sim
+def test_a_cup_seen_low_is_still_grasped_from_the_side_and_placed():
+    """Seed 1 at σ = 1 cm sees the resting cup's centre 7 mm below where it stands: read raw,
+    that height passed the 4 cm "flat object" line, the cup was taken from above like the sponge
+    and fell over on the shelf.  Its height from the environment model (static geometry) sets
+    the grasp: a side grasp at its centre, and the cup ends upright on the shelf."""
+    from lfo_bt.plugins import get_registry
+
+    backend = get_registry().backend("mujoco")("kitchen", seed=1, randomize=True, mount="fixed")
+    noisy = with_perception_noise(backend, SIGMA, seed=1)
+    try:
+        seen, truth = noisy.world(), noisy.true_world()
+        low_m = truth.objects["cup"].position[2] - seen.objects["cup"].position[2]
+        ex = execute(load_task_model(EXAMPLES / "pick-carry-place-cup.json"), noisy, display="quiet", max_time=60.0)
+    finally:
+        noisy.close()
+    assert low_m > 0.004, f"the cup is seen {low_m * 1000:.1f} mm low at the start"
+    assert ex.result.outcome == "success", ex.result.reason
+    assert "grasp_correction_m" not in ex.report["notes"], "taken from above, as a flat object"
+    cup = ex.report["world"]["objects"]["cup"]  # the true state
+    area = ex.report["world"]["areas"]["shelf-top"]
+    assert all(abs(a - c) <= s / 2 for a, c, s in zip(cup["position"], area["center"], area["size"]))
+    w, x, y, z = cup["quaternion"]
+    assert math.degrees(math.acos(1 - 2 * (x * x + y * y))) < 15

@@ -40,7 +40,10 @@ def inside(p, area) -> bool:
 
 
 def test_cup_ends_on_the_shelf_upright_and_released(tmp_path):
-    p, r = run(tmp_path, "pick-carry-place-cup.json", "--randomize", "--seed", "3")
+    # seed 4: the arm re-shapes most at the carry's start (issue 12).  Timed as one leap, that
+    # carry took 19.6 s, the held cup crept 1.6 cm down the hand and over the index finger,
+    # and the release moved it 18 mm; split, the carry is under 12 s and the release < 5 mm
+    p, r = run(tmp_path, "pick-carry-place-cup.json", "--randomize", "--seed", "4")
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
     cup = r["world"]["objects"]["cup"]
     assert inside(cup["position"], r["world"]["areas"]["shelf-top"])
@@ -52,6 +55,8 @@ def test_cup_ends_on_the_shelf_upright_and_released(tmp_path):
     assert r["safety"]["max_limit_violation_rad"] < 0.02
     released_within(r)
     assert r["notes"]["grasp"][0]["moved_m"] <= 0.010  # the resting cup stays put while gripped
+    carry = [m for m in r["planned"] if m["what"] == "carry cup"]
+    assert carry and carry[0]["executed_s"] < 12.0, carry
     # the live display falls back to one line per status change off a TTY
     assert "grasp INVALID -> RUNNING" in p.stdout and p.stdout.rstrip().endswith("SUCCESS")
     names = {n["name"]: n for n in r["nodes"]}

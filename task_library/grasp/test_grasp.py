@@ -64,3 +64,28 @@ def test_an_object_that_is_gone_is_not_reached_for():
     run = run_task(ctx, make_task("grasp", **CUP))
     assert run.log.statuses[-1] == Status.FAILURE and run.reason == "cup is not in the scene"
     assert not ctx.grasp_precondition(make_task("grasp", **CUP)).ok
+
+
+def test_a_cup_seen_lower_than_it_stands_is_still_grasped_from_the_side():
+    """A tracker 8 mm off in height puts the resting cup's centre (4.5 cm up) under the 4 cm
+    "flat object" line.  With its height known to the environment model, the grasp is still a
+    side grasp at its centre, half its height above the table; without it, the reading rules
+    (the cup is taken from above, as the sponge is)."""
+    import dataclasses
+
+    from lfo_bt.skills.grasping import FLAT_M, grasp_plan
+
+    backend, ctx = fake_context("kitchen")
+    w = ctx.world()
+    cup = w.objects["cup"]
+    surface_z = 0.74
+    assert cup.position[2] - surface_z > FLAT_M
+    low = dataclasses.replace(cup, position=cup.position - np.array([0.0, 0.0, 0.008]))
+    seen = dataclasses.replace(w, objects={**w.objects, "cup": low})
+    ctx.world = lambda: seen  # what the robot believes
+    plan = grasp_plan(ctx, "left", "cup", surface_z=surface_z)
+    assert abs(plan.approach[2]) < 1e-9, "a side grasp comes in horizontally"
+    assert abs(plan.T_goal[2, 3] - (surface_z + 0.09 / 2)) < 1e-6, "at the centre of the 9 cm cup"
+    assert abs(low.position[2] - (cup.position[2] - 0.008)) < 1e-12, "the belief is not changed by planning"
+    ctx.environment = ctx.environment.model_copy(update={"objects": [o.model_copy(update={"height_m": None}) for o in ctx.environment.objects]})
+    assert grasp_plan(ctx, "left", "cup", surface_z=surface_z).approach[2] < -0.9, "read raw, the cup seen low is flat"
