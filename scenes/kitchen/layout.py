@@ -266,10 +266,8 @@ def environment_model(layout: KitchenLayout) -> EnvironmentModel:
         objects=[
             ObjectInfo(name="cup", attributes={"color": "red", "shape": "cylinder"}, area="table-top", body="cup", position=tuple(layout.cup_position()),
                        height_m=layout.cup_height),
-            ObjectInfo(name="sponge", attributes={"color": "yellow", "shape": "box"}, area="wipe-area", body="sponge", position=tuple(layout.sponge_position())),
-            # (no height_m for the sponge yet: given, its grasp is always the flat one from above,
-            # which under perception noise is still being worked on; read from its seen height,
-            # a sponge seen > 5 mm high is side-grasped, and that held on 2 of 3 such seeds)
+            ObjectInfo(name="sponge", attributes={"color": "yellow", "shape": "box"}, area="wipe-area", body="sponge", position=tuple(layout.sponge_position()),
+                       height_m=layout.sponge_size[2]),
         ],
         articulations=articulations,
     )
