@@ -211,10 +211,11 @@ def _seen_grasp_height(ctx: DecoderContext, z: float) -> float:
 
 
 def _model_height(ctx: DecoderContext, obj: str) -> float | None:
-    """The object's height from the environment model [m] (static geometry), or None."""
+    """The object's height resting upright, from the environment model's object size
+    (``ObjectInfo.size[2]``: static geometry of its model) [m], or None."""
     for o in ctx.environment.objects:
-        if o.name == obj:
-            return o.height_m
+        if o.name == obj and o.size is not None:
+            return float(o.size[2])
     return None
 
 

@@ -265,9 +265,9 @@ def environment_model(layout: KitchenLayout) -> EnvironmentModel:
         ],
         objects=[
             ObjectInfo(name="cup", attributes={"color": "red", "shape": "cylinder"}, area="table-top", body="cup", position=tuple(layout.cup_position()),
-                       height_m=layout.cup_height),
+                       size=(2 * layout.cup_radius, 2 * layout.cup_radius, layout.cup_height)),
             ObjectInfo(name="sponge", attributes={"color": "yellow", "shape": "box"}, area="wipe-area", body="sponge", position=tuple(layout.sponge_position()),
-                       height_m=layout.sponge_size[2]),
+                       size=tuple(layout.sponge_size)),
         ],
         articulations=articulations,
     )

@@ -87,5 +87,5 @@ def test_a_cup_seen_lower_than_it_stands_is_still_grasped_from_the_side():
     assert abs(plan.approach[2]) < 1e-9, "a side grasp comes in horizontally"
     assert abs(plan.T_goal[2, 3] - (surface_z + 0.09 / 2)) < 1e-6, "at the centre of the 9 cm cup"
     assert abs(low.position[2] - (cup.position[2] - 0.008)) < 1e-12, "the belief is not changed by planning"
-    ctx.environment = ctx.environment.model_copy(update={"objects": [o.model_copy(update={"height_m": None}) for o in ctx.environment.objects]})
+    ctx.environment = ctx.environment.model_copy(update={"objects": [o.model_copy(update={"size": None}) for o in ctx.environment.objects]})
     assert grasp_plan(ctx, "left", "cup", surface_z=surface_z).approach[2] < -0.9, "read raw, the cup seen low is flat"
