@@ -434,6 +434,15 @@ OPEN_BACK_M = 0.03
 FLAT_OPEN_BACK_M = 0.015
 FLAT_OPEN_BACK_ALONG = 0.5
 OPEN_SPEED = 0.15  #: share of the planner's limits while opening and backing out
+#: [N] while the hand opens backing out of a tall free object, a net hand force on it this
+#: large along the way out is the fingers dragging it: the hand then opens faster than its
+#: travel says, by :data:`RELEASE_DRAG_OPEN_PER_S` of its closure per second.  Measured on the
+#: cup (contact forces, exact also under perception noise): opening tied to the travel alone,
+#: the curled fingers pulled it 4-8 mm back with the hand on encoded one-shot models (seed-
+#: derived demonstrations d00-d09 of ``lfo-bt eval --one-shot pick-carry-place-cup``); servoed
+#: on the drag, 2.5-4.6 mm on the same runs (0.15 N gave the same within 0.6 mm)
+RELEASE_DRAG_N = 0.3
+RELEASE_DRAG_OPEN_PER_S = 3.0
 RETREAT_SPEED = 0.7  #: share of the planner's limits while retreating
 
 
@@ -461,6 +470,7 @@ def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
     c0 = ctx.world().hands[side].closure
     T0 = ctx.tool_pose(side, (0.0, 0.0, 0.0))
     dist = OPEN_BACK_M
+    felt = False  # servo the opening on the felt drag (a tall free object: RELEASE_DRAG_N)
     if ctx.is_articulation(obj):
         if ctx.environment.articulation(obj).kind != "prismatic":
             # a door's bar: opening while backing off sideways (with or without the arc's
@@ -485,13 +495,24 @@ def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
             dist = FLAT_OPEN_BACK_M
         else:
             back = -(T0[:3, :3] @ np.asarray(approach, float))
+            felt = True
     T1 = T0.copy()
     T1[:3, 3] += dist * back
     start = np.asarray(ctx.world().palms[side][:3, 3], float)
 
+    body = ctx.body_of(obj)
+    state = {"c": c0, "t": ctx.world().time}
+
     def opening(w) -> None:
         travel = float((np.asarray(w.palms[side][:3, 3]) - start) @ back)
-        ctx.command_hand(side, c0 * float(np.clip(1.0 - travel / dist, 0.0, 1.0)))
+        c = c0 * float(np.clip(1.0 - travel / dist, 0.0, 1.0))
+        dt, state["t"] = w.time - state["t"], w.time
+        if felt:
+            drag = float(np.asarray(w.hands[side].net_force_by_body.get(body, np.zeros(3)), float) @ back)
+            if drag > RELEASE_DRAG_N:  # the fingers pull it along: open faster than the travel says
+                c = min(c, state["c"] - RELEASE_DRAG_OPEN_PER_S * c0 * dt)
+            c = state["c"] = max(0.0, min(state["c"], c))  # opened faster, it never closes again
+        ctx.command_hand(side, c)
         return None
 
     Q = ctx.plan(side, line_poses(T0, T1, 0.002)[1:], (0.0, 0.0, 0.0), what="open, backing out", tolerance=0.002)
