@@ -169,9 +169,13 @@ def handle_point(ctx: DecoderContext, articulation: str) -> np.ndarray:
     return o + rotation_about(a, value) @ (c - o)
 
 
-#: The tool point stays this high above the surface an object rests on, so the lowest
-#: finger of a side grasp clears it [m].
-FINGER_CLEARANCE_M = 0.032
+#: The tool point of a side grasp stays this high above the surface an object rests on, so the
+#: open hand clears it [m].  Measured on the G1's Dex3 collision model, upright side grasp: the
+#: palm link reaches 4.4 cm below the palm origin (the fingers 4.2 cm).  (It was 3.2 cm, "the
+#: lowest finger": a grasp aimed lower pressed the palm onto the table with up to 100 N and
+#: the arm, held off its target, shoved the cup 1-2 cm as the hand closed; under perception
+#: noise, where a tall object is grasped 2 σ lower than it is seen, that was every cup grasp.)
+FINGER_CLEARANCE_M = 0.045
 #: An object whose centre is less than this above its surface is flat: grasped from above [m]
 #: (the 7 cm sponge: 3.5 cm; the cup: 4.5 cm).
 FLAT_M = 0.04
@@ -209,16 +213,18 @@ def _seen_grasp_height(ctx: DecoderContext, z: float) -> float:
     return z if estimator is None else z - SEEN_LOWER_SIGMAS * float(estimator.sigma_m)
 
 
-def _rest_height(ctx: DecoderContext, obj: str, seen_m: float) -> float:
-    """How high ``obj``'s centre stands above its surface [m]: as seen (``seen_m``) with exact
-    perception; under perception noise its object model's half height when the environment
-    model gives its size (issue 15: the sponge's centre stands 3.5 cm high, the cup's 4.5 cm,
-    and a first reading up to 1.5 cm off in height took the sponge for a tall object, grasped
-    from the side, on 10 of seeds 1–40 at σ = 1 cm, and the cup for a flat one on 8)."""
-    if getattr(ctx, "estimator", None) is None:
-        return seen_m
-    info = next((o for o in ctx.environment.objects if o.name == obj), None)
-    return seen_m if info is None or info.size is None else float(info.size[2]) / 2
+def _model_height(ctx: DecoderContext, obj: str) -> float | None:
+    """The object's height resting upright, from the environment model's object size
+    (``ObjectInfo.size[2]``: static geometry of its model) [m], or None.
+
+    Why: a reading of the height is off by the tracker's error (σ/√2 of bias per coordinate),
+    more than the 1 cm between the cup's centre height and the sponge's; at σ = 1 cm a first
+    reading up to 1.5 cm off took the sponge for a tall object, grasped from the side, on 10
+    of seeds 1–40, and the cup for a flat one on 8 (issue 15)."""
+    for o in ctx.environment.objects:
+        if o.name == obj and o.size is not None:
+            return float(o.size[2])
+    return None
 
 
 def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None = None) -> GraspPlan:
@@ -233,10 +239,19 @@ def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None
     if ctx.is_articulation(obj):
         p = handle_point(ctx, obj)
     elif obj in w.objects:
-        p = np.asarray(w.objects[obj].position, float)
+        p = np.array(w.objects[obj].position, float)  # a copy: the world's belief is not ours to change
         if surface_z is not None:
-            flat = _rest_height(ctx, obj, p[2] - surface_z) < FLAT_M
-            p[2] = surface_z + FLAT_PALM_HEIGHT_M if flat else max(_seen_grasp_height(ctx, p[2]), surface_z + FINGER_CLEARANCE_M)
+            height = _model_height(ctx, obj)
+            if height is not None:
+                # a known object resting on the surface: its centre stands half its height up.
+                # Its seen height is off by the tracker's error (σ/√2 of bias per coordinate,
+                # ~7 mm at σ = 1 cm), more than the 1 cm between the cup's centre and the
+                # sponge's: read raw, it took one cup in five at σ = 1 cm for a flat object,
+                # grasped it from above and lost it (bench_run, seeds 1-40)
+                p[2] = surface_z + height / 2
+            flat = p[2] - surface_z < FLAT_M
+            seen_z = p[2] if height is not None else _seen_grasp_height(ctx, p[2])
+            p[2] = surface_z + FLAT_PALM_HEIGHT_M if flat else max(seen_z, surface_z + FINGER_CLEARANCE_M)
     else:
         raise TaskFailure(f"{obj} is not in the scene")
     if ctx.is_articulation(obj):
@@ -575,6 +590,15 @@ OPEN_BACK_M = 0.03
 FLAT_OPEN_BACK_M = 0.015
 FLAT_OPEN_BACK_ALONG = 0.5
 OPEN_SPEED = 0.15  #: share of the planner's limits while opening and backing out
+#: [N] while the hand opens backing out of a tall free object, a net hand force on it this
+#: large along the way out is the fingers dragging it: the hand then opens faster than its
+#: travel says, by :data:`RELEASE_DRAG_OPEN_PER_S` of its closure per second.  Measured on the
+#: cup (contact forces, exact also under perception noise): opening tied to the travel alone,
+#: the curled fingers pulled it 4-8 mm back with the hand on encoded one-shot models (seed-
+#: derived demonstrations d00-d09 of ``lfo-bt eval --one-shot pick-carry-place-cup``); servoed
+#: on the drag, 2.5-4.6 mm on the same runs (0.15 N gave the same within 0.6 mm)
+RELEASE_DRAG_N = 0.3
+RELEASE_DRAG_OPEN_PER_S = 3.0
 RETREAT_SPEED = 0.7  #: share of the planner's limits while retreating
 
 
@@ -602,6 +626,7 @@ def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
     c0 = ctx.world().hands[side].closure
     T0 = ctx.tool_pose(side, (0.0, 0.0, 0.0))
     dist = OPEN_BACK_M
+    felt = False  # servo the opening on the felt drag (a tall free object: RELEASE_DRAG_N)
     if ctx.is_articulation(obj):
         if ctx.environment.articulation(obj).kind != "prismatic":
             # a door's bar: opening while backing off sideways (with or without the arc's
@@ -628,13 +653,24 @@ def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
             dist = FLAT_OPEN_BACK_M
         else:
             back = -(T0[:3, :3] @ np.asarray(approach, float))
+            felt = True
     T1 = T0.copy()
     T1[:3, 3] += dist * back
     start = np.asarray(ctx.world().palms[side][:3, 3], float)
 
+    body = ctx.body_of(obj)
+    state = {"c": c0, "t": ctx.world().time}
+
     def opening(w) -> None:
         travel = float((np.asarray(w.palms[side][:3, 3]) - start) @ back)
-        ctx.command_hand(side, c0 * float(np.clip(1.0 - travel / dist, 0.0, 1.0)))
+        c = c0 * float(np.clip(1.0 - travel / dist, 0.0, 1.0))
+        dt, state["t"] = w.time - state["t"], w.time
+        if felt:
+            drag = float(np.asarray(w.hands[side].net_force_by_body.get(body, np.zeros(3)), float) @ back)
+            if drag > RELEASE_DRAG_N:  # the fingers pull it along: open faster than the travel says
+                c = min(c, state["c"] - RELEASE_DRAG_OPEN_PER_S * c0 * dt)
+            c = state["c"] = max(0.0, min(state["c"], c))  # opened faster, it never closes again
+        ctx.command_hand(side, c)
         return None
 
     Q = ctx.plan(side, line_poses(T0, T1, 0.002)[1:], (0.0, 0.0, 0.0), what="open, backing out", tolerance=0.002)
