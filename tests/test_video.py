@@ -141,6 +141,20 @@ def test_handedness_is_unmirrored(encoded):
     assert encoded("fridge")[0].encoding.document.operations[0].tasks[0].skill.hand == "right"  # the handle is on its right
 
 
+def test_a_posture_given_to_the_other_arm_is_mirrored_into_codes():
+    """Each arm takes the other's codes, left and right swapped, as codes: a plain string in
+    a model made pydantic warn ("PydanticSerializationUnexpectedValue") on every write."""
+    from lfo_bt.encoder.binding import _mirrored_posture
+    from lfo_bt.model.posture import Direction, PostureFrame, PostureSequence
+
+    seq = PostureSequence(frames=[PostureFrame(t=0.0, right_upper_arm="right-backward-high", right_forearm="right-forward-high",
+                                               left_upper_arm="left-low", left_forearm="place-high")])
+    f = _mirrored_posture(seq).frames[0]
+    assert (f.left_upper_arm, f.left_forearm, f.right_upper_arm, f.right_forearm) == (
+        Direction("left-backward-high"), Direction("left-forward-high"), Direction("right-low"), Direction("place-high"))
+    assert all(type(getattr(f, a)) is Direction for a in ("left_upper_arm", "left_forearm", "right_upper_arm", "right_forearm"))
+
+
 def test_marker_gives_the_table_plane(encoded):
     res, _ = encoded("wipe")
     an = res.reader.analysis(res.source)

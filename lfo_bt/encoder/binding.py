@@ -426,10 +426,16 @@ def level_transitions(document, env: EnvironmentModel, binding: Binding, levelle
 # --- the hand, the carry: what the scene decides ------------------------------------------------
 
 
-def _mirror_code(code) -> str:
-    """A posture direction seen in a mirror through the body's sagittal plane (left ↔ right)."""
+def _mirror_code(code):
+    """A posture direction seen in a mirror through the body's sagittal plane (left ↔ right).
+    A :class:`~lfo_bt.model.posture.Direction`, not its string: ``model_copy(update=...)`` does
+    not validate, and a plain string made pydantic warn on every write of the model."""
+    from lfo_bt.model.posture import Direction
+
+    if code is None:
+        return None
     name = getattr(code, "value", code)
-    return "-".join({"left": "right", "right": "left"}.get(w, w) for w in name.split("-"))
+    return Direction("-".join({"left": "right", "right": "left"}.get(w, w) for w in name.split("-")))
 
 
 def _mirrored_posture(posture):
