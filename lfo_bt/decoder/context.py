@@ -281,7 +281,14 @@ class DecoderContext:
 
     def move(self, side: str, poses: Sequence[np.ndarray], p_palm_tool: Sequence[float], what: str, guard: Guard | None = None,
              speed: float = 1.0, settle: float = 0.1, step: float = 0.01, **plan_kw: Any) -> PrimitiveResult:
-        """Straight segments from the current tool pose through ``poses``: plan and execute.
+        """Straight segments from the current tool pose through ``poses``: :meth:`plan_move`,
+        then :meth:`execute`."""
+        return self.execute(self.plan_move(side, poses, p_palm_tool, what, step=step, **plan_kw), what, guard, speed, settle)
+
+    def plan_move(self, side: str, poses: Sequence[np.ndarray], p_palm_tool: Sequence[float], what: str, step: float = 0.01,
+                  **plan_kw: Any) -> np.ndarray:
+        """The joint path of straight segments from the current tool pose through ``poses``
+        (samples ``step`` [m] apart), for a behaviour that reworks it before :meth:`execute`.
         With ``task=``, the task's demonstrated posture is a soft target along the path
         (:meth:`posture_targets`); ``posture=`` gives one explicitly; if no path honours it, the path is planned without it
         and ``notes["posture_dropped"]`` says so."""
@@ -304,7 +311,7 @@ class DecoderContext:
             # the posture is a preference, the hand target is the task: plan without it
             self.notes.setdefault("posture_dropped", []).append({"what": what, "why": str(exc)[:200]})
             Q = self.plan(side, path, p_palm_tool, (), what=what, **plan_kw)
-        return self.execute(Q, what, guard, speed, settle)
+        return Q
 
     def posture_targets(self, posture: PostureSequence | None, side: str, n: int, t_end: float | None = None) -> list[list[PostureTarget]]:
         """The demonstrated arm posture as soft IK targets (weight :attr:`posture_weight`)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfo_bt.skills import Check, DecoderContext, PlanningError, Task, TaskBehaviour, WorldState, grasp_point, waypoint_poses
+from lfo_bt.skills import Check, DecoderContext, Task, TaskBehaviour, WorldState, grasp_point
 
 #: The tool point must end within this distance of the last (re-anchored) waypoint [m].
 END_TOLERANCE_M = 0.03
@@ -59,18 +59,7 @@ class CarryBehaviour(TaskBehaviour):
         self.outcome = CarryOutcome(tuple(float(x) for x in W[-1]))
         self.progress(f"carry {obj} ({len(poses)} waypoints)")
         what = f"carry {obj}"
-        path = waypoint_poses([T0, *poses], step=CARRY_STEP_M)[1:]
-        postures = ctx.posture_targets(self.task.posture, side, len(path), self.task.t_end)
-        try:
-            Q = ctx.plan(side, path, point, postures, what=what, orientation="upright", tolerance=CARRY_TOLERANCE_M)
-            if postures and ctx.running is not None and ctx.posture_weight > 0:
-                ctx.posture_targeted[ctx.running.name] = True
-        except PlanningError as exc:
-            if not postures:
-                raise
-            # the posture is a preference, the carry is the task (as DecoderContext.move does)
-            ctx.notes.setdefault("posture_dropped", []).append({"what": what, "why": str(exc)[:200]})
-            Q = ctx.plan(side, path, point, (), what=what, orientation="upright", tolerance=CARRY_TOLERANCE_M)
+        Q = ctx.plan_move(side, poses, point, what, step=CARRY_STEP_M, orientation="upright", tolerance=CARRY_TOLERANCE_M, task=self.task)
         ctx.execute(split_leaps(Q, CARRY_JOINT_STEP_RAD), what, speed=CARRY_SPEED)
 
 
