@@ -143,8 +143,14 @@ def frames(info: VideoInfo, every: int | None = None, scaled: bool = True) -> It
 
 def perceive(info: VideoInfo, progress: Progress | None = None) -> Perception:
     """Run MediaPipe Pose and Hands over the processed frames of ``info``."""
+    import warnings
+
     import cv2
     import mediapipe as mp
+
+    # MediaPipe 0.10.14 (the last with its models in the wheel) calls a protobuf API that
+    # protobuf 4.25 deprecates, and says so on every `lfo-bt encode` of a video: not the user's business
+    warnings.filterwarnings("ignore", message=r"SymbolDatabase\.GetPrototype\(\) is deprecated", category=UserWarning)
 
     w, h = info.size_px
     total = (info.n_frames + info.stride - 1) // info.stride if info.n_frames else 0
