@@ -224,7 +224,7 @@ def regulated_slide(ctx: DecoderContext, side: str, obj: str, poses: Sequence[np
     T0 = ctx.tool_pose(side, point)
     path = waypoint_poses([T0, *poses], step=PATH_STEP_M)[1:]
     Q = ctx.plan(side, path, point, what=label, tolerance=PATH_TOLERANCE_M, move_base=False)  # the admittance streams arm joints
-    D = _press_direction(ctx, side, point, path[len(path) // 2], press)
+    D = joint_direction(ctx, side, point, path[len(path) // 2], press)
     p = ctx.primitives
     traj = time_parameterize(Q, CONTROLLED_JOINTS, p.velocity_scale * SLIDE_SPEED, p.acceleration_scale * SLIDE_SPEED)
     ctx.planned.append((label, traj.duration, traj.duration + PRESS_FIRST_S))
@@ -249,9 +249,10 @@ def regulated_slide(ctx: DecoderContext, side: str, obj: str, poses: Sequence[np
     return ForceTrace(force_N, np.asarray(forces), np.asarray(obj_path).reshape(-1, 3), traj.duration)
 
 
-def _press_direction(ctx: DecoderContext, side: str, point, T: np.ndarray, press: np.ndarray) -> np.ndarray:
-    """Joint-space direction of pressing the tool point deeper along ``press`` at pose ``T``
-    [rad/m], from a probe plan :data:`PRESS_PROBE_M` deep."""
+def joint_direction(ctx: DecoderContext, side: str, point, T: np.ndarray, press: np.ndarray) -> np.ndarray:
+    """Joint-space direction of moving the tool point along ``press`` at pose ``T`` [rad/m],
+    from a probe plan :data:`PRESS_PROBE_M` long: what an admittance adds to a held pose (the
+    press, the slide, a drawer release giving way along its rail)."""
     deeper = T.copy()
     deeper[:3, 3] += PRESS_PROBE_M * press
     q_at = ctx.plan(side, [T], point, what="press direction", move_base=False)[-1]
@@ -290,7 +291,7 @@ def press_in_place(ctx: DecoderContext, side: str, obj: str, body: str, press_ax
     point = grasp_point(ctx, side, obj)
     press = np.asarray(press_axis, float) / np.linalg.norm(press_axis)
     T = ctx.tool_pose(side, point)
-    D = _press_direction(ctx, side, point, T, press)
+    D = joint_direction(ctx, side, point, T, press)
     q0 = np.array([ctx.world().joint_targets[n] for n in CONTROLLED_JOINTS])
     depth, f_filt = 0.0, press_force(ctx.world(), obj, press, weight_N)
     presses: list[float] = []

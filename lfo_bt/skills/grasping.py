@@ -288,6 +288,14 @@ def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None
 FLAT_CORRECTION_MAX_M = 0.025
 
 
+def _measured_offset(ctx: DecoderContext, side: str, p_palm_tool) -> np.ndarray:
+    """Where the tool point is measured against where it is commanded [m, world], at most
+    :data:`FLAT_CORRECTION_MAX_M` long: what a flat grasp's last leg subtracts from its aim."""
+    off = ctx.measured_tool_pose(side, p_palm_tool)[:3, 3] - ctx.tool_pose(side, p_palm_tool)[:3, 3]
+    n = float(np.linalg.norm(off))
+    return off * (FLAT_CORRECTION_MAX_M / n) if n > FLAT_CORRECTION_MAX_M else off
+
+
 def _flat_close_in(ctx: DecoderContext, side: str, obj: str, T_side: np.ndarray, plan: GraspPlan) -> float:
     """The last two legs of a flat object's grasp from above: down beside it (``T_side``),
     then sideways onto the grasp pose, that leg aimed with the *measured* tool point.
@@ -300,10 +308,7 @@ def _flat_close_in(ctx: DecoderContext, side: str, obj: str, T_side: np.ndarray,
     Aiming the last leg with the offset measured at its start lands the palm where planned."""
     p = plan.p_palm_tool
     r1 = ctx.move(side, [T_side], p, f"approach {obj}", speed=0.5, settle=0.2, step=0.007)
-    off = ctx.measured_tool_pose(side, p)[:3, 3] - ctx.tool_pose(side, p)[:3, 3]
-    n = float(np.linalg.norm(off))
-    if n > FLAT_CORRECTION_MAX_M:
-        off *= FLAT_CORRECTION_MAX_M / n
+    off = _measured_offset(ctx, side, p)
     T = plan.T_goal.copy()
     T[:3, 3] -= off
     ctx.notes.setdefault("grasp_correction_m", []).append([round(float(x), 4) for x in off])
@@ -428,10 +433,7 @@ def _flat_touch_in(ctx: DecoderContext, side: str, obj: str, plan: GraspPlan, pr
         # planned, the thumb's advance while closing kept
         advance = None
     # sideways until felt, aimed with the measured tool point (as _flat_close_in)
-    off = ctx.measured_tool_pose(side, p)[:3, 3] - ctx.tool_pose(side, p)[:3, 3]
-    n = float(np.linalg.norm(off))
-    if n > FLAT_CORRECTION_MAX_M:
-        off *= FLAT_CORRECTION_MAX_M / n
+    off = _measured_offset(ctx, side, p)
     T_far = plan.T_goal.copy()
     T_far[:3, 3] += shift + SEEN_TOUCH_BEYOND_SIGMAS * sigma * normal - off
     guard = _touching(ctx, side, plan.body)
@@ -492,7 +494,8 @@ def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda
     side = s.hand
     before = where_is(ctx, s.object) if (ctx.is_articulation(s.object) or s.object in ctx.world().objects) else None
     area = ctx.environment.area(s.location)
-    plan = grasp_plan(ctx, side, s.object, surface_z=area.center[2] - area.size[2] / 2)
+    surface_z = area.center[2] - area.size[2] / 2
+    plan = grasp_plan(ctx, side, s.object, surface_z=surface_z)
     prims = ctx.primitives
     T_pre = plan.T_goal.copy()
     T_pre[:3, 3] -= PRE_GRASP_DISTANCE_M * plan.approach
@@ -524,7 +527,7 @@ def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda
         if seen:
             # issue 15: under perception noise, plan again from the belief averaged over the
             # reach, then find the object by touch (exact perception keeps the seen plan)
-            plan = grasp_plan(ctx, side, s.object, surface_z=area.center[2] - area.size[2] / 2)
+            plan = grasp_plan(ctx, side, s.object, surface_z=surface_z)
             plan, err = _flat_touch_in(ctx, side, s.object, plan, progress)
         elif T_side is not None:
             err = _flat_close_in(ctx, side, s.object, T_side, plan)
@@ -545,7 +548,7 @@ def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda
                 raise TaskFailure(f"approach {s.object} blocked, and no pre-grasp with the elbow in: {exc}") from None
             ctx.execute(np.vstack([q0, (q0 + res.q_array) / 2, res.q_array]), "to pre-grasp, elbow in", speed=0.5)
             if seen:
-                plan, _ = _flat_touch_in(ctx, side, s.object, grasp_plan(ctx, side, s.object, surface_z=area.center[2] - area.size[2] / 2), progress)
+                plan, _ = _flat_touch_in(ctx, side, s.object, grasp_plan(ctx, side, s.object, surface_z=surface_z), progress)
             elif T_side is not None:
                 _flat_close_in(ctx, side, s.object, T_side, plan)
             else:
@@ -658,6 +661,8 @@ def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
     T1[:3, 3] += dist * back
     start = np.asarray(ctx.world().palms[side][:3, 3], float)
 
+    from lfo_bt.skills.force import hand_force_along  # force imports this module
+
     body = ctx.body_of(obj)
     state = {"c": c0, "t": ctx.world().time}
 
@@ -666,7 +671,7 @@ def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
         c = c0 * float(np.clip(1.0 - travel / dist, 0.0, 1.0))
         dt, state["t"] = w.time - state["t"], w.time
         if felt:
-            drag = float(np.asarray(w.hands[side].net_force_by_body.get(body, np.zeros(3)), float) @ back)
+            drag = hand_force_along(w, side, back, [body])
             if drag > RELEASE_DRAG_N:  # the fingers pull it along: open faster than the travel says
                 c = min(c, state["c"] - RELEASE_DRAG_OPEN_PER_S * c0 * dt)
             c = state["c"] = max(0.0, min(state["c"], c))  # opened faster, it never closes again
@@ -697,14 +702,14 @@ def _open_off_rail(ctx: DecoderContext, side: str, obj: str, back: np.ndarray, c
     swung into the front as the hand opened and kicked the drawer 10–13 mm shut
     (``lfo-bt eval --one-shot open-drawer``); the thumb, before it let go, dragged it 2 mm
     open.  A hand that follows the rail's force lets go of a drawer it no longer moves."""
-    from lfo_bt.skills.force import FORCE_FILTER, _press_direction, hand_force_along  # force imports this module
+    from lfo_bt.skills.force import FORCE_FILTER, hand_force_along, joint_direction  # force imports this module
 
     body = ctx.body_of(obj)
     rail = opening_direction(ctx, obj)
     point = (0.0, 0.0, 0.0)
     T0 = ctx.tool_pose(side, point)
-    D_back = _press_direction(ctx, side, point, T0, back)
-    D_rail = _press_direction(ctx, side, point, T0, rail)
+    D_back = joint_direction(ctx, side, point, T0, back)
+    D_rail = joint_direction(ctx, side, point, T0, rail)
     q0 = np.array([ctx.world().joint_targets[n] for n in CONTROLLED_JOINTS])
     start = np.asarray(ctx.world().palms[side][:3, 3], float)
     n = max(1, int(round(OPEN_BACK_M / RAIL_OFF_SPEED_M_S / ctx.dt)))
