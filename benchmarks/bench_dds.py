@@ -59,8 +59,6 @@ from pathlib import Path
 
 import numpy as np
 
-SPIN_S = 3e-4  #: tick clock: the last part of the wait before a send is spun, as the emulator's step wait
-
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -118,7 +116,7 @@ class Client:
         from cyclonedds.util import duration
 
         from plugins.g1_dds.idl import LowState_
-        from plugins.g1_dds.transport import set_realtime
+        from plugins.g1_dds.transport import set_realtime, wait_until
 
         if self.prio:
             set_realtime(self.prio)
@@ -142,12 +140,7 @@ class Client:
                 if self.n_states % self.every == 0:
                     if self.clock == "tick":  # just before the robot's next step is due
                         due = min(self.grid) + newest.tick / 1000.0 + ROBOT_PERIOD_S
-                        send_at = due - self.lead_s
-                        pause = send_at - time.time()
-                        if pause > SPIN_S:  # sleep, then spin the last part: a sleeper wakes late
-                            time.sleep(pause - SPIN_S)
-                        while time.time() < send_at:
-                            pass
+                        wait_until(due - self.lead_s, time.time)  # sleep, then spin the last part: a sleeper wakes late
                         self.send_late_ms.append((time.time() - (due - self.lead_s)) * 1000.0)
                     self.send(newest.tick)
         ws.detach(cond)

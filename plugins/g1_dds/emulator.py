@@ -80,14 +80,13 @@ from plugins.g1_dds.perception import TOPIC_ENVIRONMENT, TOPIC_GROUND_TRUTH, enc
 from plugins.g1_dds.idl_truth import Environment_, GroundTruth_
 from plugins.g1_dds.idl_api import TOPIC_LOCO_REQUEST, TOPIC_LOCO_RESPONSE, Request_, Response_
 from plugins.g1_dds.loco import LocoService
-from plugins.g1_dds.transport import LATCHED_QOS, RPC_QOS, DdsLink
+from plugins.g1_dds.transport import LATCHED_QOS, RPC_QOS, DdsLink, wait_until
 
 __all__ = ["G1Emulator", "main", "ARM_SDK_SLOTS", "MODE_MACHINE"]
 
 log = logging.getLogger("lfo_bt.g1_dds.emulator")
 
 ARM_SDK_SLOTS = tuple(range(12, 29))  #: slots the arm-SDK topic commands (waist + arms)
-SPIN_S = 3e-4  #: the last part of the wait for a step is spun, not slept (see G1Emulator.run)
 MODE_MACHINE = 5  #: the emulated robot's variant code (a client echoes it back)
 
 
@@ -295,7 +294,8 @@ class G1Emulator:
     def run(self, duration_s: float | None = None, ready: callable = None) -> None:
         """Step in real time until stopped (SIGINT/SIGTERM) or ``duration_s`` of robot time.
 
-        The wait for each step sleeps until ``SPIN_S`` before it is due and spins the rest:
+        The wait for each step sleeps until ``SPIN_S`` before it is due and spins the rest
+        (:func:`.transport.wait_until`):
         a sleeping thread wakes 0.05–0.3 ms late on a virtual machine, and a step that starts
         late delays every command waiting for it.  Objects built before the loop are frozen
         out of the garbage collector (``gc.freeze``), so its collections scan only what the
@@ -317,11 +317,8 @@ class G1Emulator:
             self.step()
             nxt += self.dt
             pause = nxt - time.perf_counter()
-            if pause > SPIN_S:
-                time.sleep(pause - SPIN_S)
             if pause > 0:
-                while time.perf_counter() < nxt:
-                    pass
+                wait_until(nxt)
             elif pause < -self.dt:
                 self.overruns += 1
                 time.sleep(0.0002)  # at real-time priority a late loop must still yield the core

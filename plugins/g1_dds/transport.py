@@ -19,6 +19,8 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -94,6 +96,22 @@ def udp_bytes_waiting() -> int | None:
         return waiting
     except OSError:
         return None
+
+
+#: [s] the last part of a wait for a deadline that is spun, not slept (:func:`wait_until`)
+SPIN_S = 3e-4
+
+
+def wait_until(deadline: float, clock: Callable[[], float] = time.perf_counter) -> None:
+    """Return at ``deadline`` (on ``clock``, [s]): sleep until :data:`SPIN_S` before it, spin
+    the rest.  Why: a sleeping thread on a virtual machine wakes 0.05–0.3 ms late, and a robot
+    step (or a command aimed at one) that starts late makes every command that waits for it
+    late (``benchmarks/bench_dds.py``: round trip p99 2.02–2.47 ms sleeping, 1.54–1.68 ms so)."""
+    pause = deadline - clock()
+    if pause > SPIN_S:
+        time.sleep(pause - SPIN_S)
+    while clock() < deadline:
+        pass
 
 
 def set_realtime(priority: int) -> bool:
