@@ -70,8 +70,9 @@ def _world_ok(clip: str, report: dict) -> str:
     objs, arts, areas = w.get("objects", {}), w.get("articulations", {}), w.get("areas", {})
 
     def inside(obj: str, area: str) -> bool:
+        from lfo_bt.model.environment import Area
         a = areas[area]
-        return all(abs(p - c) <= s / 2 for p, c, s in zip(objs[obj]["position"], a["center"], a["size"]))
+        return Area(name=area, center=a["center"], size=a["size"], yaw=a.get("yaw", 0.0)).contains(objs[obj]["position"])
 
     if clip in ("pick-place-can", "shelf"):
         cup = objs["cup"]

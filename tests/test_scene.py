@@ -77,12 +77,57 @@ def test_areas_match_the_compiled_geometry(kitchen):
 def test_randomization_is_seeded_and_stays_in_the_areas():
     a, b, c = sample_layout(3, True), sample_layout(3, True), sample_layout(4, True)
     assert a == b and a != c
-    for seed in range(20):
-        lay = sample_layout(seed, True)
+    for seed in range(20):  # a fixed stand's variation: what it was before issue 13
+        lay = sample_layout(seed, True, "stand")
         env = environment_model(lay)
         assert env.area("table-top").contains(lay.cup_position())
         assert env.area("wipe-area").contains(lay.sponge_position(), margin=0.03)
         assert max(abs(v) for v in lay.cabinet_offset + lay.table_offset + lay.shelf_offset) <= 0.01
+
+
+def test_the_kitchens_variation_moves_and_turns_furniture_the_robot_and_the_cup_within_bounds():
+    import math
+
+    from scenes.kitchen.layout import KITCHEN, layout_problems
+
+    seen = {"furniture_m": 0.0, "furniture_rad": 0.0, "robot_m": 0.0, "robot_rad": 0.0}
+    for seed in range(60):
+        lay = sample_layout(seed, True, "kitchen")
+        assert layout_problems(lay) == []  # nothing through anything, the cup clear of the shelf
+        env = environment_model(lay)
+        assert env.area("table-top").contains(lay.cup_position())
+        assert not env.area("shelf-top").contains((*lay.cup_xy, env.area("shelf-top").center[2]))
+        offs = [lay.table_offset, lay.shelf_offset, lay.cabinet_offset, lay.fridge_offset]
+        yaws = [lay.table_yaw, lay.shelf_yaw, lay.cabinet_yaw, lay.fridge_yaw]
+        assert max(abs(v) for o in offs for v in o[:2]) <= KITCHEN.furniture_m
+        assert max(abs(y) for y in yaws) <= KITCHEN.furniture_rad
+        assert max(abs(v) for v in lay.robot_start[:2]) <= KITCHEN.robot_m and abs(lay.robot_start[2]) <= KITCHEN.robot_rad
+        assert 0.1 - 1e-9 <= lay.door_frictionloss <= 0.4 + 1e-9  # ×0.5–2 of 0.2 N m
+        assert abs(lay.cup_radius / 0.028 - 1) <= 0.15 + 1e-9 and abs(lay.cup_height / 0.09 - 1) <= 0.15 + 1e-9
+        # the areas turn with their furniture: the drawer opens out of its turned cabinet
+        drawer = env.articulation("drawer")
+        assert drawer.axis[0] == pytest.approx(-math.cos(lay.cabinet_yaw), abs=1e-6)
+        assert env.area("drawer-handle").yaw == pytest.approx(lay.cabinet_yaw, abs=1e-6)
+        seen = {"furniture_m": max(seen["furniture_m"], max(abs(v) for o in offs for v in o[:2])),
+                "furniture_rad": max(seen["furniture_rad"], max(abs(y) for y in yaws)),
+                "robot_m": max(seen["robot_m"], max(abs(v) for v in lay.robot_start[:2])),
+                "robot_rad": max(seen["robot_rad"], abs(lay.robot_start[2]))}
+    # the draws reach near their bounds (not a variation that quietly shrank)
+    assert seen["furniture_m"] > 0.07 and seen["furniture_rad"] > math.radians(8.5)
+    assert seen["robot_m"] > 0.08 and seen["robot_rad"] > math.radians(12)
+
+
+def test_a_reset_places_and_turns_the_furniture_as_a_fresh_build_does():
+    import mujoco
+
+    from scenes.kitchen import KitchenScene
+
+    scene = KitchenScene()
+    fresh = scene.build(5, True, mount="mobile").model
+    other = scene.build(9, True, mount="mobile").model
+    scene.reset(other, mujoco.MjData(other), 5, True)
+    for f in ("body_pos", "body_quat", "body_inertia", "geom_size", "geom_pos", "geom_aabb", "dof_frictionloss", "qpos0"):
+        np.testing.assert_allclose(getattr(other, f), getattr(fresh, f), atol=1e-9, err_msg=f)
 
 
 def test_unknown_scene_is_bad_input(capsys):

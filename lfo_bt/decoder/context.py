@@ -91,6 +91,8 @@ class DecoderContext:
         self.failures: list[tuple[str, str]] = []
         self.planned: list[tuple[str, float, float]] = []  #: (what, toppra duration, executed duration) [s]
         self.notes: dict[str, Any] = {}  #: per-run measurements tasks leave for the report
+        #: per operation index, how its furniture moved from the model's nominal layout (lfo_bt.decoder.site)
+        self.site_motions: dict[int, Any] = {}
         #: what was executed short of the demonstration, and why (``report.retargeted``)
         self.retargeted: list[dict[str, Any]] = []
         self._world: WorldState | None = None

@@ -23,12 +23,14 @@ from lfo_bt.decoder.display import TreeDisplay
 from lfo_bt.decoder.monitor import TreeMonitor
 from lfo_bt.decoder.report import build_report
 from lfo_bt.decoder.runner import RunResult, run_tree
+from lfo_bt.decoder.site import on_site
 from lfo_bt.errors import BadInput
 from lfo_bt.model.display import describe
 from lfo_bt.model.environment import EnvironmentModel
 from lfo_bt.model.scene_bounds import point_problems
 from lfo_bt.model.taskmodel import TaskModelDocument
 from lfo_bt.perception import last_true_world, true_world
+from lfo_bt.scene import load_environment
 
 __all__ = ["preflight", "world_report", "Execution", "execute"]
 
@@ -62,7 +64,7 @@ def world_report(backend: Any) -> dict[str, Any]:
         "time": w.time,
         "objects": {n: {"position": p.position, "quaternion": p.quaternion, "tilt_deg": p.tilt * 57.29577951308232} for n, p in w.objects.items()},
         "articulations": {n: {"kind": a.kind, "value": a.value, "range": a.range, "fraction_open": a.fraction_open} for n, a in w.articulations.items()},
-        "areas": {a.name: {"center": a.center, "size": a.size} for a in env.areas},
+        "areas": {a.name: {"center": a.center, "size": a.size, "yaw": a.yaw} for a in env.areas},
         "hands": {s: {"force": h.force, "contacts": sorted(h.bodies), "closure": h.closure} for s, h in w.hands.items()},
         **({"base": {"mount": w.base.mount, "pose": w.base.pose, "velocity": w.base.velocity}} if w.base is not None else {}),
     }
@@ -96,6 +98,19 @@ class ObjectTravel:
 
     def report(self) -> dict[str, dict[str, Any]]:
         return {n: {"start": self.start[n], "path_m": self.path_m[n]} for n in self.start}
+
+
+
+def nominal_environment(doc: TaskModelDocument) -> EnvironmentModel | None:
+    """The nominal layout of the scene ``doc`` was taught in (its coordinates' frame), or None
+    when the model names no scene or that scene is not installed here (then the model is used
+    as written: its coordinates are this site's)."""
+    if not doc.scene:
+        return None
+    try:
+        return load_environment(doc.scene)
+    except BadInput:  # an unknown scene (UnknownPlugin is a BadInput): nothing to map from
+        return None
 
 
 @dataclass
@@ -141,6 +156,7 @@ def execute(
     polled every control period, stops the run with a ruckig brake and outcome
     ``"interrupted"`` when it returns a reason (``lfo-bt run`` on SIGINT / SIGTERM)."""
     preflight(doc, backend.environment, source)
+    doc, site, site_motions = on_site(doc, backend.environment, nominal_environment(doc))
     travel: ObjectTravel | None = None
 
     def cycle(ctx: DecoderContext) -> None:  # the world is built every cycle anyway (joint limits)
@@ -150,6 +166,9 @@ def execute(
             on_cycle(ctx)
 
     context = DecoderContext(backend, force_override=force, on_cycle=cycle, posture_weight=posture_weight)
+    context.site_motions = site_motions
+    if site:
+        context.notes["site"] = site
     root = build_tree(doc, context, registry)
     root.setup_with_descendants()
     monitor = TreeMonitor(root)

@@ -19,8 +19,9 @@ import numpy as np
 from lfo_bt.decoder.behaviour import TaskBehaviour
 from lfo_bt.decoder.bridge import LockStep
 from lfo_bt.errors import TaskFailure
-from lfo_bt.motion.stance import choose_stance, walk_plan
-from lfo_bt.skills.grasping import grasp_point, handle_point
+from lfo_bt.motion.primitives import rotation_about
+from lfo_bt.motion.stance import GraspZone, choose_stance, walk_plan
+from lfo_bt.skills.grasping import HAND_TURN, grasp_plan, grasp_point
 
 __all__ = ["StanceBehaviour", "operation_points"]
 
@@ -34,7 +35,10 @@ def operation_points(ctx: Any, op: Any) -> tuple[str, list[np.ndarray], tuple[fl
     """(hand, world points the tool must reach, the tool point) for operation ``op``, now."""
     grasp, *middle, release = op.tasks
     side, obj = grasp.skill.hand, grasp.skill.object
-    pts = [handle_point(ctx, obj) if ctx.is_articulation(obj) else np.asarray(ctx.world().objects[obj].position, float)]
+    if ctx.is_articulation(obj):
+        pts = articulation_poses(ctx, side, obj, middle)
+    else:
+        pts = [np.asarray(ctx.world().objects[obj].position, float)]
     for t in middle:
         sk = t.skill
         if getattr(sk, "frame", "world") != "world":
@@ -51,6 +55,86 @@ def operation_points(ctx: Any, op: Any) -> tuple[str, list[np.ndarray], tuple[fl
             c[2] = area.center[2] - area.size[2] / 2 + 0.05  # a held object's centre above the surface
             pts.append(c)
     return side, pts, grasp_point(ctx, side, obj)
+
+
+#: Where a free object is grasped well, in the robot's floor-plan frame [m] (x forward, y
+#: left of the pelvis): in front of the hand's shoulder and a little toward the midline,
+#: measured by ``benchmarks/bench_grasp_zone.py`` (the kitchen's cup on a grid of places, the
+#: robot where it stands: nearer the trunk or farther out the approach knocks it over or
+#: the lift slips).  The right hand's mirrors the left's.
+GRASP_ZONE = {"left": GraspZone((0.27, 0.03), (0.04, 0.05)), "right": GraspZone((0.27, -0.03), (0.04, 0.05))}
+#: Areas whose floor is below the pelvis by less than this stand for furniture the robot
+#: cannot stand in (a table's top, a cabinet's drawer) [m].
+FURNITURE_ABOVE_PELVIS_M = 0.10
+
+
+def furniture_footprints(env: Any, kin: Any) -> list[np.ndarray]:
+    """Floor-plan polygons [m, world] of the furniture a stance keeps the body out of: the
+    footprints of the areas that lie on a surface below the pelvis' height (+10 cm), handles
+    excepted.  The environment model names areas, not furniture: an area on a table covers
+    the table's top, a drawer's inside most of its cabinet — an approximation."""
+    handles = {a.handle_area for a in env.articulations}
+    z_pelvis = float(kin.T_world_pelvis()[2, 3])
+    out = []
+    for a in env.areas:
+        if a.name in handles or a.center[2] - a.size[2] / 2 > z_pelvis + FURNITURE_ABOVE_PELVIS_M:
+            continue
+        sx, sy = a.size[0] / 2, a.size[1] / 2
+        out.append(np.array([a.to_world((x, y, 0.0))[:2] for x, y in ((-sx, -sy), (sx, -sy), (sx, sy), (-sx, sy))]))
+    return out
+
+
+def taught_stances(ctx: Any, index: int, kin: Any) -> list[np.ndarray]:
+    """Where the model was taught to stand for operation ``index``: the mount's pose moved with
+    the furniture the operation acts on (:mod:`lfo_bt.decoder.site`) [mount frame: x, y, yaw].
+    A door's arc or a drawer's pull written for a robot at the mount is reachable, as shown,
+    from where that robot stands relative to the door; empty when the furniture did not move."""
+    motion = getattr(ctx, "site_motions", {}).get(index)
+    if motion is None:
+        return []
+    R, o = kin.T_world_base[:3, :3], kin.T_world_base[:3, 3]
+    moved = motion.point(o)
+    xy = (R.T @ (moved - o))[:2]
+    return [np.array([xy[0], xy[1], motion.yaw])]
+
+
+#: The door's arc is checked every this angle [rad].
+ARC_STEP_RAD = math.radians(10.0)
+
+
+def articulation_poses(ctx: Any, side: str, name: str, tasks: Any) -> list[np.ndarray]:
+    """The hand's tool poses on the handle of ``name`` [4×4, world]: the grasp, then where the
+    operation's door or drawer tasks carry it as demonstrated (within the joint's range) —
+    the door's arc every 10°, the hand turned with it as :func:`turn_handle` turns it, or the
+    drawer's end."""
+    art = ctx.environment.articulation(name)
+    a, o = np.asarray(art.axis, float), np.asarray(art.anchor, float)
+    value = ctx.world().articulations[name].value
+    T0 = grasp_plan(ctx, side, name).T_goal
+    lo, hi = art.range
+    out: list[np.ndarray] = [T0]
+    v = value
+    for t in tasks:
+        sk = t.skill
+        if art.kind == "revolute" and hasattr(sk, "angle") and hasattr(sk, "hinge_axis"):
+            sign = 1.0 if float(np.asarray(sk.hinge_axis, float) @ a) >= 0 else -1.0
+            v1 = float(np.clip(v + sign * float(sk.angle), lo, hi))
+            n = max(1, int(math.ceil(abs(v1 - v) / ARC_STEP_RAD)))
+            for k in range(1, n + 1):
+                d = v + (v1 - v) * k / n - value
+                T = T0.copy()
+                T[:3, 3] = o + rotation_about(a, d) @ (T0[:3, 3] - o)
+                T[:3, :3] = rotation_about(a, HAND_TURN * d) @ T0[:3, :3]
+                out.append(T)
+            v = v1
+        elif art.kind == "prismatic" and hasattr(sk, "distance") and hasattr(sk, "axis"):
+            sign = 1.0 if float(np.asarray(sk.axis, float) @ a) >= 0 else -1.0
+            v1 = float(np.clip(v + sign * float(sk.distance), lo, hi))
+            T = T0.copy()
+            T[:3, 3] += a * (v1 - value)
+            out.append(T)
+            v = v1
+    return out
 
 
 class StanceBehaviour(TaskBehaviour):
@@ -76,7 +160,10 @@ class StanceBehaviour(TaskBehaviour):
         ik.set_q(dict(zip(ik.kin.controlled_joints, ctx.commanded_q())))
         side, pts, tool = operation_points(ctx, self.task)
         self.progress(f"choosing a stance for {len(pts)} points")
-        choice = choose_stance(ik.kin, side, pts, tool)
+        free_object = not ctx.is_articulation(self.task.tasks[0].skill.object)
+        choice = choose_stance(ik.kin, side, pts, tool, keep_out=furniture_footprints(ctx.environment, ik.kin),
+                               zone=GRASP_ZONE[side] if free_object else None,
+                               taught=taught_stances(ctx, self.index, ik.kin))
         b0 = ik.kin.base_q()
         note = {"operation": self.index, "from": b0.round(3).tolist(), "to": choice.base_q.round(3).tolist(),
                 "source": choice.source, "candidates": choice.candidates_tried}

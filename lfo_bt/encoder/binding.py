@@ -545,10 +545,10 @@ def fit_carries(document, env: EnvironmentModel, binding: Binding, levelled: set
                 # own support (shelf: slid along the lower board), which over the scene's
                 # destination drags it across that surface (the cup caught on the shelf's board)
                 a = env.area(binding.destination)
-                lo = np.asarray(a.center, float)[:2] - np.asarray(a.size, float)[:2] / 2
-                hi = np.asarray(a.center, float)[:2] + np.asarray(a.size, float)[:2] / 2
                 mid = S[1:-1]  # not the first: the lift-off's end, just off the object's own support
-                over = np.all((mid[:, :2] >= lo) & (mid[:, :2] <= hi), axis=1) & (mid[:, 2] < S[-1, 2])
+                half = np.asarray(a.size, float)[:2] / 2
+                local = np.array([a.local(p)[:2] for p in mid]).reshape(-1, 2)  # in the area's own (turned) frame
+                over = np.all(np.abs(local) <= half, axis=1) & (mid[:, 2] < S[-1, 2])
                 if over.any():
                     S[1:-1, 2][over] = S[-1, 2]
                     notes.append(f"NC-NC at {task.t_start:.2f} s: {int(over.sum())} waypoint(s) over {binding.destination} "

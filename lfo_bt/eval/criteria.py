@@ -28,6 +28,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from lfo_bt.model.environment import Area
+
 __all__ = ["Verdict", "infer_criterion", "criterion_for_model", "judge", "describe"]
 
 TILT_MAX_DEG = 15.0
@@ -111,7 +113,7 @@ def judge(c: dict[str, Any], world: dict[str, Any], notes: dict[str, Any]) -> Ve
         cup, area = world["objects"].get(name), world["areas"].get(area_name)
         if cup is None or area is None:
             return Verdict(False, f"no {name if cup is None else area_name} in the world", "object or area missing")
-        inside = all(abs(p - m) <= s / 2 for p, m, s in zip(cup["position"], area["center"], area["size"]))
+        inside = Area(name=area_name, center=area["center"], size=area["size"], yaw=area.get("yaw", 0.0)).contains(cup["position"])
         released = not any(name in h["contacts"] for h in world["hands"].values())
         upright = cup["tilt_deg"] < TILT_MAX_DEG
         detail = f"in {area_name} {inside}, tilt {cup['tilt_deg']:.1f}°, released {released}"

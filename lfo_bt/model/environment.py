@@ -28,15 +28,33 @@ class _Strict(BaseModel):
 
 
 class Area(_Strict):
-    """A semantic area: an axis-aligned box in the world frame."""
+    """A semantic area: a box in the world frame, upright, turned ``yaw`` about the world z.
+
+    Furniture in a real kitchen does not stand square to the robot, so neither do its areas:
+    the box's own x edge points along (cos yaw, sin yaw, 0).  ``yaw`` 0 is an axis-aligned box.
+    """
 
     name: str
     center: Vec3 = Field(description="box centre [m, world]")
-    size: Vec3 = Field(description="full edge lengths [m]")
+    size: Vec3 = Field(description="full edge lengths [m], along the box's own axes")
+    yaw: Number = Field(default=0.0, description="the box's turn about the world z [rad]")
+
+    def rotation(self) -> np.ndarray:
+        """3×3 rotation from the box's frame to the world."""
+        c, s = np.cos(float(self.yaw)), np.sin(float(self.yaw))
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+    def local(self, p: np.ndarray | Vec3) -> np.ndarray:
+        """``p`` [m, world] in the box's frame (origin at its centre)."""
+        return self.rotation().T @ (np.asarray(p, float) - np.asarray(self.center, float))
+
+    def to_world(self, q: np.ndarray | Vec3) -> np.ndarray:
+        """A point ``q`` of the box's frame [m] in the world."""
+        return np.asarray(self.center, float) + self.rotation() @ np.asarray(q, float)
 
     def contains(self, p: np.ndarray | Vec3, margin: float = 0.0) -> bool:
         """Whether point ``p`` [m, world] lies inside the box grown by ``margin`` [m]."""
-        d = np.abs(np.asarray(p, float) - np.asarray(self.center))
+        d = np.abs(self.local(p))
         return bool(np.all(d <= np.asarray(self.size) / 2 + margin))
 
 
@@ -105,7 +123,7 @@ class EnvironmentModel(_Strict):
         """The box [m, world] a position must lie in to belong to this scene: every area and
         the robot mount, grown by ``margin`` (see :data:`lfo_bt.model.bounds.SCENE_MARGIN_M`)."""
         c = np.array([a.center for a in self.areas], float)
-        h = np.array([a.size for a in self.areas], float) / 2
+        h = np.array([np.abs(a.rotation()) @ (np.asarray(a.size, float) / 2) for a in self.areas])  # world-axis half extents
         lo = np.minimum((c - h).min(axis=0), self.robot.base_position)
         hi = np.maximum((c + h).max(axis=0), self.robot.base_position)
         return lo - margin, hi + margin

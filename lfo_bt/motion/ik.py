@@ -249,12 +249,15 @@ def _tighten_joint_limits(pb: IKProblem) -> None:
     """Keep a margin inside the URDF limits while solving (restored by :func:`solve_problem`),
     and move a start that lies in the margin inside."""
     robot, m = pb.kin.robot, pb.options.joint_limit_margin
+    share = pb.options.waist_range_share
+    waist = set(pb.kin.description.waist_joints) if share < 1.0 else set()
     for n in pb.kin.controlled_joints:
         lo, hi = robot.get_joint_limits(n)
         pb.saved_limits[n] = (float(lo), float(hi))
-        robot.set_joint_limits(n, lo + m, hi - m)
+        a, b = (lo * share, hi * share) if n in waist and lo < 0.0 < hi else (lo + m, hi - m)
+        robot.set_joint_limits(n, a, b)
         v = robot.get_joint(n)
-        robot.set_joint(n, min(max(v, lo + m), hi - m))
+        robot.set_joint(n, min(max(v, a), b))
     robot.update_kinematics()
 
 
@@ -666,6 +669,17 @@ class WholeBodyIK:
                 return self._prefix(out, prev, i, f"waypoint {i}/{len(waypoints)}: {e}", first)
             q = self.path_q(first)
             jump = float(np.max(np.abs(q - prev)))
+            if i > 0 and jump > max_joint_step and self.moves_base(first):
+                # a leap to another branch with the base held still (a waist at its limit
+                # swinging round): again from the last good waypoint with the base free to step,
+                # as a person steps rather than twists (the door's arc toward the body)
+                self._restore(prev, first)
+                stepping = dataclasses.replace(following, base_regularization=min(first.base_regularization, first.base_regularization_reach),
+                                               raise_on_failure=False)
+                res = self.solve(wp, pst, None, stepping, goal)
+                q2 = self.path_q(first)
+                if res.reached and float(np.max(np.abs(q2 - prev))) <= max_joint_step:
+                    q, jump = q2, float(np.max(np.abs(q2 - prev)))
             if i > 0 and jump > max_joint_step:
                 j = names[int(np.argmax(np.abs(q - prev)))]
                 why = f"waypoint {i}: joint {j} jumps {jump:.2f} (> {max_joint_step}); path too coarse or branch flip"
@@ -674,10 +688,14 @@ class WholeBodyIK:
             prev = q
         return np.array(out).reshape(len(out), len(names)), None
 
-    def _prefix(self, out: list[np.ndarray], prev: np.ndarray, i: int, why: str, options: IKOptions) -> tuple[np.ndarray, tuple[int, str]]:
-        """Leave the model at the last good waypoint and return the path up to it."""
+    def _restore(self, prev: np.ndarray, options: IKOptions) -> None:
+        """Put the model back at a path configuration (joints, then the base's if it moves)."""
         k = len(self.kin.controlled_joints)
         self.kin.set_q(prev[:k])
         if self.moves_base(options):
             self.kin.set_base_q(prev[k:])
+
+    def _prefix(self, out: list[np.ndarray], prev: np.ndarray, i: int, why: str, options: IKOptions) -> tuple[np.ndarray, tuple[int, str]]:
+        """Leave the model at the last good waypoint and return the path up to it."""
+        self._restore(prev, options)
         return np.array(out).reshape(len(out), len(self.path_joints(options))), (i, why)

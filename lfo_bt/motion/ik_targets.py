@@ -298,6 +298,9 @@ class IKOptions:
     joint_limit_margin: float = 0.01  # kept inside the URDF limits [rad]
     move_other_arm: bool = False  # an arm without hand target or posture keeps its pose
     lock_waist: bool = False  # keep the 3 waist joints where they are
+    #: the waist may use this share of its range about upright (a stance check leaves the
+    #: motion room: a reach that needs the waist at its stops is a stance too far away)
+    waist_range_share: float = 1.0
     move_base: bool = False  # on a mobile mount: let the IK move the planar base
     #: pulls the base toward where it started (x, y [m], yaw [rad]) relative to the hand task:
     #: tried first, heavy, so a reach the arm can make does not walk (robots/g1/NOTES.md:

@@ -28,11 +28,16 @@ from lfo_bt.motion.ik import HandTarget, IKOptions, solve_ik
 from lfo_bt.motion.kinematics import RobotKinematics
 from lfo_bt.motion.online import JerkLimitedTrajectory, plan_point_to_point
 
-__all__ = ["REACH_MARGIN_M", "StanceChoice", "choose_stance", "walk_plan", "walk_cost"]
+__all__ = ["REACH_MARGIN_M", "BODY_RADIUS_M", "GraspZone", "StanceChoice", "choose_stance", "walk_plan", "walk_cost"]
 
 #: A required point must be reachable this much further out [m] (room for the grasp's
 #: orientation and the approach).
 REACH_MARGIN_M = 0.04
+#: A stance must reach every point with the waist inside this share of its range about
+#: upright: the waist at its stops leaves the motion nothing (measured: a door's arc from a
+#: stance whose check used the whole range ended with roll and pitch at ±0.51 of ±0.52 rad
+#: and the waist's yaw leaping 0.5 rad between two 1-cm samples, the turn cut at 49° of 60°).
+WAIST_RANGE_SHARE = 0.6
 #: A point counts as reached within this distance [m].
 REACH_TOLERANCE_M = 0.01
 #: Turning costs like walking this far per radian [m/rad] when candidates are ranked.
@@ -43,7 +48,7 @@ RING_TURNS_RAD = (0.0, 0.2, -0.2)
 
 _CHECK = IKOptions(
     max_iterations=60, polish_iterations=20, posture_seed_iterations=0, restarts=1,
-    position_tolerance=REACH_TOLERANCE_M, raise_on_failure=False, move_base=False,
+    position_tolerance=REACH_TOLERANCE_M, raise_on_failure=False, move_base=False, waist_range_share=WAIST_RANGE_SHARE,
 )
 
 
@@ -75,15 +80,72 @@ def _with_margin(kin: RobotKinematics, side: str, p: np.ndarray) -> np.ndarray:
     return p if n < 1e-6 else p + REACH_MARGIN_M * d / n
 
 
+def _target(kin: RobotKinematics, side: str, p: np.ndarray, tool: Sequence[float]) -> HandTarget:
+    """A required point (3-vector: position only) or a held bar's pose (4×4: the bar's
+    freedoms, :meth:`HandTarget.bar`), pushed out by the reach margin."""
+    if p.shape == (4, 4):
+        T = p.copy()
+        T[:3, 3] = _with_margin(kin, side, T[:3, 3])
+        return HandTarget.bar(side, T, tuple(tool))
+    return HandTarget(side, _with_margin(kin, side, p), "none", p_palm_tool=tuple(tool))
+
+
 def _residuals(kin: RobotKinematics, side: str, points: Sequence[np.ndarray], tool: Sequence[float], q_arm: np.ndarray) -> list[float]:
     out = []
     for p in points:
         kin.set_q(q_arm)
-        res = solve_ik(kin, [HandTarget(side, _with_margin(kin, side, p), "none", p_palm_tool=tuple(tool))], options=_CHECK)
+        res = solve_ik(kin, [_target(kin, side, p, tool)], options=_CHECK)
         out.append(res.hands[side].position_error)
         if out[-1] > REACH_TOLERANCE_M:
             break  # one miss rules the candidate out
     return out
+
+
+@dataclass(frozen=True)
+class GraspZone:
+    """Where, in the robot's own floor-plan frame (x forward, y left of the pelvis) [m], the
+    first required point (a free object's grasp) should lie: the stance walks there when it
+    does not.  Why: a hand reaches much farther than it grasps well; close to the trunk or at
+    full stretch the approach sweeps the object away (benchmarks/bench_grasp_zone.py)."""
+
+    center: tuple[float, float]
+    half: tuple[float, float]
+
+    def contains(self, xy: np.ndarray) -> bool:
+        return bool(abs(xy[0] - self.center[0]) <= self.half[0] and abs(xy[1] - self.center[1]) <= self.half[1])
+
+
+#: The robot's floor-plan radius about the pelvis [m]: a stance keeps it out of furniture.
+BODY_RADIUS_M = 0.12
+
+
+def _point_xyz(p: np.ndarray) -> np.ndarray:
+    return p[:3, 3] if p.shape == (4, 4) else p
+
+
+def _rot2(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s], [s, c]])
+
+
+def _cross2(a: np.ndarray, b: np.ndarray) -> float:
+    """The z of the cross product of two floor-plan vectors."""
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def _disc_off_polygon(c: np.ndarray, r: float, poly: np.ndarray) -> bool:
+    """Whether a disc stays clear of a convex floor-plan polygon (corners in order)."""
+    n = len(poly)
+    inside = all(_cross2(poly[(i + 1) % n] - poly[i], c - poly[i]) >= 0 for i in range(n)) or \
+        all(_cross2(poly[(i + 1) % n] - poly[i], c - poly[i]) <= 0 for i in range(n))
+    if inside:
+        return False
+    for i in range(n):
+        a, b = poly[i], poly[(i + 1) % n]
+        t = float(np.clip((c - a) @ (b - a) / max(1e-12, (b - a) @ (b - a)), 0.0, 1.0))
+        if np.linalg.norm(a + t * (b - a) - c) < r:
+            return False
+    return True
 
 
 def choose_stance(
@@ -92,15 +154,37 @@ def choose_stance(
     points_world: Sequence[Sequence[float]],
     p_palm_tool: Sequence[float],
     max_candidates: int = 40,
+    keep_out: Sequence[np.ndarray] = (),
+    zone: GraspZone | None = None,
+    taught: Sequence[np.ndarray] = (),
 ) -> StanceChoice:
     """The cheapest base pose from which ``side``'s tool point reaches every point (with the
-    reach margin), starting from the model's current base and arm configuration.  Leaves the
-    model at its starting configuration."""
+    reach margin), starting from the model's current base and arm configuration.  A point is
+    a position [m, world], or a 4×4 tool pose of a held bar handle (reached with the bar's
+    freedoms: a door's arc needs the hand turned with the door, not only there).
+
+    ``keep_out``: floor-plan polygons [m, world] (furniture) the robot's body
+    (:data:`BODY_RADIUS_M` about the pelvis) must not stand in.  ``zone``: where the first
+    point should lie in the robot's frame; candidates that put it there are preferred (and
+    one that walks it there is tried first), the others only if none does.  ``taught``: base
+    poses (mount frame) to try before any other — where the model was taught to stand.
+    Leaves the model at its starting configuration."""
     if not kin.base_joints:
         raise ValueError("choose_stance needs a mobile-mount model")
-    pts = [np.asarray(p, float).reshape(3) for p in points_world]
+    pts = [np.asarray(p, float) if np.shape(p) == (4, 4) else np.asarray(p, float).reshape(3) for p in points_world]
     b0, q0 = kin.base_q(), kin.q()
     tried: list[np.ndarray] = []
+    R, origin = kin.T_world_base[:3, :3], kin.T_world_base[:3, 3]
+    first_m = (R.T @ (_point_xyz(pts[0]) - origin))[:2]  # the first point in the mount's frame
+
+    def pelvis_xy(b: np.ndarray) -> np.ndarray:
+        return origin[:2] + R[:2, :2] @ b[:2]
+
+    def free(b: np.ndarray) -> bool:
+        return all(_disc_off_polygon(pelvis_xy(b), BODY_RADIUS_M, np.asarray(poly, float)) for poly in keep_out)
+
+    def in_zone(b: np.ndarray) -> bool:
+        return zone is None or zone.contains(_rot2(-float(b[2])) @ (first_m - b[:2]))
 
     def ok(b: np.ndarray) -> tuple[bool, list[float]]:
         kin.set_base_q(b)
@@ -113,16 +197,25 @@ def choose_stance(
         kin.set_q(q0)
         return StanceChoice(np.asarray(b, float), src, tuple(r), len(tried))
 
-    good, r = ok(b0)
-    if good:
-        return done(b0, "here", r)
+    r: list[float] = [float("inf")]
+    here_ok = free(b0) or not keep_out
+    if in_zone(b0) and here_ok and not len(taught):  # where it was taught to stand comes first
+        good, r = ok(b0)
+        if good:
+            return done(b0, "here", r)
+    zoned = []
+    if zone is not None:  # walk the first point into the zone: as the robot faces now, and turned toward it
+        cz = np.asarray(zone.center, float)
+        bearing = math.atan2(first_m[1] - b0[1], first_m[0] - b0[0]) - math.atan2(cz[1], cz[0])
+        for yaw in (float(b0[2]), bearing):
+            zoned.append(np.array([*(first_m - _rot2(yaw) @ cz), yaw]))
     # the whole-body IK's own answer per point: the base, lightly weighted, moves as needed
-    free = dataclasses.replace(_CHECK, move_base=True, base_regularization=1e-3, restarts=2)
+    free_ik = dataclasses.replace(_CHECK, move_base=True, base_regularization=1e-3, restarts=2)
     ik_bases = []
     for p in pts:
         kin.set_base_q(b0)
         kin.set_q(q0)
-        res = solve_ik(kin, [HandTarget(side, _with_margin(kin, side, p), "none", p_palm_tool=tuple(p_palm_tool))], options=free)
+        res = solve_ik(kin, [_target(kin, side, p, p_palm_tool)], options=free_ik)
         if res.reached:
             ik_bases.append(res.base_q.copy())
     candidates = sorted(ik_bases, key=lambda b: -walk_cost(b0, b))  # the point that needs the most walking first
@@ -130,8 +223,7 @@ def choose_stance(
         candidates.append(np.mean(ik_bases, axis=0))
     # a ring toward and around the points' centroid, in the mount's frame
     kin.set_base_q(b0)
-    c = np.mean(pts, axis=0)
-    R = kin.T_world_base[:3, :3]
+    c = np.mean([_point_xyz(p) for p in pts], axis=0)
     pelvis = kin.T_world_pelvis()[:3, 3]
     toward = R.T @ (c - pelvis)
     toward = toward[:2] / max(1e-9, float(np.linalg.norm(toward[:2])))
@@ -142,13 +234,18 @@ def choose_stance(
             for turn in RING_TURNS_RAD:
                 ring.append(b0 + np.array([step * d[0], step * d[1], turn]))
     ring.sort(key=lambda b: walk_cost(b0, b))
-    for label, group in (("ik", candidates[:-1] if ik_bases else []), ("mean", candidates[-1:] if ik_bases else []), ("ring", ring)):
-        for b in group:
-            if len(tried) >= max_candidates:
-                break
-            good, r = ok(b)
-            if good:
-                return done(b, label, r)
+    groups = [("taught", [np.asarray(b, float) for b in taught]), *([("here", [b0])] if len(taught) else []), ("zone", zoned), ("ik", candidates[:-1] if ik_bases else []), ("mean", candidates[-1:] if ik_bases else []), ("ring", ring)]
+    # first only stances that put the first point in the zone, then (none did) any that reaches
+    for need_zone in ((True, False) if zone is not None else (False,)):
+        for label, group in ([("here", [b0])] if need_zone is False and zone is not None and not len(taught) else []) + groups:
+            for b in group:
+                if len(tried) >= max_candidates:
+                    break
+                if (keep_out and not free(b)) or (need_zone and not in_zone(b)):
+                    continue
+                good, r = ok(b)
+                if good:
+                    return done(b, label if need_zone or zone is None else f"{label}, outside the grasp zone", r)
     return done(b0, "none", r)
 
 

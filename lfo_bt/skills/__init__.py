@@ -32,6 +32,7 @@ from lfo_bt.motion.ik import PALM_NORMAL
 from lfo_bt.motion.primitives import arc_poses, line_poses, rotation_about, waypoint_poses
 from lfo_bt.motion.retarget import Retargeted
 from lfo_bt.skills.articulation import ArticulationAim, closed_on_stop, articulation_feedback, drive_handle, force_limit, held_articulation, record_limit, slide_handle, turn_handle
+from lfo_bt.skills.clearance import CLEARANCE_M, clear_surfaces, hand_parts
 from lfo_bt.skills.contact import CONTACT_FORCE_N, SurfaceContact, move_until_contact, surface_force
 from lfo_bt.skills.estimation import WorldEstimator, felt_articulation_value, perception_sigma
 from lfo_bt.skills.force import (
@@ -52,6 +53,9 @@ from lfo_bt.skills.grasping import opening_direction, relax_arm  # issue 12: rel
 from lfo_bt.tasks import TRANSITION_TRAVEL_M, Check, TaskPlugin, TaskSpec
 
 __all__ = [
+    "CLEARANCE_M",
+    "clear_surfaces",
+    "hand_parts",
     # writing a task
     "TaskSpec",
     "TaskPlugin",

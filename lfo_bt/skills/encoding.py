@@ -103,7 +103,7 @@ def area_near(ctx: EncoderContext, points: Sequence[np.ndarray]) -> str:
     p = points[0]
 
     def gap(a) -> float:
-        d = np.abs(p - np.asarray(a.center)) - np.asarray(a.size) / 2
+        d = np.abs(a.local(p)) - np.asarray(a.size) / 2
         return float(np.linalg.norm(np.maximum(d, 0.0)))
 
     return min(env.areas, key=gap).name

@@ -130,7 +130,10 @@ def surface_point(area: Area, rng: np.random.Generator, height: float, spread: f
                    near: np.ndarray | None = None) -> np.ndarray:
     """A point ``height`` [m] above an area's floor, inside its inner footprint."""
     c, s = np.asarray(area.center), np.asarray(area.size)
-    xy = c[:2] + rng.uniform(-spread, spread, 2) * s[:2] if near is None else near[:2] + rng.uniform(-0.015, 0.015, 2)
+    if near is None:  # in the area's own (possibly turned) frame
+        xy = area.to_world(np.array([*(rng.uniform(-spread, spread, 2) * s[:2]), 0.0]))[:2]
+    else:
+        xy = near[:2] + rng.uniform(-0.015, 0.015, 2)
     return np.array([xy[0], xy[1], c[2] - s[2] / 2 + height])
 
 
@@ -299,7 +302,8 @@ def _wipe(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray, yaw
     u = np.array([math.cos(heading), math.sin(heading), 0.0])
     v = np.cross(_UP, u)
     # a person wipes the area they were asked to: the sponge's centre stays inside it
-    reach = abs(u[0]) * area.size[0] / 2 + abs(u[1]) * area.size[1] / 2
+    ua = area.rotation().T @ u  # the stroke direction in the area's own frame
+    reach = abs(ua[0]) * area.size[0] / 2 + abs(ua[1]) * area.size[1] / 2
     amp = float(rng.uniform(0.8, 1.0)) * max(0.02, reach - 0.02)  # half stroke [m]
     drift = float(rng.uniform(-0.04, 0.04))
     dur = float(strokes * rng.uniform(0.6, 0.8))

@@ -79,7 +79,7 @@ import numpy as np
 
 from lfo_bt import hookimpl
 from lfo_bt.backend import ArticulationState, HandContact, HandSide, ObjectPose, WorldState, hand_closure
-from lfo_bt.model.environment import Articulation, EnvironmentModel
+from lfo_bt.model.environment import Area, Articulation, EnvironmentModel
 from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, HAND_JOINTS, PALM_FRAME, SIDES, joint_limits, load_kinematics, pose_matrix
 
 __all__ = [
@@ -136,8 +136,13 @@ class Surface:
     name: str
     height_m: float
     footprint: tuple[float, float, float, float] | None = None
+    #: when given, the footprint is this area's own (turned) box instead of ``footprint``
+    area: Area | None = None
 
     def under(self, p: Sequence[float]) -> bool:
+        if self.area is not None:
+            q = self.area.local((p[0], p[1], self.area.center[2]))
+            return bool(abs(q[0]) <= self.area.size[0] / 2 and abs(q[1]) <= self.area.size[1] / 2)
         if self.footprint is None:
             return True
         x0, x1, y0, y1 = self.footprint
@@ -218,7 +223,7 @@ def default_surfaces(env: EnvironmentModel) -> list[Surface]:
         if a.name in handles:
             continue
         (cx, cy, cz), (sx, sy, sz) = a.center, a.size
-        out.append(Surface(a.name, cz - sz / 2, (cx - sx / 2, cx + sx / 2, cy - sy / 2, cy + sy / 2)))
+        out.append(Surface(a.name, cz - sz / 2, (cx - sx / 2, cx + sx / 2, cy - sy / 2, cy + sy / 2), area=a if a.yaw else None))
     out.append(Surface("floor", 0.0, None))
     return out
 
@@ -384,7 +389,7 @@ class FakeBackend:
 
         width, height = max(16, int(width)), max(16, int(height))
         env = self.environment
-        pts = [np.asarray(a.center)[:2] + sgn * np.asarray(a.size)[:2] / 2 for a in env.areas for sgn in (-1, 1)]
+        pts = [a.to_world((sx * a.size[0] / 2, sy * a.size[1] / 2, 0.0))[:2] for a in env.areas for sx in (-1, 1) for sy in (-1, 1)]
         pts.append(np.asarray(env.robot.base_position)[:2])
         P = np.asarray(pts)
         lo, hi = P.min(axis=0) - 0.1, P.max(axis=0) + 0.1
@@ -396,9 +401,8 @@ class FakeBackend:
         img = Image.new("RGB", (width, height), (250, 250, 245))
         draw = ImageDraw.Draw(img)
         for a in env.areas:
-            c, s = np.asarray(a.center), np.asarray(a.size)
-            (c0, r0), (c1, r1) = px(c[:2] - s[:2] / 2), px(c[:2] + s[:2] / 2)
-            draw.rectangle([min(c0, c1), min(r0, r1), max(c0, c1), max(r0, r1)], outline=(150, 150, 150))
+            corners = [px(a.to_world((sx * a.size[0] / 2, sy * a.size[1] / 2, 0.0))[:2]) for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+            draw.polygon(corners, outline=(150, 150, 150))
         for j in self._joints.values():
             c, r = px(self._bar(j, j.value)[_HANDLE_SAMPLES // 2])
             draw.rectangle([c - 3, r - 3, c + 3, r + 3], fill=(90, 90, 200))

@@ -22,12 +22,16 @@ from scenes.g1 import BASE_JOINTS, build_g1_spec
 from scenes.kitchen.furniture import add_kitchen
 from scenes.kitchen.layout import KitchenLayout, environment_model, sample_layout
 
+#: The variation ``--randomize`` draws on each mount (see :class:`scenes.kitchen.layout.Variation`):
+#: a walking robot meets the kitchen's; one bolted to a stand keeps the small one it reaches.
+VARIATION_OF_MOUNT = {"mobile": "kitchen", "fixed": "stand"}
+
 __all__ = ["KitchenScene", "build_kitchen_spec", "build_kitchen", "plugin"]
 
 
 def build_kitchen_spec(seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed") -> tuple[mujoco.MjSpec, KitchenLayout]:
     """The kitchen ``MjSpec`` (robot included, on ``mount``) for one reset, and its layout."""
-    layout = sample_layout(seed, randomize)
+    layout = sample_layout(seed, randomize, VARIATION_OF_MOUNT[mount])
     env = environment_model(layout)
     spec = build_g1_spec(env.robot.base_position, env.robot.base_quaternion, timestep=timestep, mount=mount)
     spec.modelname = "lfo_bt_kitchen"
@@ -56,16 +60,17 @@ class KitchenScene:
     def __init__(self, **layout: Any):
         self.overrides = layout
 
-    def layout(self, seed: int | None = None, randomize: bool = False) -> KitchenLayout:
-        lay = sample_layout(seed, randomize)
+    def layout(self, seed: int | None = None, randomize: bool = False, mount: str = "mobile") -> KitchenLayout:
+        """The layout of the reset ``seed``; ``randomize`` draws the variation of ``mount``."""
+        lay = sample_layout(seed, randomize, VARIATION_OF_MOUNT[mount])
         return replace(lay, **self.overrides) if self.overrides else lay
 
-    def environment(self, seed: int | None = None, randomize: bool = False) -> EnvironmentModel:
-        return environment_model(self.layout(seed, randomize))
+    def environment(self, seed: int | None = None, randomize: bool = False, mount: str = "mobile") -> EnvironmentModel:
+        return environment_model(self.layout(seed, randomize, mount))
 
     def build(self, seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed") -> BuiltScene:
         t0 = time.perf_counter()
-        layout = self.layout(seed, randomize)
+        layout = self.layout(seed, randomize, mount)
         env = environment_model(layout)
         spec = build_g1_spec(env.robot.base_position, env.robot.base_quaternion, timestep=timestep, mount=mount)
         spec.modelname = "lfo_bt_kitchen"
@@ -74,17 +79,17 @@ class KitchenScene:
         return BuiltScene("kitchen", spec, model, layout, env, time.perf_counter() - t0)
 
     def reset(self, model: Any, data: Any, seed: int | None = None, randomize: bool = False) -> tuple[EnvironmentModel, KitchenLayout]:
-        """Furniture offsets (static bodies' ``body_pos``), then ``mj_resetData``, then the cup and
-        the sponge on their free joints."""
-        layout = self.layout(seed, randomize)
-        offsets = {
-            "table": layout.table_offset,
-            "shelf": tuple(a + b for a, b in zip(layout.table_offset, layout.shelf_offset)),
-            "cabinet": layout.cabinet_offset,
-            "fridge": layout.cabinet_offset,
-        }
-        for name, off in offsets.items():
-            model.body_pos[model.body(name).id] = off
+        """Furniture placements (static bodies' ``body_pos``/``body_quat``), the door's friction and
+        the cup's size, then ``mj_resetData``, then the cup and the sponge on their free joints.
+        A model with base joints is a walking robot's: it gets the kitchen's variation."""
+        mobile = all(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) >= 0 for n in BASE_JOINTS)
+        layout = self.layout(seed, randomize, "mobile" if mobile else "fixed")
+        for name, where in {"table": layout.table_placement(), "shelf": layout.shelf_placement(),
+                            "cabinet": layout.cabinet_placement(), "fridge": layout.fridge_placement()}.items():
+            bid = model.body(name).id
+            model.body_pos[bid], model.body_quat[bid] = where.t, where.quat
+        model.dof_frictionloss[model.jnt_dofadr[model.joint("fridge_door_hinge").id]] = layout.door_frictionloss
+        _size_cup(model, layout)
         # the cup and the sponge: their free joints' reference pose (qpos0, and the body pose a
         # fresh build would have), so that after mj_setConst a reset model is the model a fresh
         # build of this seed compiles, constant for constant (eval workers reset; `run` builds)
@@ -97,10 +102,25 @@ class KitchenScene:
         mujoco.mj_setConst(model, data)
         mujoco.mj_resetData(model, data)
         # a walking robot starts where the layout says: its base joints carry it there
-        if all(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) >= 0 for n in BASE_JOINTS):
+        if mobile:
             for n, v in zip(BASE_JOINTS, layout.robot_start):
                 data.qpos[model.jnt_qposadr[model.joint(n).id]] = v
         return environment_model(layout), layout
+
+
+def _size_cup(model: Any, layout: KitchenLayout) -> None:
+    """The cup's cylinder (and its stripe) at the layout's radius and height, with the mass
+    properties and bounds a compile of that geometry computes (a solid cylinder)."""
+    r, h = layout.cup_radius, layout.cup_height
+    g, stripe = model.geom("cup").id, model.geom("cup_stripe").id
+    model.geom_size[g, :2] = (r, h / 2)
+    model.geom_rbound[g] = math.hypot(r, h / 2)
+    model.geom_aabb[g] = (0.0, 0.0, 0.0, r, r, h / 2)
+    model.geom_size[stripe, 2] = h / 2 - 0.005
+    model.geom_pos[stripe, 0] = r - 0.0015
+    bid = model.body("cup").id
+    m = float(model.body_mass[bid])
+    model.body_inertia[bid] = (m * (3 * r * r + h * h) / 12, m * (3 * r * r + h * h) / 12, m * r * r / 2)
 
 
 class _Plugin:

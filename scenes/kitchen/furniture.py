@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 
 from scenes.g1 import WORLD_CONAFFINITY, WORLD_CONTYPE
-from scenes.kitchen.layout import Box, KitchenLayout
+from scenes.kitchen.layout import Box, KitchenLayout, Placement
 
 __all__ = ["add_kitchen", "add_stage", "add_cabinet_and_drawer", "add_door_unit", "look_at_xyaxes"]
 
@@ -50,22 +50,24 @@ def _box(body: mujoco.MjsBody, name: str, box: Box, origin=(0.0, 0.0, 0.0), rgba
     return _geom(body, name, mujoco.mjtGeom.mjGEOM_BOX, box.half, c, rgba, **kw)
 
 
-def _static(spec: mujoco.MjSpec, name: str, pos) -> mujoco.MjsBody:
+def _static(spec: mujoco.MjSpec, name: str, where: Placement) -> mujoco.MjsBody:
     """A static body (no joint) so furniture parts are grouped and named.
 
-    Its geoms are placed at their *nominal* world coordinates; ``pos`` is the furniture's
-    randomized offset, so a backend can move furniture between resets by writing
-    ``model.body_pos`` without recompiling (jointless bodies: nothing moves after reset).
+    Its geoms are placed at their *nominal* world coordinates; the body's pose is the
+    furniture's randomized placement (offset and turn), so a backend can move furniture
+    between resets by writing ``model.body_pos``/``body_quat`` without recompiling
+    (jointless bodies: nothing moves after reset).
     """
     b = spec.worldbody.add_body()
     b.name = name
-    b.pos = list(pos)
+    b.pos = list(where.t)
+    b.quat = list(where.quat)
     return b
 
 
 def _add_table(spec: mujoco.MjSpec, L: KitchenLayout) -> None:
     t = L.table
-    body = _static(spec, "table", L.table_offset)
+    body = _static(spec, "table", L.table_placement())
     _box(body, "table_top", t)
     leg = 0.025
     for i, (x, y) in enumerate(((t.lo[0] + leg, t.lo[1] + leg), (t.lo[0] + leg, t.hi[1] - leg), (t.hi[0] - leg, t.lo[1] + leg), (t.hi[0] - leg, t.hi[1] - leg))):
@@ -74,7 +76,7 @@ def _add_table(spec: mujoco.MjSpec, L: KitchenLayout) -> None:
 
 def _add_shelf(spec: mujoco.MjSpec, L: KitchenLayout) -> None:
     s = L.shelf
-    body = _static(spec, "shelf", tuple(a + b for a, b in zip(L.table_offset, L.shelf_offset)))
+    body = _static(spec, "shelf", L.shelf_placement())
     _box(body, "shelf_top", s, rgba=WHITE)
     base = L.table.hi[2]
     w = 0.02
@@ -85,7 +87,7 @@ def _add_shelf(spec: mujoco.MjSpec, L: KitchenLayout) -> None:
 def add_cabinet_and_drawer(spec: mujoco.MjSpec, L: KitchenLayout) -> None:
     """A cabinet carcass with one drawer on a slide (its closed and open stops are the joint limits)."""
     c, o = L.cabinet, L.drawer_opening
-    body = _static(spec, "cabinet", L.cabinet_offset)
+    body = _static(spec, "cabinet", L.cabinet_placement())
     _box(body, "cabinet_base", Box(c.lo, (c.hi[0], c.hi[1], o.lo[2])), rgba=WHITE)
     _box(body, "cabinet_top", Box((c.lo[0], c.lo[1], o.hi[2]), c.hi), rgba=WHITE)
     _box(body, "cabinet_side_r", Box((c.lo[0], c.lo[1], o.lo[2]), (c.hi[0], o.lo[1], o.hi[2])), rgba=WHITE)
@@ -140,7 +142,7 @@ def _handle(body: mujoco.MjsBody, name: str, standoff: float, y: float, z: tuple
 def add_door_unit(spec: mujoco.MjSpec, L: KitchenLayout) -> None:
     """A cupboard (the kitchen's fridge) with a door hinged on its left edge, handle on the right."""
     f = L.fridge
-    body = _static(spec, "fridge", L.cabinet_offset)
+    body = _static(spec, "fridge", L.fridge_placement())
     w = 0.02
     _box(body, "fridge_back", Box((f.hi[0] - w, f.lo[1], f.lo[2]), f.hi), rgba=WHITE)
     _box(body, "fridge_bottom", Box(f.lo, (f.hi[0], f.hi[1], f.lo[2] + w)), rgba=WHITE)
@@ -161,7 +163,7 @@ def add_door_unit(spec: mujoco.MjSpec, L: KitchenLayout) -> None:
     j.range = [0.0, L.door_open_stop]
     j.limited = mujoco.mjtLimited.mjLIMITED_TRUE
     j.damping = [0.5, 0.0, 0.0]  # [N m s/rad] hinge and seal
-    j.frictionloss = 0.2  # [N m]
+    j.frictionloss = L.door_frictionloss  # [N m]
     j.armature = 0.02
     t, wd, ht = L.door_thickness, L.door_width, L.door_height
     _box(door, "fridge_door_panel", Box((0.0, -wd, 0.0), (t, 0.0, ht)), rgba=WHITE, mass=L.door_mass)
@@ -179,6 +181,7 @@ def _add_free_objects(spec: mujoco.MjSpec, L: KitchenLayout) -> None:
     g.friction = [1.0, 0.005, 0.0001]
     # a stripe so the cup's rotation shows in videos
     stripe = cup.add_geom()
+    stripe.name = "cup_stripe"
     stripe.type = mujoco.mjtGeom.mjGEOM_BOX
     stripe.size = [0.002, 0.006, L.cup_height / 2 - 0.005]
     stripe.pos = [L.cup_radius - 0.0015, 0, 0]

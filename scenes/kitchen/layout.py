@@ -37,6 +37,11 @@ __all__ = [
     "KitchenLayout",
     "nominal_layout",
     "sample_layout",
+    "layout_problems",
+    "Placement",
+    "Variation",
+    "KITCHEN",
+    "STAND",
     "environment_model",
     "ENVIRONMENT_JSON",
 ]
@@ -69,6 +74,48 @@ class Box:
 
     def shifted(self, d: Vec3) -> "Box":
         return Box(tuple(a + x for a, x in zip(self.lo, d)), tuple(b + x for b, x in zip(self.hi, d)))  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class Placement:
+    """Where a piece of furniture stands: the planar rigid motion p ↦ R(yaw)·p + t.
+
+    Furniture is built at its nominal world coordinates inside a static body; the body's
+    pose *is* the placement (``body_pos = t``, ``body_quat`` = the yaw), so a backend moves and
+    turns furniture between resets by writing the body's pose, without recompiling.
+    """
+
+    yaw: float = 0.0  #: turn about the world z [rad]
+    t: Vec3 = (0.0, 0.0, 0.0)  #: translation [m, world]
+
+    @staticmethod
+    def about(pivot: Vec3, offset: Vec3, yaw: float) -> "Placement":
+        """Turned ``yaw`` about the vertical through ``pivot``, then shifted by ``offset``."""
+        c, s = math.cos(yaw), math.sin(yaw)
+        rp = (c * pivot[0] - s * pivot[1], s * pivot[0] + c * pivot[1], pivot[2])
+        return Placement(yaw, tuple(pv + o - r for pv, o, r in zip(pivot, offset, rp)))  # type: ignore[arg-type]
+
+    def rotate(self, v: Vec3) -> Vec3:
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return (c * v[0] - s * v[1], s * v[0] + c * v[1], v[2])
+
+    def apply(self, p: Vec3) -> Vec3:
+        r = self.rotate(p)
+        return (r[0] + self.t[0], r[1] + self.t[1], r[2] + self.t[2])
+
+    def then(self, inner: "Placement") -> "Placement":
+        """This placement after ``inner``: a piece placed by ``inner`` on furniture placed by this."""
+        return Placement(self.yaw + inner.yaw, self.apply(inner.t))
+
+    @property
+    def quat(self) -> tuple[float, float, float, float]:
+        """[w, x, y, z]."""
+        return (math.cos(self.yaw / 2), 0.0, 0.0, math.sin(self.yaw / 2))
+
+    def footprint(self, box: "Box") -> np.ndarray:
+        """The 4 floor-plan corners [m, world] of nominal ``box`` so placed."""
+        lo, hi = box.lo, box.hi
+        return np.array([self.apply((x, y, 0.0))[:2] for x, y in ((lo[0], lo[1]), (hi[0], lo[1]), (hi[0], hi[1]), (lo[0], hi[1]))])
 
 
 def _add(p: Vec3, d: Vec3) -> Vec3:
@@ -114,10 +161,18 @@ class KitchenLayout:
     sponge_mass: float = 0.03  # [kg]
     sponge_xy: tuple[float, float] = WIPE_XY  # the sponge starts on the wipe area
     sponge_yaw: float = 0.0
-    # --- per-reset furniture offsets [m] ---
+    # --- per-reset furniture placements: offsets [m] and turns about z [rad] ---
+    # each piece turns about the vertical through its own nominal centre; the shelf is placed
+    # on the table and the fridge on the cabinet, so their values are relative to those
     table_offset: Vec3 = (0.0, 0.0, 0.0)
-    shelf_offset: Vec3 = (0.0, 0.0, 0.0)
+    table_yaw: float = 0.0
+    shelf_offset: Vec3 = (0.0, 0.0, 0.0)  # on the table
+    shelf_yaw: float = 0.0
     cabinet_offset: Vec3 = (0.0, 0.0, 0.0)  # moves cabinet, drawer and fridge together
+    cabinet_yaw: float = 0.0
+    fridge_offset: Vec3 = (0.0, 0.0, 0.0)  # on the cabinet
+    fridge_yaw: float = 0.0
+    door_frictionloss: float = 0.2  # [N m] the door's hinge and seal
     #: where the robot starts, relative to its mount: (x [m], y [m], yaw [rad]) in the mount's
     #: frame.  Only a mobile mount can start elsewhere (its base joints carry it); a fixed
     #: stand stays at the mount.
@@ -125,7 +180,19 @@ class KitchenLayout:
     seed: int | None = None
     meta: dict = field(default_factory=dict, compare=False)
 
-    # derived, offsets applied -------------------------------------------------------------
+    # derived, placements applied ---------------------------------------------------------
+    def table_placement(self) -> Placement:
+        return Placement.about(self.table.center, self.table_offset, self.table_yaw)
+
+    def shelf_placement(self) -> Placement:
+        return self.table_placement().then(Placement.about(self.shelf.center, self.shelf_offset, self.shelf_yaw))
+
+    def cabinet_placement(self) -> Placement:
+        return Placement.about(self.cabinet.center, self.cabinet_offset, self.cabinet_yaw)
+
+    def fridge_placement(self) -> Placement:
+        return self.cabinet_placement().then(Placement.about(self.fridge.center, self.fridge_offset, self.fridge_yaw))
+
     @property
     def table_top_z(self) -> float:
         return self.table.hi[2] + self.table_offset[2]
@@ -134,31 +201,34 @@ class KitchenLayout:
     def shelf_top_z(self) -> float:
         return self.shelf.hi[2] + self.table_offset[2] + self.shelf_offset[2]
 
-    def shelf_box(self) -> Box:
-        return self.shelf.shifted(_add(self.table_offset, self.shelf_offset))
-
-    def table_box(self) -> Box:
-        return self.table.shifted(self.table_offset)
-
-    def cabinet_box(self) -> Box:
-        return self.cabinet.shifted(self.cabinet_offset)
+    def _unturned(self, *yaws: float) -> None:
+        if any(abs(y) > 1e-12 for y in yaws):
+            raise ValueError("an axis-aligned box of turned furniture: use the placement and the oriented areas")
 
     def drawer_box(self) -> Box:
+        """The drawer's cavity, shifted (axis-aligned: only for an unturned cabinet)."""
+        self._unturned(self.cabinet_yaw)
         return self.drawer_opening.shifted(self.cabinet_offset)
 
     def fridge_box(self) -> Box:
-        return self.fridge.shifted(self.cabinet_offset)
+        """The fridge's body, shifted (axis-aligned: only for an unturned cabinet and fridge)."""
+        self._unturned(self.cabinet_yaw, self.fridge_yaw)
+        return self.fridge.shifted(self.fridge_placement().t)
 
     def hinge(self) -> Vec3:
-        return _add(self.door_hinge, self.cabinet_offset)
+        return self.fridge_placement().apply(self.door_hinge)
 
     def drawer_handle_xyz(self) -> Vec3:
-        o = self.drawer_box()
-        return (o.lo[0] - self.handle_standoff, (o.lo[1] + o.hi[1]) / 2, sum(self.drawer_handle_z) / 2 + self.cabinet_offset[2])
+        o = self.drawer_opening
+        return self.cabinet_placement().apply((o.lo[0] - self.handle_standoff, (o.lo[1] + o.hi[1]) / 2, sum(self.drawer_handle_z) / 2))
 
     def door_handle_xyz(self) -> Vec3:
-        h = self.hinge()
-        return (h[0] - self.handle_standoff, h[1] - self.door_width + self.door_handle_inset, sum(self.door_handle_z) / 2 + self.cabinet_offset[2])
+        h = self.door_hinge
+        return self.fridge_placement().apply((h[0] - self.handle_standoff, h[1] - self.door_width + self.door_handle_inset, sum(self.door_handle_z) / 2))
+
+    def drawer_axis(self) -> Vec3:
+        """The drawer's opening direction [world]: out of the cabinet's front."""
+        return self.cabinet_placement().rotate((-1.0, 0.0, 0.0))
 
     def cup_position(self) -> Vec3:
         """Cup centre at rest on the table [m, world]."""
@@ -173,63 +243,246 @@ def nominal_layout() -> KitchenLayout:
     return KitchenLayout()
 
 
-def sample_layout(seed: int | None = None, randomize: bool = False) -> KitchenLayout:
-    """A layout for one reset: nominal, or with seeded offsets when ``randomize``.
+@dataclass(frozen=True)
+class Variation:
+    """How far ``--randomize`` moves things: each draw is uniform in ± the bound.
 
-    Cup start: ±2 cm in x and y, any yaw (it is a cylinder, the yaw only shows in the
-    physics of the contact); sponge ±1.5 cm and ±0.2 rad yaw; table, shelf, cabinet+fridge
-    ±1 cm in x and y.
+    ``KITCHEN`` is the variation a walking robot meets (issue 13): furniture ±8 cm and ±10°,
+    the robot's start ±10 cm and ±15°, the cup anywhere on the free table top, the sponge
+    ±5 cm, the cup's radius and height ±15 %, the door's hinge friction ×0.5–2.
+    ``STAND`` is what a robot bolted to a stand is given (±1 cm furniture, the cup ±2 cm, the
+    sponge ±1.5 cm): a fixed mount cannot walk to furniture that moved, so its benchmarks keep
+    the envelope it reaches.
+    """
+
+    furniture_m: float
+    furniture_rad: float
+    robot_m: float
+    robot_rad: float
+    sponge_m: float
+    cup_anywhere: bool
+    cup_size_fraction: float
+    hinge_friction_factor: tuple[float, float]
+
+
+KITCHEN = Variation(0.08, math.radians(10.0), 0.10, math.radians(15.0), 0.05, True, 0.15, (0.5, 2.0))
+STAND = Variation(0.01, 0.0, 0.0, 0.0, 0.015, False, 0.0, (1.0, 1.0))
+VARIATIONS = {"kitchen": KITCHEN, "stand": STAND}
+
+#: The robot's floor-plan radius around the pelvis [m] (the pelvis and torso, from the table's
+#: height down): a sampled start keeps it clear of the table and the cabinet.
+ROBOT_FOOTPRINT_M = 0.12
+#: The robot's start pose above the table top, forearms and fingers forward, as a box in its own
+#: frame (x forward, y left) [m]: measured from the G1's collision geoms at the start pose
+#: (x −0.07…0.42, y ±0.19, z 0.77…1.32).  A sampled start keeps it clear of the shelf, the
+#: cabinet and the fridge (all reach that height).
+ROBOT_START_BOX = Box((-0.07, -0.19, 0.0), (0.42, 0.19, 0.0))
+#: Furniture footprints keep this gap [m]; the cup keeps it from the shelf and the sponge,
+#: and from the table's edges.
+CLEARANCE_M = 0.01
+CUP_CLEARANCE_M = 0.03
+#: Redraws before a layout is given up on (each draw is checked; interpenetrating ones are redrawn).
+MAX_DRAWS = 500
+MAX_OBJECT_DRAWS = 100
+
+
+def _overlap(a: np.ndarray, b: np.ndarray, gap: float = 0.0) -> bool:
+    """Whether two convex floor-plan polygons (corner arrays) come closer than ``gap`` [m]
+    (separating-axis test on their edge normals)."""
+    for poly in (a, b):
+        for i in range(len(poly)):
+            e = poly[(i + 1) % len(poly)] - poly[i]
+            n = np.array([-e[1], e[0]]) / max(1e-12, float(np.hypot(*e)))
+            pa, pb = a @ n, b @ n
+            if pa.max() + gap <= pb.min() or pb.max() + gap <= pa.min():
+                return False
+    return True
+
+
+def _cross2(a: np.ndarray, b: np.ndarray) -> float:
+    """The z of the cross product of two floor-plan vectors."""
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def _disc_hits(center: np.ndarray, radius: float, poly: np.ndarray) -> bool:
+    """Whether a disc touches a convex polygon (inside it, or nearer than ``radius`` to an edge)."""
+    inside = all(_cross2(poly[(i + 1) % 4] - poly[i], center - poly[i]) >= 0 for i in range(4))
+    if inside:
+        return True
+    for i in range(4):
+        p, q = poly[i], poly[(i + 1) % 4]
+        t = float(np.clip((center - p) @ (q - p) / max(1e-12, (q - p) @ (q - p)), 0.0, 1.0))
+        if np.hypot(*(p + t * (q - p) - center)) < radius:
+            return True
+    return False
+
+
+def layout_problems(L: KitchenLayout) -> list[str]:
+    """Why a layout is not one a kitchen could have (empty: it is): furniture through
+    furniture, the shelf off the table, the opened drawer into the shelf, the robot starting
+    inside furniture, the cup or the sponge off the table or under the shelf."""
+    out = []
+    tab, cab = L.table_placement().footprint(L.table), L.cabinet_placement().footprint(L.cabinet)
+    shelf = L.shelf_placement().footprint(L.shelf)
+    if _overlap(tab, cab, CLEARANCE_M):
+        out.append("table into cabinet")
+    tl = L.table_placement()
+    # the shelf stands on the table: its corners, in the table's frame, inside the top
+    inv = Placement.about((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), -tl.yaw)
+    for c in shelf:
+        x, y, _ = inv.apply((c[0] - tl.t[0], c[1] - tl.t[1], 0.0))
+        if not (L.table.lo[0] <= x <= L.table.hi[0] and L.table.lo[1] <= y <= L.table.hi[1]):
+            out.append("shelf off the table")
+            break
+    o = L.drawer_opening
+    sweep = Box((o.lo[0] - L.drawer_travel - L.handle_standoff - 0.02, o.lo[1], 0.0), (o.lo[0], o.hi[1], 0.0))
+    if _overlap(L.cabinet_placement().footprint(sweep), shelf, CLEARANCE_M):
+        out.append("opened drawer into shelf")
+    rs = L.robot_start
+    robot_xy = np.array([ROBOT_BASE[0] + rs[0], ROBOT_BASE[1] + rs[1]])
+    for name, poly in (("table", tab), ("cabinet", cab)):
+        if _disc_hits(robot_xy, ROBOT_FOOTPRINT_M, poly):
+            out.append(f"robot starts in the {name}")
+    arms = Placement(rs[2], (robot_xy[0], robot_xy[1], 0.0)).footprint(ROBOT_START_BOX)
+    for name, poly in (("shelf", shelf), ("cabinet", cab), ("fridge", L.fridge_placement().footprint(L.fridge))):
+        if _overlap(arms, poly, CLEARANCE_M):
+            out.append(f"robot's arms start in the {name}")
+    for name, xy, r in (("cup", L.cup_xy, L.cup_radius), ("sponge", L.sponge_xy, 0.5 * math.hypot(L.sponge_size[0], L.sponge_size[1]))):
+        x, y, _ = inv.apply((xy[0] - tl.t[0], xy[1] - tl.t[1], 0.0))
+        t = L.table
+        if not (t.lo[0] + r + CLEARANCE_M <= x <= t.hi[0] - r - CLEARANCE_M and t.lo[1] + r + CLEARANCE_M <= y <= t.hi[1] - r - CLEARANCE_M):
+            out.append(f"{name} off the table")
+        if _disc_hits(np.asarray(xy, float), r + CUP_CLEARANCE_M, shelf):
+            out.append(f"{name} under the shelf")
+    sp = L.sponge_xy
+    if math.hypot(L.cup_xy[0] - sp[0], L.cup_xy[1] - sp[1]) < L.cup_radius + 0.5 * math.hypot(*L.sponge_size[:2]) + CUP_CLEARANCE_M:
+        out.append("cup on the sponge")
+    return out
+
+
+def sample_layout(seed: int | None = None, randomize: bool = False, variation: str | Variation = "kitchen") -> KitchenLayout:
+    """A layout for one reset: nominal, or a seeded draw of ``variation`` when ``randomize``.
+
+    ``"kitchen"`` (:data:`KITCHEN`) draws every piece of furniture, the robot's start, the cup
+    (anywhere on the table top clear of the shelf and the sponge, any yaw), the sponge, the
+    cup's size and the door's friction; draws that are not a possible kitchen
+    (:func:`layout_problems`) are redrawn, so the bounds are those of a truncated uniform
+    distribution.  ``"stand"`` (:data:`STAND`) is the small variation of a fixed mount, drawn
+    exactly as before issue 13 so that fixed-mount seeds keep their layouts.
     """
     base = nominal_layout()
     if not randomize:
         return replace(base, seed=seed)
+    v = VARIATIONS[variation] if isinstance(variation, str) else variation
     rng = np.random.default_rng(seed)
 
     def u(a: float) -> float:
         return float(rng.uniform(-a, a))
 
-    table_off = (u(0.01), u(0.01), 0.0)
-    return replace(
-        base,
-        seed=seed,
-        table_offset=table_off,
-        shelf_offset=(u(0.01), u(0.01), 0.0),
-        cabinet_offset=(u(0.01), u(0.01), 0.0),
-        cup_xy=(base.cup_xy[0] + table_off[0] + u(0.02), base.cup_xy[1] + table_off[1] + u(0.02)),
-        cup_yaw=float(rng.uniform(-math.pi, math.pi)),
-        sponge_xy=(base.sponge_xy[0] + table_off[0] + u(0.015), base.sponge_xy[1] + table_off[1] + u(0.015)),
-        sponge_yaw=float(rng.uniform(-0.2, 0.2)),
+    if v == STAND:  # the pre-issue-13 draw, in its order
+        table_off = (u(0.01), u(0.01), 0.0)
+        return replace(
+            base,
+            seed=seed,
+            table_offset=table_off,
+            shelf_offset=(u(0.01), u(0.01), 0.0),
+            cabinet_offset=(u(0.01), u(0.01), 0.0),
+            cup_xy=(base.cup_xy[0] + table_off[0] + u(0.02), base.cup_xy[1] + table_off[1] + u(0.02)),
+            cup_yaw=float(rng.uniform(-math.pi, math.pi)),
+            sponge_xy=(base.sponge_xy[0] + table_off[0] + u(0.015), base.sponge_xy[1] + table_off[1] + u(0.015)),
+            sponge_yaw=float(rng.uniform(-0.2, 0.2)),
+            meta={"variation": "stand"},
+        )
+    rejected: dict[str, int] = {}
+    draws = [0, 0]
+    while draws[0] < MAX_DRAWS:
+        furniture = _draw_furniture(base, v, u, rejected, draws)
+        for _ in range(MAX_OBJECT_DRAWS if furniture is not None else 0):
+            lay = _draw_objects(furniture, base, v, rng, u, rejected, draws)
+            if lay is not None:
+                return replace(lay, seed=seed, meta={"variation": "kitchen" if v == KITCHEN else "custom", "draws": draws, "redrawn": rejected})
+    raise ValueError(f"seed {seed}: no possible kitchen in {MAX_DRAWS} draws ({rejected})")
+
+
+def _count(why: list[str], rejected: dict[str, int]) -> None:
+    for w in why:
+        rejected[w] = rejected.get(w, 0) + 1
+
+
+def _draw_furniture(base: KitchenLayout, v: Variation, u, rejected: dict[str, int], draws: list[int]) -> KitchenLayout | None:
+    """Furniture and the robot's start, redrawn until no two pieces (nor the robot) meet."""
+    fm, fr = v.furniture_m, v.furniture_rad
+    while draws[0] < MAX_DRAWS:
+        draws[0] += 1
+        cand = replace(
+            base,
+            table_offset=(u(fm), u(fm), 0.0), table_yaw=u(fr),
+            shelf_offset=(u(fm), u(fm), 0.0), shelf_yaw=u(fr),
+            cabinet_offset=(u(fm), u(fm), 0.0), cabinet_yaw=u(fr),
+            fridge_offset=(u(fm), u(fm), 0.0), fridge_yaw=u(fr),
+            robot_start=(u(v.robot_m), u(v.robot_m), u(v.robot_rad)),
+            door_frictionloss=base.door_frictionloss * float(np.exp(u(0.5 * math.log(v.hinge_friction_factor[1] / v.hinge_friction_factor[0]))
+                                                                    + 0.5 * math.log(v.hinge_friction_factor[0] * v.hinge_friction_factor[1]))),
+        )
+        why = [w for w in layout_problems(cand) if not w.startswith(("cup", "sponge"))]
+        _count(why, rejected)
+        if not why:
+            return cand
+    return None
+
+
+def _draw_objects(lay: KitchenLayout, base: KitchenLayout, v: Variation, rng: np.random.Generator, u, rejected: dict[str, int],
+                  draws: list[int]) -> KitchenLayout | None:
+    """One draw of the sponge (about its nominal place on the moved table) and the cup
+    (anywhere on the table top, or about its nominal place); None if they do not fit."""
+    draws[1] += 1
+    tp, t = lay.table_placement(), lay.table
+    sx, sy, _ = tp.apply((base.sponge_xy[0] + u(v.sponge_m), base.sponge_xy[1] + u(v.sponge_m), 0.0))
+    if v.cup_anywhere:
+        cx, cy, _ = tp.apply((float(rng.uniform(t.lo[0], t.hi[0])), float(rng.uniform(t.lo[1], t.hi[1])), 0.0))
+    else:
+        cx, cy, _ = tp.apply((base.cup_xy[0] + u(0.02), base.cup_xy[1] + u(0.02), 0.0))
+    cand = replace(
+        lay, cup_xy=(cx, cy), sponge_xy=(sx, sy), sponge_yaw=u(0.2) + tp.yaw, cup_yaw=u(math.pi),
+        cup_radius=base.cup_radius * (1.0 + u(v.cup_size_fraction)),
+        cup_height=base.cup_height * (1.0 + u(v.cup_size_fraction)),
     )
+    why = layout_problems(cand)
+    _count(why, rejected)
+    return None if why else cand
 
 
-def _area(name: str, box: Box) -> Area:
-    return Area(name=name, center=box.center, size=box.size)
+def _area(name: str, box: Box, where: Placement | None = None) -> Area:
+    """Area ``name``: nominal ``box`` placed by ``where`` (its centre moved, its yaw taken)."""
+    where = where or Placement()
+    c = where.apply(box.center)
+    return Area(name=name, center=tuple(round(v, 6) for v in c), size=box.size, yaw=round(where.yaw, 6))
 
 
 def environment_model(layout: KitchenLayout) -> EnvironmentModel:
     """The environment model of ``layout``: areas as named boxes, objects, articulations.
 
     Areas sit *on* their surfaces: a slab from the surface up by 12 cm, so the centre of an
-    object resting there is inside (``Area.contains``).
+    object resting there is inside (``Area.contains``).  Each area turns with its furniture.
     """
-    t, s = layout.table_box(), layout.shelf_box()
+    t, s, L = layout.table, layout.shelf, layout
     slab = 0.12
+    table_at, shelf_at, cab_at, fridge_at = L.table_placement(), L.shelf_placement(), L.cabinet_placement(), L.fridge_placement()
     table_top = Box((t.lo[0], t.lo[1], t.hi[2]), (t.hi[0], t.hi[1], t.hi[2] + slab))
     shelf_top = Box((s.lo[0], s.lo[1], s.hi[2]), (s.hi[0], s.hi[1], s.hi[2] + slab))
     # the wipe area: a patch of the table between the cup and the shelf
-    wipe_c = (WIPE_XY[0] + layout.table_offset[0], WIPE_XY[1] + layout.table_offset[1])
-    wipe = Box((wipe_c[0] - 0.07, wipe_c[1] - 0.045, t.hi[2]), (wipe_c[0] + 0.07, wipe_c[1] + 0.045, t.hi[2] + 0.06))
+    wipe = Box((WIPE_XY[0] - 0.07, WIPE_XY[1] - 0.045, t.hi[2]), (WIPE_XY[0] + 0.07, WIPE_XY[1] + 0.045, t.hi[2] + 0.06))
     r = 0.03
-    dh = layout.drawer_handle_xyz()
-    dz = layout.drawer_handle_z
-    drawer_handle = Box((dh[0] - r, dh[1] - r, dz[0] + layout.cabinet_offset[2]), (dh[0] + r, dh[1] + r, dz[1] + layout.cabinet_offset[2]))
-    fh = layout.door_handle_xyz()
-    fz = layout.door_handle_z
-    door_handle = Box((fh[0] - r, fh[1] - r, fz[0] + layout.cabinet_offset[2]), (fh[0] + r, fh[1] + r, fz[1] + layout.cabinet_offset[2]))
-    f = layout.fridge_box()
+    o = L.drawer_opening
+    dh_nom = (o.lo[0] - L.handle_standoff, (o.lo[1] + o.hi[1]) / 2)
+    drawer_handle = Box((dh_nom[0] - r, dh_nom[1] - r, L.drawer_handle_z[0]), (dh_nom[0] + r, dh_nom[1] + r, L.drawer_handle_z[1]))
+    hn = L.door_hinge
+    fh_nom = (hn[0] - L.handle_standoff, hn[1] - L.door_width + L.door_handle_inset)
+    door_handle = Box((fh_nom[0] - r, fh_nom[1] - r, L.door_handle_z[0]), (fh_nom[0] + r, fh_nom[1] + r, L.door_handle_z[1]))
+    f = L.fridge
     fridge_inside = Box((f.lo[0] + 0.04, f.lo[1] + 0.04, f.lo[2] + 0.04), (f.hi[0] - 0.04, f.hi[1] - 0.04, f.lo[2] + 0.30))
-    d = layout.drawer_box()
-    drawer_inside = Box((d.lo[0] + 0.04, d.lo[1] + 0.03, d.lo[2] + 0.02), (d.hi[0] - 0.06, d.hi[1] - 0.03, d.hi[2] - 0.02))
+    drawer_inside = Box((o.lo[0] + 0.04, o.lo[1] + 0.03, o.lo[2] + 0.02), (o.hi[0] - 0.06, o.hi[1] - 0.03, o.hi[2] - 0.02))
+    dh = layout.drawer_handle_xyz()
     h = layout.hinge()
     articulations = [
         Articulation(
@@ -246,7 +499,7 @@ def environment_model(layout: KitchenLayout) -> EnvironmentModel:
             kind="prismatic",
             joint="drawer_slide",
             handle_area="drawer-handle",
-            axis=(-1.0, 0.0, 0.0),  # positive travel opens (toward the robot)
+            axis=tuple(round(v, 6) for v in layout.drawer_axis()),  # type: ignore[arg-type]  # positive travel opens (out of the cabinet)
             anchor=tuple(round(v, 6) for v in dh),  # type: ignore[arg-type]
             range=(0.0, layout.drawer_travel),
         ),
@@ -255,13 +508,13 @@ def environment_model(layout: KitchenLayout) -> EnvironmentModel:
         scene="kitchen",
         robot=RobotMount(base_position=ROBOT_BASE, base_quaternion=(1.0, 0.0, 0.0, 0.0)),
         areas=[
-            _area("table-top", table_top),
-            _area("shelf-top", shelf_top),
-            _area("wipe-area", wipe),
-            _area("fridge-door-handle", door_handle),
-            _area("drawer-handle", drawer_handle),
-            _area("fridge-inside", fridge_inside),
-            _area("drawer-inside", drawer_inside),
+            _area("table-top", table_top, table_at),
+            _area("shelf-top", shelf_top, shelf_at),
+            _area("wipe-area", wipe, table_at),
+            _area("fridge-door-handle", door_handle, fridge_at),
+            _area("drawer-handle", drawer_handle, cab_at),
+            _area("fridge-inside", fridge_inside, fridge_at),
+            _area("drawer-inside", drawer_inside, cab_at),
         ],
         objects=[
             ObjectInfo(name="cup", attributes={"color": "red", "shape": "cylinder"}, area="table-top", body="cup", position=tuple(layout.cup_position()),

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfo_bt.skills import Check, DecoderContext, Task, TaskBehaviour, WorldState, grasp_point
+from lfo_bt.skills import Check, DecoderContext, Task, TaskBehaviour, WorldState, clear_surfaces, grasp_point, hand_parts
 
 #: The tool point must end within this distance of the last (re-anchored) waypoint [m].
 END_TOLERANCE_M = 0.03
@@ -51,6 +51,15 @@ class CarryBehaviour(TaskBehaviour):
         point = grasp_point(ctx, side, obj)
         T0 = ctx.tool_pose(side, point)
         W = reanchored(np.asarray(self.task.skill.waypoints), T0[:3, 3])
+        # over this kitchen's surfaces the held object keeps clear (lfo_bt.skills.clearance)
+        info = next((o for o in ctx.environment.objects if o.name == obj and o.size is not None), None)
+        if info is not None:
+            w = ctx.world()
+            below = info.size[2] / 2 + float(T0[2, 3] - w.objects[obj].position[2])  # the object's bottom under the tool point
+            parts = [((0.0, 0.0, -below), max(info.size[0], info.size[1]) / 2), *hand_parts(w.palms[side], T0[:3, 3])]
+            W, raised = clear_surfaces(W, ctx.environment, parts)
+            if raised > 0.002:
+                ctx.notes.setdefault("carry_raised_m", []).append(round(raised, 3))
         poses = []
         for p in W[1:]:
             T = T0.copy()

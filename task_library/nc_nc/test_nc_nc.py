@@ -28,7 +28,8 @@ def test_carry_takes_the_cup_along_the_waypoints_to_their_end():
     assert run.check.ok, run.check.reason
     cup = backend.world().objects["cup"]
     end = np.asarray(carry.skill.waypoints[-1])
-    np.testing.assert_allclose(run.outcome.goal, end, atol=1e-9)  # the shift fades out: it ends where it was shown
+    np.testing.assert_allclose(run.outcome.goal[:2], end[:2], atol=1e-9)  # the shift fades out: it ends where it was shown
+    assert end[2] - 1e-9 <= run.outcome.goal[2] <= end[2] + 0.01  # at most lifted a little clear of the shelf (skills.clearance)
     assert np.linalg.norm(cup.position - end) < 0.01
     assert np.degrees(cup.tilt) < 5  # upright all the way
     assert not any(touched)  # never down on the table on the way

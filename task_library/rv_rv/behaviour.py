@@ -30,12 +30,13 @@ from lfo_bt.skills import (
     TaskBehaviour,
     WorldState,
     force_limit,
+    handle_point,
     held_articulation,
     record_limit,
     turn_handle,
 )
 
-SNAP_DISTANCE_M = 0.05  #: a taught hinge this near the scene's joint ...
+SNAP_DISTANCE_M = 0.05  #: a taught hinge this near the scene's joint, or as far from the handle (±) ...
 SNAP_ANGLE_RAD = math.radians(10)  #: ... and this parallel to it is snapped onto the joint
 #: The door must reach this share of the demonstrated sweep ...
 REACHED = 0.9
@@ -44,16 +45,25 @@ OPEN_ENOUGH_RAD = math.radians(60.0)
 STOP_MARGIN_RAD = math.radians(2.0)  #: stay this far from a joint stop [rad]
 
 
-def hinge_on_site(art: Articulation, center, hinge_axis) -> tuple[np.ndarray, np.ndarray, float]:
-    """The hinge to turn about: the taught one, snapped to the scene's joint when it is
-    within 5 cm and 10° of it (the environment model is measured for this reset; the
-    demonstration's estimate carries its fitting error).  Returns (point, axis, sign) where
+def hinge_on_site(art: Articulation, center, hinge_axis, radius: float | None = None,
+                  handle=None) -> tuple[np.ndarray, np.ndarray, float]:
+    """The hinge to turn about: the taught one, snapped to the scene's joint when it is the
+    same hinge — within 10° of parallel, and either within 5 cm of it or, when the taught
+    ``radius`` [m] and the handle's position now are given, as far from the handle within 5 cm
+    (the door itself may stand elsewhere than where it was taught: a kitchen's fridge is not
+    where the demonstrator's stood).  The environment model is measured for this reset; the
+    demonstration's estimate carries its fitting error.  Returns (point, axis, sign) where
     ``sign`` maps an angle about the taught axis onto the joint's coordinate."""
     c, a = np.asarray(center, float), np.asarray(hinge_axis, float)
     o, ja = np.asarray(art.anchor, float), np.asarray(art.axis, float)
     sign = 1.0 if float(a @ ja) >= 0 else -1.0
+    parallel = abs(float(a @ ja)) > math.cos(SNAP_ANGLE_RAD)
     off = (c - o) - ja * float((c - o) @ ja)
-    if np.linalg.norm(off) < SNAP_DISTANCE_M and abs(float(a @ ja)) > math.cos(SNAP_ANGLE_RAD):
+    near = np.linalg.norm(off) < SNAP_DISTANCE_M
+    if not near and radius is not None and handle is not None:
+        arm = np.asarray(handle, float) - o
+        near = abs(float(np.linalg.norm(arm - ja * float(arm @ ja))) - float(radius)) < SNAP_DISTANCE_M
+    if near and parallel:
         return o, ja, sign
     return c, a, sign
 
@@ -67,7 +77,7 @@ class ArcBehaviour(TaskBehaviour):
     def run(self) -> None:
         ctx, s = self.context, self.task.skill
         side, name, art = held_articulation(ctx, "revolute", "RV-RV")
-        center, axis, sign = hinge_on_site(art, s.center, s.hinge_axis)
+        center, axis, sign = hinge_on_site(art, s.center, s.hinge_axis, s.radius, handle_point(ctx, name))
         value = ctx.world().articulations[name].value
         lo, hi = art.range
         asked = value + sign * s.angle
