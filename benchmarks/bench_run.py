@@ -21,7 +21,7 @@ script's IK/ruckig work in that tick), median and p95 [ms]; real-time factor wit
 off; executed motion duration over toppra's time-optimal duration for the same path and
 limits, per planned motion (median and max).
 
-Usage: ``python benchmarks/bench_run.py [--seeds 20] [--jobs 2] [--mount mobile|fixed] [--only cup,fridge] [--perception-noise SIGMA] [--json] [--out DIR]``;
+Usage: ``python benchmarks/bench_run.py [--seeds 20] [--jobs 2] [--mount fixed|mobile] [--variation stand|kitchen] [--only cup,fridge] [--perception-noise SIGMA] [--json] [--out DIR]``;
 ``--perception-noise`` runs every trial with :mod:`lfo_bt.perception`'s tracker error (judged on the true state);
 ``--jobs`` is the number of Ray workers; with ``--json`` the last line of output is one JSON
 object of named figures.  ``--out`` keeps the evaluation's files (trials.jsonl, summary, PNGs).
@@ -58,9 +58,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default=None, help="keep the evaluation's files here (default: a temporary folder)")
     ap.add_argument("--perception-noise", type=float, default=0.0, metavar="SIGMA",
                     help="behaviours see objects and articulations through a tracker error of SIGMA [m] (docs/perception-noise.md)")
-    ap.add_argument("--mount", choices=["mobile", "fixed"], default="mobile",
-                    help="the robot's mount (default mobile: --randomize then draws the kitchen's variation, "
-                         "furniture ±8 cm/±10°, the robot's start ±10 cm/±15°; fixed: the stand's ±1 cm)")
+    ap.add_argument("--mount", choices=["mobile", "fixed"], default="fixed",
+                    help="the robot's mount (default: the fixed stand, eval's default)")
+    ap.add_argument("--variation", choices=["stand", "kitchen"], default=None,
+                    help="the scene's variation (default: the mount's, `lfo-bt run --randomize`); kitchen: furniture ±8 cm "
+                         "and ±10°, the robot's start ±10 cm and ±15° (a walking robot's: use with --mount mobile)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     names = [n for n in args.only.split(",") if n]
@@ -82,7 +84,8 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         cfg = EvalConfig(models=[str(EXAMPLES / CASES[n]) for n in names], trials=args.seeds, scene_seeds=list(range(1, args.seeds + 1)),
                          workers=args.jobs,
-                         backend_options={"mount": args.mount, **({"perception_noise": args.perception_noise} if args.perception_noise > 0 else {})}, out=args.out or str(Path(tmp) / "eval"), resume=bool(args.out) and (Path(args.out) / "run.json").exists())
+                         backend_options={"mount": args.mount, **({"variation": args.variation} if args.variation else {}),
+                                          **({"perception_noise": args.perception_noise} if args.perception_noise > 0 else {})}, out=args.out or str(Path(tmp) / "eval"), resume=bool(args.out) and (Path(args.out) / "run.json").exists())
         try:
             res = evaluate(cfg, quiet=True)
         except BadInput as exc:
@@ -129,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
         figures[f"{name}_exit0_rate"] = exit0 / n if n else 0.0
         figures[f"{name}_rtf_median"] = rtf
     print()
-    print(f"mount {args.mount}, perception noise σ = {args.perception_noise:g} m (lfo_bt.perception; judged on the true state), seeds 1..{args.seeds}")
+    print(f"mount {args.mount}, variation {args.variation or 'the mount’s'}, perception noise σ = {args.perception_noise:g} m (lfo_bt.perception; judged on the true state), seeds 1..{args.seeds}")
     print(f"{'example':<14}{'runs':>5}{'exit 0':>8}{'success':>9}{'sim s':>8}{'wall s':>8}{'RTF':>6}{'grasp mm med/max':>19}{'release mm med/max':>21}")
     for name, n, e0, ok, sim, wall, rtf, grasp, release in rows:
         print(f"{name:<14}{n:>5}{e0:>8}{ok:>6}/{n:<2}{sim:>8.1f}{wall:>8.1f}{rtf:>6.1f}{grasp:>19}{release:>21}")

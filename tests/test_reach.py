@@ -86,3 +86,20 @@ def test_a_110_degree_door_is_retargeted_and_the_report_says_why(tmp_path):
     ret = r["retargeted"]
     assert ret and all(e["task"] == "RV-RV" and e["demonstrated"] == pytest.approx(110.0) for e in ret)
     assert min(e["executed"] for e in ret) < 110.0 and all(e["why"] for e in ret)
+
+
+@pytest.mark.sim
+def test_the_fridge_opens_with_its_cabinet_moved_8_cm_and_turned_10_degrees_and_the_robot_turned(tmp_path):
+    """The kitchen's variation at its bounds (issue 13 item 5): the task model, written for the
+    nominal kitchen, is moved onto the turned cabinet (notes.site), and the robot, started 7 cm
+    off and turned 15°, walks to a stance before it grasps."""
+    scene = _scene_file(tmp_path, cabinet_offset=(0.06, -0.05, 0.0), cabinet_yaw=math.radians(-10.0),
+                        robot_start=(0.05, 0.05, math.radians(15.0)))
+    p, r = _run(tmp_path, EXAMPLES / "open-fridge.json", "--scene", scene, "--mount", "mobile")
+    assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
+    assert math.degrees(r["world"]["articulations"]["fridge-door"]["value"]) >= 54.0  # 90 % of the 60° shown
+    site = r["notes"]["site"][0]
+    assert site["area"] == "fridge-door-handle" and site["turned_deg"] == pytest.approx(-10.0, abs=0.01)
+    stance = r["notes"]["stances"][0]
+    assert stance["source"] != "none" and stance.get("walk_s", 0) > 0
+    assert not any("fridge_door" in h["contacts"] for h in r["world"]["hands"].values())  # let go

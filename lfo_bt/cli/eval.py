@@ -32,6 +32,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--backend", default="mujoco", help="backend plugin (default mujoco)")
     p.add_argument("--mount", choices=["fixed", "mobile"], default=None,
                    help="the robot's mount, for backends that have one (default: the backend's own, the fixed stand for mujoco)")
+    p.add_argument("--variation", default=None, metavar="NAME",
+                   help="the scene's variation by name (kitchen: `stand`, `kitchen`; default: the mount's; docs/randomization.md)")
     p.add_argument("--perception-noise", type=float, default=None, metavar="SIGMA",
                    help="behaviours see objects and articulations through a seeded tracker error of SIGMA [m] (docs/perception-noise.md)")
     p.add_argument("--workers", type=int, default=None, metavar="K", help="Ray workers (default: the cores, or the cluster's CPUs)")
@@ -51,6 +53,11 @@ def _backend_options(args: argparse.Namespace) -> dict:
     from lfo_bt.perception import MAX_SIGMA_M
 
     opts: dict = {"mount": args.mount} if args.mount else {}
+    if args.variation:
+        from lfo_bt.scene import get_scene
+
+        get_scene(args.scene).environment(0, args.variation)  # an unknown variation is bad input here, not in every worker
+        opts["variation"] = args.variation
     if args.perception_noise is not None:
         if not (0.0 <= args.perception_noise <= MAX_SIGMA_M):
             raise BadInput("--perception-noise", f"{args.perception_noise:g} m is outside 0..{MAX_SIGMA_M:g} m")

@@ -29,7 +29,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scene", default="kitchen", help="scene to run in (default: kitchen)")
     p.add_argument("--backend", default="mujoco", help="backend plugin (default: mujoco)")
     p.add_argument("--seed", type=int, default=None, help="seed of the scene's randomization")
-    p.add_argument("--randomize", action="store_true", help="randomize object start poses and furniture offsets")
+    p.add_argument("--randomize", nargs="?", const=True, default=False, metavar="VARIATION",
+                   help="randomize the scene for --seed: the variation of the mount (the kitchen's on a walking robot: furniture "
+                        "±8 cm and ±10°, the robot's start ±10 cm and ±15°; a stand's ±1 cm on the fixed mount), or the one named "
+                        "(kitchen: `kitchen`, `stand`); see docs/randomization.md")
     p.add_argument(
         "--mount", choices=["mobile", "fixed"], default=None,
         help="the robot on its planar walking base (default, where the backend has one) or bolted to a stand; see docs/mobile-base.md",

@@ -25,7 +25,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--camera", default="overview", choices=CAMERAS, help="camera for --png (default: overview)")
     p.add_argument("--size", default="960x720", metavar="WxH", help="PNG size in pixels (default 960x720)")
     p.add_argument("--seed", type=int, default=None, help="seed for --randomize")
-    p.add_argument("--randomize", action="store_true", help="randomize object start poses and furniture offsets")
+    p.add_argument("--randomize", nargs="?", const=True, default=False, metavar="VARIATION",
+                   help="randomize the scene for --seed: the mount's variation, or the one named (kitchen: `kitchen`, `stand`)")
     p.add_argument("--mount", choices=["mobile", "fixed"], default="mobile", help="robot on its planar walking base (default) or on a stand")
     p.set_defaults(func=run)
 

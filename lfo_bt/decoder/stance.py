@@ -98,8 +98,14 @@ def taught_stances(ctx: Any, index: int, kin: Any) -> list[np.ndarray]:
     return [np.array([xy[0], xy[1], motion.yaw])]
 
 
-#: The door's arc is checked every this angle [rad].
+#: The door's arc is checked every this angle [rad] ...
 ARC_STEP_RAD = math.radians(10.0)
+#: ... up to this much of the demonstrated sweep [rad]: a door opened 60° is open (RV-RV's
+#: purpose), and the rest of a wider swing is executed as far as it goes (retargeted).  Why
+#: not all of it: the check reaches each pose on its own, not as one path, and a stance that
+#: reached a 100° arc point by point stood where the arc's path stopped at 57°, where the
+#: robot's own place reached 67° (the 110° door of tests/test_reach.py).
+ARC_CHECK_MAX_RAD = math.radians(60.0)
 
 
 def articulation_poses(ctx: Any, side: str, name: str, tasks: Any) -> list[np.ndarray]:
@@ -118,7 +124,8 @@ def articulation_poses(ctx: Any, side: str, name: str, tasks: Any) -> list[np.nd
         sk = t.skill
         if art.kind == "revolute" and hasattr(sk, "angle") and hasattr(sk, "hinge_axis"):
             sign = 1.0 if float(np.asarray(sk.hinge_axis, float) @ a) >= 0 else -1.0
-            v1 = float(np.clip(v + sign * float(sk.angle), lo, hi))
+            sweep = math.copysign(min(abs(float(sk.angle)), ARC_CHECK_MAX_RAD), float(sk.angle))
+            v1 = float(np.clip(v + sign * sweep, lo, hi))
             n = max(1, int(math.ceil(abs(v1 - v) / ARC_STEP_RAD)))
             for k in range(1, n + 1):
                 d = v + (v1 - v) * k / n - value

@@ -105,12 +105,15 @@ class TrialRunner:
         constants from the build's initial object poses, so the two agree in outcome but can
         differ in the last bits of the world state.)"""
         b = self.backends.get(scene)
+        # the scene's variation by name (e.g. "kitchen"), or the mount's own (``--randomize`` alone)
+        randomize = self.backend_options.get("variation") or True
         if b is None:
             opts = dict(self.backend_options)
             sigma = opts.pop("perception_noise", None)  # not the factory's: a wrapper of any backend (lfo_bt.perception)
-            b = self.factory(scene, seed=0, randomize=True, **opts)
+            opts.pop("variation", None)
+            b = self.factory(scene, seed=0, randomize=randomize, **opts)
             b = self.backends[scene] = with_perception_noise(b, sigma, seed=0)
-        b.reset(seed, True)
+        b.reset(seed, randomize)
         return b
 
     def _doc(self, text: str, source: str) -> Any:

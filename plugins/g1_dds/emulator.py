@@ -342,7 +342,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--network", default="lo", help="network interface to serve on (default: lo)")
     p.add_argument("--domain", type=int, default=0, help="DDS domain id (default 0, the robot's)")
     p.add_argument("--seed", type=int, default=None, help="seed of the scene's randomization")
-    p.add_argument("--randomize", action="store_true", help="randomize object start poses and furniture offsets")
+    p.add_argument("--randomize", nargs="?", const=True, default=False, metavar="VARIATION",
+                   help="randomize the scene for --seed: the mount's variation, or the one named (kitchen: `kitchen`, `stand`)")
     p.add_argument("--mode", choices=["locomotion", "debug"], default="locomotion",
                    help="locomotion: obey rt/arm_sdk (default); debug: obey rt/lowcmd")
     p.add_argument("--gravity", choices=["physics", "compensated"], default="physics",

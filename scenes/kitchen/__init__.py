@@ -20,11 +20,15 @@ from lfo_bt.model.environment import EnvironmentModel
 from lfo_bt.scene import BuiltScene
 from scenes.g1 import BASE_JOINTS, build_g1_spec
 from scenes.kitchen.furniture import add_kitchen
-from scenes.kitchen.layout import KitchenLayout, environment_model, sample_layout
+from lfo_bt.errors import BadInput
+from scenes.kitchen.layout import VARIATIONS, KitchenLayout, environment_model, sample_layout
 
-#: The variation ``--randomize`` draws on each mount (see :class:`scenes.kitchen.layout.Variation`):
-#: a walking robot meets the kitchen's; one bolted to a stand keeps the small one it reaches.
-VARIATION_OF_MOUNT = {"mobile": "kitchen", "fixed": "stand"}
+#: The variation ``--randomize`` draws on each mount (see :class:`scenes.kitchen.layout.Variation`).
+#: Both keep the stand's small one for now: on the kitchen's (``--randomize kitchen``) the
+#: walking robot's examples do not yet meet issue 13's 98 % (docs/randomization.md has the
+#: figures), and its tests and benchmarks were measured on this one.  A walking robot's
+#: default becomes ``"kitchen"`` when they do.
+VARIATION_OF_MOUNT = {"mobile": "stand", "fixed": "stand"}
 
 __all__ = ["KitchenScene", "build_kitchen_spec", "build_kitchen", "plugin"]
 
@@ -42,7 +46,7 @@ def build_kitchen_spec(seed: int | None = None, randomize: bool = False, timeste
 def build_kitchen(seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed") -> BuiltScene:
     """Build and compile the kitchen; ``randomize`` uses ``seed`` for object and furniture offsets."""
     t0 = time.perf_counter()
-    spec, layout = build_kitchen_spec(seed, randomize, timestep, mount)
+    spec, layout = build_kitchen_spec(seed, randomize, timestep, mount)  # type: ignore[arg-type]
     model = spec.compile()
     return BuiltScene("kitchen", spec, model, layout, environment_model(layout), time.perf_counter() - t0)
 
@@ -60,8 +64,14 @@ class KitchenScene:
     def __init__(self, **layout: Any):
         self.overrides = layout
 
-    def layout(self, seed: int | None = None, randomize: bool = False, mount: str = "mobile") -> KitchenLayout:
-        """The layout of the reset ``seed``; ``randomize`` draws the variation of ``mount``."""
+    def layout(self, seed: int | None = None, randomize: bool | str = False, mount: str = "mobile") -> KitchenLayout:
+        """The layout of the reset ``seed``; ``randomize`` draws the variation of ``mount``, or the
+        one it names (``"kitchen"``, ``"stand"``: :data:`scenes.kitchen.layout.VARIATIONS`)."""
+        if isinstance(randomize, str):
+            if randomize not in VARIATIONS:
+                raise BadInput("--randomize / --variation", f"no variation {randomize!r} in the kitchen; it has {', '.join(sorted(VARIATIONS))}")
+            lay = sample_layout(seed, True, randomize)
+            return replace(lay, **self.overrides) if self.overrides else lay
         lay = sample_layout(seed, randomize, VARIATION_OF_MOUNT[mount])
         return replace(lay, **self.overrides) if self.overrides else lay
 

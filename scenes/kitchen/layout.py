@@ -248,8 +248,14 @@ class Variation:
     """How far ``--randomize`` moves things: each draw is uniform in ± the bound.
 
     ``KITCHEN`` is the variation a walking robot meets (issue 13): furniture ±8 cm and ±10°,
-    the robot's start ±10 cm and ±15°, the cup anywhere on the free table top, the sponge
-    ±5 cm, the cup's radius and height ±15 %, the door's hinge friction ×0.5–2.
+    the robot's start ±10 cm and ±15°, the cup anywhere on the free table top within
+    ``cup_reach_m`` of the table's front edge (the edge toward the robot's mount) and a hand's
+    width (:data:`HAND_ROOM_M`) from the shelf, the sponge ±5 cm, the cup's radius and height
+    ±15 %, the door's hinge friction ×0.5–2.  **Not** the whole table top: the robot walks in
+    straight lines and does not go round furniture, so a cup at the table's far side (it is
+    46 cm deep) is out of its reach from the front; 20 cm is where a robot standing at the
+    edge still has the cup in its grasp zone (``lfo_bt.decoder.stance.GRASP_ZONE``: up to
+    31 cm ahead of a pelvis that keeps 12 cm from the edge).
     ``STAND`` is what a robot bolted to a stand is given (±1 cm furniture, the cup ±2 cm, the
     sponge ±1.5 cm): a fixed mount cannot walk to furniture that moved, so its benchmarks keep
     the envelope it reaches.
@@ -260,13 +266,13 @@ class Variation:
     robot_m: float
     robot_rad: float
     sponge_m: float
-    cup_anywhere: bool
+    cup_reach_m: float | None  #: the cup anywhere this deep into the table top [m]; None: about its nominal place
     cup_size_fraction: float
     hinge_friction_factor: tuple[float, float]
 
 
-KITCHEN = Variation(0.08, math.radians(10.0), 0.10, math.radians(15.0), 0.05, True, 0.15, (0.5, 2.0))
-STAND = Variation(0.01, 0.0, 0.0, 0.0, 0.015, False, 0.0, (1.0, 1.0))
+KITCHEN = Variation(0.08, math.radians(10.0), 0.10, math.radians(15.0), 0.05, 0.20, 0.15, (0.5, 2.0))
+STAND = Variation(0.01, 0.0, 0.0, 0.0, 0.015, None, 0.0, (1.0, 1.0))
 VARIATIONS = {"kitchen": KITCHEN, "stand": STAND}
 
 #: The robot's floor-plan radius around the pelvis [m] (the pelvis and torso, from the table's
@@ -281,6 +287,9 @@ ROBOT_START_BOX = Box((-0.07, -0.19, 0.0), (0.42, 0.19, 0.0))
 #: and from the table's edges.
 CLEARANCE_M = 0.01
 CUP_CLEARANCE_M = 0.03
+#: A free object stands at least this far from the shelf [m]: room for the hand that grasps it
+#: (a Dex3 hand's thickness and thumb; nearer, the back of the hand met the shelf's side).
+HAND_ROOM_M = 0.08
 #: Redraws before a layout is given up on (each draw is checked; interpenetrating ones are redrawn).
 MAX_DRAWS = 500
 MAX_OBJECT_DRAWS = 100
@@ -352,7 +361,7 @@ def layout_problems(L: KitchenLayout) -> list[str]:
         t = L.table
         if not (t.lo[0] + r + CLEARANCE_M <= x <= t.hi[0] - r - CLEARANCE_M and t.lo[1] + r + CLEARANCE_M <= y <= t.hi[1] - r - CLEARANCE_M):
             out.append(f"{name} off the table")
-        if _disc_hits(np.asarray(xy, float), r + CUP_CLEARANCE_M, shelf):
+        if _disc_hits(np.asarray(xy, float), r + (HAND_ROOM_M if name == "cup" else CUP_CLEARANCE_M), shelf):
             out.append(f"{name} under the shelf")
     sp = L.sponge_xy
     if math.hypot(L.cup_xy[0] - sp[0], L.cup_xy[1] - sp[1]) < L.cup_radius + 0.5 * math.hypot(*L.sponge_size[:2]) + CUP_CLEARANCE_M:
@@ -434,12 +443,12 @@ def _draw_furniture(base: KitchenLayout, v: Variation, u, rejected: dict[str, in
 def _draw_objects(lay: KitchenLayout, base: KitchenLayout, v: Variation, rng: np.random.Generator, u, rejected: dict[str, int],
                   draws: list[int]) -> KitchenLayout | None:
     """One draw of the sponge (about its nominal place on the moved table) and the cup
-    (anywhere on the table top, or about its nominal place); None if they do not fit."""
+    (anywhere on the table top's front band, or about its nominal place); None if they do not fit."""
     draws[1] += 1
     tp, t = lay.table_placement(), lay.table
     sx, sy, _ = tp.apply((base.sponge_xy[0] + u(v.sponge_m), base.sponge_xy[1] + u(v.sponge_m), 0.0))
-    if v.cup_anywhere:
-        cx, cy, _ = tp.apply((float(rng.uniform(t.lo[0], t.hi[0])), float(rng.uniform(t.lo[1], t.hi[1])), 0.0))
+    if v.cup_reach_m is not None:
+        cx, cy, _ = tp.apply((float(rng.uniform(t.lo[0], t.lo[0] + v.cup_reach_m)), float(rng.uniform(t.lo[1], t.hi[1])), 0.0))
     else:
         cx, cy, _ = tp.apply((base.cup_xy[0] + u(0.02), base.cup_xy[1] + u(0.02), 0.0))
     cand = replace(
