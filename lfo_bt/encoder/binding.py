@@ -44,7 +44,8 @@ from lfo_bt.model.environment import EnvironmentModel
 
 __all__ = ["Binding", "parse_bindings", "noun_phrases", "bind_nouns", "place_in_scene", "rename_track", "level_transitions",
            "PLACE_PREPOSITIONS", "LEAN_MAX_DEG", "bind_hand", "fit_carries", "fit_strokes", "CARRY_NOISE_M",
-           "SURFACE_LEAN_MAX_DEG", "seen_postures", "CHORD_MIN_M"]
+           "SURFACE_LEAN_MAX_DEG", "seen_postures", "CHORD_MIN_M",
+           "CARRY_HAND_REACH_M", "CARRY_CLEARANCE_M", "CARRY_POSTURE_GAP_S"]
 
 _WORD = re.compile(r"[A-Za-z][A-Za-z'-]*")
 _DETERMINERS = frozenset("the a an this that these those its his her their my your our".split())
@@ -554,8 +555,83 @@ def fit_carries(document, env: EnvironmentModel, binding: Binding, levelled: set
                     notes.append(f"NC-NC at {task.t_start:.2f} s: {int(over.sum())} waypoint(s) over {binding.destination} "
                                  f"raised to the set-down's start ({S[-1, 2]:.2f} m): lower, the person's object rested on "
                                  "their own support there")
+            S, note = _over_supports(S, env, binding)
+            if note:
+                notes.append(f"NC-NC at {task.t_start:.2f} s: {note}")
             op.tasks[i] = task.model_copy(update={"skill": task.skill.model_copy(update={"waypoints": [tuple(map(float, p)) for p in S]})})
     return notes
+
+
+#: How far a hand holding an object reaches beyond the object's outline, horizontally [m]: the
+#: hand is not in the model, only the object is.  A Dex3 hand holding the kitchen's 4 cm sponge
+#: from the side has its palm's back 7 cm from the sponge's centre (5 cm beyond its face), its
+#: fingers curled 1.5 cm round the far face; the cup's fingers wrap 2 cm round it.
+CARRY_HAND_REACH_M = 0.06
+#: How far above a raised support the held object's underside passes [m]: the furniture's
+#: per-reset offsets (≤ 1 cm), the object's sag in the grip (the sponge slid 1.4 cm down the
+#: fingers without impratio) and the arm's tracking error on a 0.8× carry.
+CARRY_CLEARANCE_M = 0.03
+CARRY_SAMPLE_M = 0.01  #: [m] spacing of the samples the carry is checked on
+
+
+def _over_supports(S: np.ndarray, env: EnvironmentModel, binding: Binding) -> tuple[np.ndarray, str]:
+    """The carry ``S`` lifted over the scene's raised supports it would otherwise run through.
+
+    A person's detours are in their own layout: where they swung the eraser left and right
+    over an empty table, the kitchen has its shelf beside the wipe area (the bound carry, at
+    the person's heights, ran the left wrist onto the shelf's board: 171 N on seed 1).  The scene knows its
+    furniture by the areas on it: an area's underside is a support (a table top, a shelf
+    board) with furniture below it.  Any area higher than the held object's own support, that
+    is neither the destination nor a handle, is an obstacle: along the carry (sampled every
+    :data:`CARRY_SAMPLE_M`), wherever the object's footprint (its half-diagonal plus
+    :data:`CARRY_HAND_REACH_M`) overlaps that area's footprint and the object's underside is
+    less than :data:`CARRY_CLEARANCE_M` above the support, the sample is raised to that
+    height; the raised run is then thinned back to waypoints (:data:`CARRY_SAMPLE_M`
+    tolerance).  The carry's first and last points stay as they are unless they are
+    themselves in the way (the set-down starts where the fit put it).  Supports are taken as
+    open from above (a shelf, a table): an enclosed area (inside a fridge or drawer) is not
+    something a carry is lifted over, nor does the scene's model name every piece of
+    furniture (the cabinet's top is no area) — only what it names is cleared.
+    Returns the carry and a note ('' when nothing was in the way)."""
+    if binding.target is None or len(S) < 2:
+        return S, ""
+    objs = {o.name: o for o in env.objects}
+    obj = objs.get(binding.target)
+    if obj is None or obj.size is None:
+        return S, ""
+    half_h = float(obj.size[2]) / 2
+    reach = float(np.hypot(obj.size[0], obj.size[1])) / 2 + CARRY_HAND_REACH_M
+    own = _anchor_of(env, binding.target)[1]
+    obstacles = []
+    for a in env.areas:
+        c, sz = np.asarray(a.center, float), np.asarray(a.size, float)
+        support = float(c[2] - sz[2] / 2)
+        if a.name == binding.destination or _is_handle(env, a.name) or support <= own + 1e-6:
+            continue
+        obstacles.append((a.name, c[:2] - sz[:2] / 2, c[:2] + sz[:2] / 2, support + half_h + CARRY_CLEARANCE_M))
+    if not obstacles:
+        return S, ""
+    # dense samples of the polyline, each segment's end kept
+    P = [S[0]]
+    for a, b in zip(S[:-1], S[1:]):
+        n = max(1, int(np.ceil(float(np.linalg.norm(b - a)) / CARRY_SAMPLE_M)))
+        P.extend(a + (b - a) * (k / n) for k in range(1, n + 1))
+    P = np.array(P)
+    raised: dict[str, float] = {}
+    for name, lo, hi, z_min in obstacles:
+        gap = np.linalg.norm(np.maximum(np.maximum(lo - P[:, :2], P[:, :2] - hi), 0.0), axis=1)
+        hit = (gap < reach) & (P[:, 2] < z_min)
+        if hit.any():
+            raised[name] = max(raised.get(name, 0.0), float(np.max(z_min - P[hit, 2])))
+            P[hit, 2] = z_min
+    if not raised:
+        return S, ""
+    out = _simplified(P, CARRY_SAMPLE_M)
+    what = ", ".join(f"{n} by up to {100 * d:.0f} cm" for n, d in raised.items())
+    return out, (f"lifted over the scene's raised supports beside the path ({what}): the object's underside "
+                 f"{100 * CARRY_CLEARANCE_M:.0f} cm above each support wherever it, with the hand "
+                 f"({100 * CARRY_HAND_REACH_M:.0f} cm round it), would pass over that support's area; "
+                 f"{len(S)} waypoints → {len(out)}")
 
 
 #: A wiping plane that leans less than this from level is the scene's level surface, measured
@@ -624,7 +700,8 @@ def seen_postures(document, seen_t: np.ndarray) -> list[str]:
     and the interpolated "forward-high" reach sent the hand to the pre-grasp with the elbow up,
     past the cup).  ``seen_t``: the times [s] of the frames in which the arm's shoulder, elbow
     and wrist were all detected.  A task none of whose frames saw the arm has no posture (the
-    decoder then leaves the arm to the IK).  Edits ``document`` in place; returns the notes."""
+    decoder then leaves the arm to the IK), and so has a carry whose arm was last seen more than
+    :data:`CARRY_POSTURE_GAP_S` before its end.  Edits ``document`` in place; returns the notes."""
     seen_t = np.asarray(seen_t, float)
     notes: list[str] = []
     for op in document.operations:
@@ -632,9 +709,29 @@ def seen_postures(document, seen_t: np.ndarray) -> list[str]:
             if task.posture is None or not task.posture.frames:
                 continue
             keep = [f for f in task.posture.frames if seen_t.size and float(np.min(np.abs(seen_t - f.t))) < 1e-6]
-            if len(keep) == len(task.posture.frames):
+            n_seen = len(keep)
+            late = task.type == "NC-NC" and bool(keep) and task.t_end is not None and task.t_end - keep[-1].t > CARRY_POSTURE_GAP_S
+            if late:
+                note = (f"{task.type} at {task.t_start:.2f} s: {n_seen} of its {len(task.posture.frames)} frames saw the arm, "
+                        f"none within {CARRY_POSTURE_GAP_S:.1f} s of the carry's end (the last at {keep[-1].t:.2f} s, "
+                        f"{task.t_end - keep[-1].t:.1f} s before it, the hand still on its way): no posture, the arm is left to the IK")
+                keep = []
+            elif len(keep) == len(task.posture.frames):
                 continue
+            else:
+                note = (f"{task.type} at {task.t_start:.2f} s: posture from the {n_seen} of its {len(task.posture.frames)} "
+                        "frames that saw the arm (the others are the skeleton's interpolation over a gap)")
             op.tasks[i] = task.model_copy(update={"posture": task.posture.model_copy(update={"frames": keep})})
-            notes.append(f"{task.type} at {task.t_start:.2f} s: posture from the {len(keep)} of its {len(task.posture.frames)} "
-                         "frames that saw the arm (the others are the skeleton's interpolation over a gap)")
+            notes.append(note)
     return notes
+
+
+#: A carry's posture must have been seen this close to the carry's end [s].  Why: the decoder
+#: holds the arm along the whole carry as it was where the carry ends
+#: (:meth:`~lfo_bt.decoder.context.DecoderContext.posture_targets`), and a frame seen earlier,
+#: with the hand still on its way, is not that (wipe: the arm seen in 4 frames at 13.5–13.7 s
+#: of a carry to 15.3 s; the person's raised right elbow, mirrored onto the robot's left arm,
+#: drove its elbow onto the shelf beside the wipe area, 88 N on seed 1 with the carry lifted over
+#: the shelf, and the carry ended 6 cm short).
+#: Only carries: a grasp or a release ends at the object, where the hand was already.
+CARRY_POSTURE_GAP_S = 0.5
