@@ -45,7 +45,8 @@ from lfo_bt.model.environment import EnvironmentModel
 __all__ = ["Binding", "parse_bindings", "noun_phrases", "bind_nouns", "place_in_scene", "rename_track", "level_transitions",
            "PLACE_PREPOSITIONS", "LEAN_MAX_DEG", "bind_hand", "fit_carries", "fit_strokes", "CARRY_NOISE_M",
            "SURFACE_LEAN_MAX_DEG", "seen_postures", "CHORD_MIN_M",
-           "CARRY_HAND_REACH_M", "CARRY_CLEARANCE_M", "CARRY_POSTURE_GAP_S"]
+           "CARRY_HAND_REACH_M", "CARRY_CLEARANCE_M", "POSTURE_END_GAP_S",
+           "STROKE_ROOM_MIN_M"]
 
 _WORD = re.compile(r"[A-Za-z][A-Za-z'-]*")
 _DETERMINERS = frozenset("the a an this that these those its his her their my your our".split())
@@ -565,8 +566,9 @@ def fit_carries(document, env: EnvironmentModel, binding: Binding, levelled: set
 #: How far a hand holding an object reaches beyond the object's outline, horizontally [m]: the
 #: hand is not in the model, only the object is.  A Dex3 hand holding the kitchen's 4 cm sponge
 #: from the side has its palm's back 7 cm from the sponge's centre (5 cm beyond its face), its
-#: fingers curled 1.5 cm round the far face; the cup's fingers wrap 2 cm round it.
-CARRY_HAND_REACH_M = 0.06
+#: fingers curled 1.5 cm round the far face; the cup's fingers wrap 2 cm round it.  (The
+#: object's footprint is its half-diagonal, which for the sponge adds 3 cm across it.)
+CARRY_HAND_REACH_M = 0.05
 #: How far above a raised support the held object's underside passes [m]: the furniture's
 #: per-reset offsets (≤ 1 cm), the object's sag in the grip (the sponge slid 1.4 cm down the
 #: fingers without impratio) and the arm's tracking error on a 0.8× carry.
@@ -639,6 +641,11 @@ def _over_supports(S: np.ndarray, env: EnvironmentModel, binding: Binding) -> tu
 SURFACE_LEAN_MAX_DEG = 45.0
 
 
+#: [m] the least room a stroke is given along an axis of its area, when the held object is
+#: as large as the area along it (then the stroke is a line across it, not a point)
+STROKE_ROOM_MIN_M = 0.02
+
+
 def fit_strokes(document, env: EnvironmentModel, binding: Binding) -> list[str]:
     """A video's wiping strokes (PC-PC) on the scene's surface.
 
@@ -647,10 +654,13 @@ def fit_strokes(document, env: EnvironmentModel, binding: Binding) -> list[str]:
       is projected onto it (its shape seen from above kept) and pressed straight down;
     * where: on the instruction's destination ("wipe the whiteboard" bound to an area), the
       stroke centred on the area (the person's whiteboard stood elsewhere than the kitchen's
-      wipe-area) and, when it is larger than the area, scaled down to fit it, its shape kept.
+      wipe-area) and, when it is larger than the area less the held object's footprint (the
+      path is the object's centre; the object stays on the area), scaled down to fit that,
+      its shape kept.
     Edits ``document`` in place; returns the notes."""
     notes: list[str] = []
     area = env.area(binding.destination) if binding.destination is not None else None
+    objs = {o.name: o for o in env.objects}
     up = np.array([0.0, 0.0, 1.0])
     for op in document.operations:
         for i, task in enumerate(op.tasks):
@@ -672,11 +682,20 @@ def fit_strokes(document, env: EnvironmentModel, binding: Binding) -> list[str]:
             if area is not None:
                 ext = P.max(axis=0)[:2] - P.min(axis=0)[:2]
                 size = np.asarray(area.size, float)[:2]
-                scale = float(min(1.0, *(size / np.maximum(ext, 1e-9))))
+                # the path is the held object's centre: the object itself stays on the area, so
+                # the path fits the area less the object's own footprint (as it rests, in the
+                # scene's axes).  The whole area was too much: the kitchen's 14 × 9 cm wipe-area
+                # lies 8 cm from the shelf, and the sponge's centre at its edge put the hand
+                # beside it against the shelf (the elbow on its board, the force out of band)
+                held = objs.get(binding.target)
+                foot = np.asarray(held.size, float)[:2] if held is not None and held.size is not None else np.zeros(2)
+                room = np.maximum(size - foot, STROKE_ROOM_MIN_M)
+                scale = float(min(1.0, *(room / np.maximum(ext, 1e-9))))
                 shift[:2] = np.asarray(area.center, float)[:2] - c[:2]
                 where = (f"; centred on {binding.destination} (moved {100 * shift[0]:+.0f}, {100 * shift[1]:+.0f} cm)" +
                          (f", scaled ×{scale:.2f} from {100 * ext[0]:.0f} × {100 * ext[1]:.0f} cm to fit its "
-                          f"{100 * size[0]:.0f} × {100 * size[1]:.0f} cm" if scale < 1.0 else ""))
+                          f"{100 * size[0]:.0f} × {100 * size[1]:.0f} cm less the {binding.target}'s own "
+                          f"{100 * foot[0]:.0f} × {100 * foot[1]:.0f} cm" if scale < 1.0 else ""))
             Q = c + shift + scale * (P - c)
             Q[:, 2] = c[2]
             eu, ev = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
@@ -700,8 +719,8 @@ def seen_postures(document, seen_t: np.ndarray) -> list[str]:
     and the interpolated "forward-high" reach sent the hand to the pre-grasp with the elbow up,
     past the cup).  ``seen_t``: the times [s] of the frames in which the arm's shoulder, elbow
     and wrist were all detected.  A task none of whose frames saw the arm has no posture (the
-    decoder then leaves the arm to the IK), and so has a carry whose arm was last seen more than
-    :data:`CARRY_POSTURE_GAP_S` before its end.  Edits ``document`` in place; returns the notes."""
+    decoder then leaves the arm to the IK), and so has a carry (NC-NC) whose arm was last seen
+    more than :data:`POSTURE_END_GAP_S` before its end.  Edits ``document`` in place; returns the notes."""
     seen_t = np.asarray(seen_t, float)
     notes: list[str] = []
     for op in document.operations:
@@ -710,11 +729,12 @@ def seen_postures(document, seen_t: np.ndarray) -> list[str]:
                 continue
             keep = [f for f in task.posture.frames if seen_t.size and float(np.min(np.abs(seen_t - f.t))) < 1e-6]
             n_seen = len(keep)
-            late = task.type == "NC-NC" and bool(keep) and task.t_end is not None and task.t_end - keep[-1].t > CARRY_POSTURE_GAP_S
+            late = (task.type == "NC-NC" and bool(keep) and task.t_end is not None
+                    and task.t_end - keep[-1].t > POSTURE_END_GAP_S)
             if late:
                 note = (f"{task.type} at {task.t_start:.2f} s: {n_seen} of its {len(task.posture.frames)} frames saw the arm, "
-                        f"none within {CARRY_POSTURE_GAP_S:.1f} s of the carry's end (the last at {keep[-1].t:.2f} s, "
-                        f"{task.t_end - keep[-1].t:.1f} s before it, the hand still on its way): no posture, the arm is left to the IK")
+                        f"none within {POSTURE_END_GAP_S:.1f} s of the carry's end (the last at {keep[-1].t:.2f} s, "
+                        f"{task.t_end - keep[-1].t:.1f} s before it): no posture, the arm is left to the IK")
                 keep = []
             elif len(keep) == len(task.posture.frames):
                 continue
@@ -728,10 +748,12 @@ def seen_postures(document, seen_t: np.ndarray) -> list[str]:
 
 #: A carry's posture must have been seen this close to the carry's end [s].  Why: the decoder
 #: holds the arm along the whole carry as it was where the carry ends
-#: (:meth:`~lfo_bt.decoder.context.DecoderContext.posture_targets`), and a frame seen earlier,
-#: with the hand still on its way, is not that (wipe: the arm seen in 4 frames at 13.5–13.7 s
-#: of a carry to 15.3 s; the person's raised right elbow, mirrored onto the robot's left arm,
-#: drove its elbow onto the shelf beside the wipe area, 88 N on seed 1 with the carry lifted over
-#: the shelf, and the carry ended 6 cm short).
-#: Only carries: a grasp or a release ends at the object, where the hand was already.
-CARRY_POSTURE_GAP_S = 0.5
+#: (:meth:`~lfo_bt.decoder.context.DecoderContext.posture_targets` takes the frame at
+#: ``t_end``), and a frame seen earlier, with the hand still on its way across the scene, is
+#: not that.  Wipe: the carry's arm seen in 4 frames at 13.5–13.7 s of a carry to 15.3 s; the
+#: person's raised right elbow, mirrored onto the robot's left arm, drove its elbow onto the
+#: shelf beside the wipe area (88 N on seed 1, the carry lifted over the shelf) and the carry
+#: ended 6 cm short.  Carries only, as measured: the wipe's grasp was also last seen 2.3 s
+#: before its end, and without its posture its blocked approach (the wrist on the shelf's
+#: board, 149 N on seed 4) went, but the carry's IK then flipped the wrist on 3 of 5 seeds.
+POSTURE_END_GAP_S = 0.5
