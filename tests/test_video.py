@@ -217,8 +217,40 @@ def test_bound_geometry_is_what_the_kitchen_can_host(encoded):
     area = env.area("wipe-area")
     o, u, v = (np.asarray(x, float) for x in (stroke.origin, *stroke.plane_axes))
     P = np.array([o + a * u + b * v for a, b in stroke.trajectory])
-    assert np.all(np.abs(P[:, :2] - np.asarray(area.center[:2])) <= np.asarray(area.size[:2]) / 2 + 1e-6)
-    assert "laid on the level surface" in wipe.provenance.notes
+    sponge = env.object("sponge")
+    room = (np.asarray(area.size[:2]) - np.asarray(sponge.size[:2])) / 2  # the sponge's centre: the sponge stays on the area
+    assert np.all(np.abs(P[:, :2] - np.asarray(area.center[:2])) <= room + 1e-6)
+    assert "laid on the level surface" in wipe.provenance.notes and "less the sponge's own" in wipe.provenance.notes
+
+
+def test_a_carry_clears_the_scenes_furniture_beside_its_path(encoded):
+    """The wipe's carry swings the eraser left and right as the person did over their empty
+    table; in the kitchen the shelf stands there.  Wherever the sponge, with the hand round it,
+    would pass over the shelf's footprint, it is lifted to clear the shelf's board; the carry's
+    posture, seen 1.6 s before the carry's end, is not kept.  The cup's carries onto the shelf
+    (their destination) are not lifted."""
+    from lfo_bt.encoder.binding import CARRY_CLEARANCE_M, CARRY_HAND_REACH_M
+    from lfo_bt.scene import load_environment
+
+    env = load_environment("kitchen")
+    shelf, sponge = env.area("shelf-top"), env.object("sponge")
+    lo = np.asarray(shelf.center[:2]) - np.asarray(shelf.size[:2]) / 2
+    hi = np.asarray(shelf.center[:2]) + np.asarray(shelf.size[:2]) / 2
+    board = shelf.center[2] - shelf.size[2] / 2
+    doc = encoded("wipe")[0].encoding.document
+    carry = next(t for t in doc.operations[0].tasks if t.type == "NC-NC")
+    W = np.asarray(carry.skill.waypoints)
+    P = np.vstack([a + (b - a) * k / 20 for a, b in zip(W[:-1], W[1:]) for k in range(21)])  # along the segments too
+    gap = np.linalg.norm(np.maximum(np.maximum(lo - P[:, :2], P[:, :2] - hi), 0.0), axis=1)
+    near = gap < np.hypot(*sponge.size[:2]) / 2 + CARRY_HAND_REACH_M - 0.005
+    assert near.any(), "the person's carry passes beside the shelf"
+    assert np.all(P[near, 2] - sponge.size[2] / 2 >= board + CARRY_CLEARANCE_M - 0.005)
+    assert W[-1, 2] - sponge.size[2] / 2 - (env.area("wipe-area").center[2] - env.area("wipe-area").size[2] / 2) < 0.12  # the set-down reaches the table
+    assert "lifted over the scene's raised supports" in doc.provenance.notes
+    assert carry.posture is None or not carry.posture.frames
+    assert "none within 0.5 s of the carry's end" in doc.provenance.notes
+    for clip in ("pick-place-can", "shelf"):
+        assert "lifted over" not in encoded(clip)[0].encoding.document.provenance.notes
 
 
 def test_overlay_video_has_every_processed_frame(encoded, tmp_path):

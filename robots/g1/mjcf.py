@@ -129,7 +129,6 @@ def build_g1_spec(
     opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     opt.noslip_iterations = 0
-    opt.impratio = 10.0  # stiff friction against the soft normal: a held object does not creep out of the grip (NOTES)
 
     for body in spec.bodies:
         if body.name != "world":
