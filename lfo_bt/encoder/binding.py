@@ -25,7 +25,8 @@ the robot does it with what its scene has — the kitchen's cup put on the shelf
   blended along the hand's path, so the demonstrated shape of the motion is kept.
 * **what the scene decides** of the encoded model (:func:`bind_hand`, :func:`fit_carries`,
   :func:`fit_strokes`, :func:`seen_postures`, :func:`level_transitions`): the robot's hand
-  on the operation's side, carries without the camera's jitter ending over the destination,
+  on the operation's side, carries without the camera's jitter ending over the destination
+  and lifted over the scene's raised supports beside them,
   strokes on the scene's level surface, postures only where the arm was seen.  Each change is
   a note for ``provenance.notes`` that keeps the measured value; no number is made up: what
   replaces a measurement is the scene's own geometry.
