@@ -181,7 +181,7 @@ def test_unknown_verb_is_refused(tmp_path, capsys, fridge):
 def test_grasp_that_never_happens_is_refused(tmp_path, capsys, fridge):
     rec = copy.deepcopy(fridge)
     track = rec["lfo_bt"]["object_tracks"][0]
-    track["positions"] = [[p[0] + 1500.0, p[1], p[2]] for p in track["positions"]]  # the handle 1.5 m away
+    track["positions"] = [[p[0] + 1200.0, p[1], p[2]] for p in track["positions"]]  # the handle 1.2 m away (still inside the scene)
     err = _refused(tmp_path, capsys, rec)
     assert "the grasp never happens" in err and "fridge-door" in err
 

@@ -207,7 +207,14 @@ def _revolute(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray,
     anchor = np.asarray(art.anchor, float)
     closed, stop = art.range
     sign = 1.0 if stop > closed else -1.0
-    swing = float(rng.uniform(math.radians(55), min(math.radians(85), abs(stop - closed) * 0.9)))
+    # people open a fridge 70-110° (issue 13), as far as its stop lets them: the robot's reach
+    # is not theirs to know (what it cannot do, it retargets and reports).  A door to be closed
+    # was left open 55-85° (the encoder does not yet find the release of a close from wider:
+    # the hand that reaches a door open at the stop is the other one, and it never pauses there)
+    if opening:
+        swing = float(min(rng.uniform(math.radians(70), math.radians(110)), abs(stop - closed)))
+    else:
+        swing = float(rng.uniform(math.radians(55), min(math.radians(85), abs(stop - closed) * 0.9)))
     a0, a1 = (0.0, swing) if opening else (swing, 0.0)
     rel = handle0 - anchor
     rel_axis = float(rel @ axis) * axis / float(axis @ axis)
@@ -258,7 +265,8 @@ def _prismatic(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray
     axis = _unit(np.asarray(art.axis, float))
     closed, stop = art.range
     sign = 1.0 if stop > closed else -1.0
-    travel = float(rng.uniform(0.6, 0.9) * abs(stop - closed))
+    # to its stop, or anywhere from 60 % of the way up (a third of the draws reach the stop)
+    travel = float(min(1.0, rng.uniform(0.6, 1.2)) * abs(stop - closed))
     start = handle0 + (0.0 if opening else travel) * sign * axis
     move = (1.0 if opening else -1.0) * travel * sign * axis
     dur = float(rng.uniform(0.9, 1.4))
@@ -305,12 +313,15 @@ def _wipe(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray, yaw
     ua = area.rotation().T @ u  # the stroke direction in the area's own frame
     reach = abs(ua[0]) * area.size[0] / 2 + abs(ua[1]) * area.size[1] / 2
     amp = float(rng.uniform(0.8, 1.0)) * max(0.02, reach - 0.02)  # half stroke [m]
-    drift = float(rng.uniform(-0.04, 0.04))
+    # ... and fills it: the strokes sweep across to both of its sides and back (issue 13)
+    va = area.rotation().T @ v
+    across = float(rng.uniform(0.8, 1.0)) * max(0.0, abs(va[0]) * area.size[0] / 2 + abs(va[1]) * area.size[1] / 2 - 0.02)
+    across *= float(rng.choice([-1.0, 1.0]))
     dur = float(strokes * rng.uniform(0.6, 0.8))
 
     def path(s):
         ph = 2 * np.pi * strokes * s
-        return np.outer(np.sin(ph) * amp, u) + np.outer(s * drift + 0.02 * (1 - np.cos(ph)) * 0.5, v)
+        return np.outer(np.sin(ph) * amp, u) + np.outer(across * np.sin(2 * np.pi * s), v)
 
     def truth(t, p, bounds):
         return {"PC-PC": {"axis": [0.0, 0.0, -1.0], "normal": [0.0, 0.0, 1.0],
