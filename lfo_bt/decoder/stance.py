@@ -21,7 +21,7 @@ from lfo_bt.decoder.bridge import LockStep
 from lfo_bt.errors import TaskFailure
 from lfo_bt.motion.primitives import rotation_about
 from lfo_bt.motion.stance import GraspZone, choose_stance, walk_plan
-from lfo_bt.skills.grasping import HAND_TURN, grasp_plan, grasp_point
+from lfo_bt.skills.grasping import HAND_TURN, HANDLE_APPROACH_M, grasp_plan, grasp_point
 
 __all__ = ["StanceBehaviour", "operation_points"]
 
@@ -116,9 +116,14 @@ def articulation_poses(ctx: Any, side: str, name: str, tasks: Any) -> list[np.nd
     art = ctx.environment.articulation(name)
     a, o = np.asarray(art.axis, float), np.asarray(art.anchor, float)
     value = ctx.world().articulations[name].value
-    T0 = grasp_plan(ctx, side, name).T_goal
+    plan = grasp_plan(ctx, side, name)
+    T0 = plan.T_goal
     lo, hi = art.range
-    out: list[np.ndarray] = [T0]
+    # the approach's pre-pose too: a stance that reached the bar but not the pose 16 cm back
+    # from it along the fingers failed "to pre-pose" (the drawer, kitchen variation seeds 9, 16)
+    T_pre = T0.copy()
+    T_pre[:3, 3] -= HANDLE_APPROACH_M * np.asarray(plan.approach, float)
+    out: list[np.ndarray] = [T_pre, T0]
     v = value
     for t in tasks:
         sk = t.skill

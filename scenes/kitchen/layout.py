@@ -353,7 +353,13 @@ def layout_problems(L: KitchenLayout) -> list[str]:
         if _disc_hits(robot_xy, ROBOT_FOOTPRINT_M, poly):
             out.append(f"robot starts in the {name}")
     arms = Placement(rs[2], (robot_xy[0], robot_xy[1], 0.0)).footprint(ROBOT_START_BOX)
-    for name, poly in (("shelf", shelf), ("cabinet", cab), ("fridge", L.fridge_placement().footprint(L.fridge))):
+    # the handles stand out in front of their faces (toward -x), bar and posts
+    o, hn, r = L.drawer_opening, L.door_hinge, L.handle_radius + CLEARANCE_M
+    dy, fy = (o.lo[1] + o.hi[1]) / 2, hn[1] - L.door_width + L.door_handle_inset
+    drawer_handle = L.cabinet_placement().footprint(Box((o.lo[0] - L.handle_standoff - r, dy - r, 0.0), (o.lo[0], dy + r, 0.0)))
+    door_handle = L.fridge_placement().footprint(Box((hn[0] - L.handle_standoff - r, fy - r, 0.0), (hn[0], fy + r, 0.0)))
+    for name, poly in (("shelf", shelf), ("cabinet", cab), ("fridge", L.fridge_placement().footprint(L.fridge)),
+                       ("drawer's handle", drawer_handle), ("fridge's handle", door_handle)):
         if _overlap(arms, poly, CLEARANCE_M):
             out.append(f"robot's arms start in the {name}")
     for name, xy, r in (("cup", L.cup_xy, L.cup_radius), ("sponge", L.sponge_xy, 0.5 * math.hypot(L.sponge_size[0], L.sponge_size[1]))):
