@@ -20,6 +20,7 @@ from lfo_bt.backend import Backend, WorldState
 from lfo_bt.errors import PlanningError, TaskFailure
 from lfo_bt.model.posture import PostureSequence
 from lfo_bt.motion.ik import PostureTarget
+from lfo_bt.motion.ik_posture import posture_path
 from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, limits_arrays, load_kinematics
 from lfo_bt.motion.online import stop_trajectory
 from lfo_bt.decoder.bridge import LockStep, SteppedBackend
@@ -233,19 +234,23 @@ class DecoderContext:
         move_base: bool = True,
         base_weight: float | None = None,
         base_goals: Any = None,
+        posture_waist_weight: float | None = None,
     ) -> tuple[np.ndarray, tuple[int, str] | None]:
         """Like :meth:`plan`, but a path that cannot be followed to its end gives the part that
         can: (joint path from the start through the last reachable pose, (index of the first
         pose out of reach, why)), or (whole path, None).  For retargeting.  ``base_weight``
         replaces the base's regularization (lighter: the base steps along, e.g. back from a
         swinging door); ``base_goals`` per waypoint where it pulls (see
-        :meth:`lfo_bt.motion.ik.WholeBodyIK.solve_path_prefix`)."""
+        :meth:`lfo_bt.motion.ik.WholeBodyIK.solve_path_prefix`); ``posture_waist_weight``: the
+        waist's regularization while a posture is on (``IKOptions.posture_waist_regularization``)."""
         if not poses:
             raise PlanningError(f"{what}: empty path")
         ik = self.primitives.ik
         opts = dataclasses.replace(ik.options, position_tolerance=tolerance, move_base=ik.options.move_base and move_base)
         if base_weight is not None:
             opts = dataclasses.replace(opts, base_regularization=base_weight)
+        if posture_waist_weight is not None:
+            opts = dataclasses.replace(opts, posture_waist_regularization=posture_waist_weight)
         ik.set_q(dict(zip(CONTROLLED_JOINTS, self._q_cmd)))
         q0 = ik.path_q(opts)  # with the measured base when plans move it
         if orientation == "upright":
@@ -256,6 +261,9 @@ class DecoderContext:
         else:
             wps = [[HandTarget.from_pose(side, T, p_palm_tool)] for T in poses]
         Q, stop = ik.solve_path_prefix(wps, postures, max_joint_step=0.35, options=opts, base_goals=base_goals)
+        if ik.posture_yielded:  # issue 14: the waypoints that could not follow the posture, and why
+            self.notes.setdefault("posture_infeasible", []).append(
+                {"what": what, "waypoints": [i for i, _, _ in ik.posture_yielded], "of": len(poses), "why": ik.posture_yielded[0][2][:200]})
         return np.vstack([q0, Q]), stop
 
     def path_joints(self, Q: np.ndarray) -> tuple[str, ...]:
@@ -312,6 +320,26 @@ class DecoderContext:
             self.notes.setdefault("posture_dropped", []).append({"what": what, "why": str(exc)[:200]})
             Q = self.plan(side, path, p_palm_tool, (), what=what, **plan_kw)
         return Q
+
+    def posture_path(self, task: Any, side: str, n: int, share: tuple[float, float] = (0.0, 1.0), ramp: bool = True) -> list[list[PostureTarget]]:
+        """The demonstrated posture of ``task`` along ``n`` path samples covering ``share`` of
+        its segment: time-mapped, code switches smoothed on the sphere, entered gradually from
+        the arm's shape at the commanded joints (:func:`lfo_bt.motion.ik_posture.posture_path`),
+        weight :attr:`posture_weight` (``ramp=False``: no gradual entry, for one free-space
+        solve such as a handle's pre-pose); empty
+        at weight 0 or without a posture.  Marks the running task as posture-targeted."""
+        if task is None:
+            return []
+        posture = getattr(task, "posture", None)
+        if posture is None or self.posture_weight <= 0 or n <= 0:
+            return []
+        ik = self.primitives.ik  # the arm's shape at the commanded joints, where the path starts
+        ik.set_q(dict(zip(CONTROLLED_JOINTS, self._q_cmd)))
+        out = posture_path(posture, side, getattr(task, "t_start", None), getattr(task, "t_end", None), n, self.posture_weight, share,
+                           pole_offset_deg=ik.options.pole_offset_deg, start=ik.kin.segment_vectors_body(side) if ramp else None)
+        if out and self.running is not None:
+            self.posture_targeted[self.running.name] = True
+        return out
 
     def posture_targets(self, posture: PostureSequence | None, side: str, n: int, t_end: float | None = None) -> list[list[PostureTarget]]:
         """The demonstrated arm posture as soft IK targets (weight :attr:`posture_weight`)

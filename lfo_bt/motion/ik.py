@@ -73,6 +73,7 @@ from lfo_bt.motion.ik_targets import (
     rotation_angle,
 )
 from lfo_bt.motion.ik_tasks import HandTask, SegmentAxisTask, hand_residual
+from lfo_bt.model.posture import digitize
 from lfo_bt.motion.kinematics import ROBOT, RobotKinematics, load_kinematics
 
 __all__ = [
@@ -115,6 +116,10 @@ POLISH_CLOSE_FRACTION = 0.2
 PENETRATION_PENALTY_M = 1.0
 #: a joint this close to its tightened limit is reported as "at joint limits" [rad].
 AT_LIMIT_SLACK_RAD = 1e-3
+#: Along a path, a waypoint whose solution with the posture jumps (a branch flip) or fails is
+#: solved again from the previous waypoint with the posture weights × these (issue 14: the
+#: waypoint yields, the path keeps the posture); ``WholeBodyIK.posture_yielded`` lists them.
+POSTURE_YIELD_SCALES = (1.0, 0.25, 0.0)
 
 
 @dataclass
@@ -219,12 +224,19 @@ def _add_posture_tasks(pb: IKProblem) -> None:
             pb.segment_tasks.append(SegmentAxisTask(pb.solver, pb.kin, p, which, w, o.pole_offset_deg))
 
 
+def _waist_weight(pb: IKProblem) -> float:
+    """The waist's regularization: firmer while a posture target is on (``IKOptions.posture_waist_regularization``)."""
+    o = pb.options
+    on = any(o.posture_weight * p.weight > 0 for p in pb.postures)
+    return max(o.waist_regularization, o.posture_waist_regularization) if on else o.waist_regularization
+
+
 def _add_regularization(pb: IKProblem) -> None:
     """Waist toward upright, active arms toward their start, base toward where it stands."""
     o, kin, desc = pb.options, pb.kin, pb.kin.description
     pb.waist_task = pb.solver.add_joints_task()
     pb.waist_task.set_joints({j: 0.0 for j in desc.waist_joints})
-    pb.waist_task.configure("waist_upright", "soft", o.waist_regularization)
+    pb.waist_task.configure("waist_upright", "soft", _waist_weight(pb))
     pb.arm_task = pb.solver.add_joints_task()
     pb.arm_task.set_joints({j: float(kin.robot.get_joint(j)) for s in pb.active_sides for j in desc.arm_joints[s]})
     pb.arm_task.configure("arm_regularization", "soft", o.arm_regularization)
@@ -313,15 +325,18 @@ def _set_weights(pb: IKProblem, hand: float, posture: float, regularization: flo
         h.configure("soft", hand)
     for sg in pb.segment_tasks:
         sg.scale(posture)
-    pb.waist_task.configure("waist_upright", "soft", o.waist_regularization * regularization)
+    pb.waist_task.configure("waist_upright", "soft", _waist_weight(pb) * regularization)
     pb.arm_task.configure("arm_regularization", "soft", o.arm_regularization * regularization)
 
 
 def _on_demonstrated_branch(pb: IKProblem) -> bool:
+    """The start already shows the demonstrated codes (a target given as a vector — a
+    smoothed direction along a path — counts by the code it digitizes to)."""
     for p in pb.postures:
         achieved = pb.kin.posture_codes(p.side)
-        if any(c is not None and c != a for c, a in zip(p.codes(), achieved)):
-            return False
+        for which, (c, a) in enumerate(zip(p.codes(), achieved)):
+            if (c if c is not None else digitize(p.direction_body(which, 0.0))) != a:
+                return False
     return True
 
 
@@ -553,6 +568,8 @@ class WholeBodyIK:
             self.kin.set_T_world_base(T_world_base)
         self.options = options
         self.base_source = base_source if self.kin.base_joints else None
+        #: the last path's waypoints that could not follow the posture: (index, weight scale kept, why)
+        self.posture_yielded: list[tuple[int, float, str]] = []
 
     @property
     def q(self) -> np.ndarray:
@@ -655,24 +672,47 @@ class WholeBodyIK:
         out: list[np.ndarray] = []
         prev = self.path_q(first)
         names = self.path_joints(first)
+        self.posture_yielded = []
         for i, wp in enumerate(waypoints):
-            pst = postures[i] if per_wp else postures  # type: ignore[index]
-            try:
-                goal = None
-                if base_goals is not None and self.moves_base(first):
-                    goal = base_goals(i, self.kin.base_q()) if callable(base_goals) else base_goals[i]
-                self._solve_waypoint(wp, pst, first if i == 0 else following, goal)  # type: ignore[arg-type]
-            except PlanningError as e:
-                return self._prefix(out, prev, i, f"waypoint {i}/{len(waypoints)}: {e}", first)
-            q = self.path_q(first)
-            jump = float(np.max(np.abs(q - prev)))
-            if i > 0 and jump > max_joint_step:
-                j = names[int(np.argmax(np.abs(q - prev)))]
-                why = f"waypoint {i}: joint {j} jumps {jump:.2f} (> {max_joint_step}); path too coarse or branch flip"
+            pst = list(postures[i] if per_wp else postures)  # type: ignore[index,arg-type]
+            why = ""
+            # issue 14: a waypoint the posture pulls off the branch (a jump, or no solution) is
+            # solved again from the previous one with the posture weaker, then without it —
+            # that waypoint yields, the rest of the path keeps the posture
+            for k, scale in enumerate(POSTURE_YIELD_SCALES if pst else (1.0,)):
+                if k:
+                    self._restore(prev, first)
+                tried = [dataclasses.replace(p, weight=p.weight * scale) for p in pst] if scale > 0 else []
+                try:
+                    goal = None
+                    if base_goals is not None and self.moves_base(first):
+                        goal = base_goals(i, self.kin.base_q()) if callable(base_goals) else base_goals[i]
+                    self._solve_waypoint(wp, tried, first if i == 0 else following, goal)
+                except PlanningError as e:
+                    why = f"waypoint {i}/{len(waypoints)}: {e}"
+                    continue
+                q = self.path_q(first)
+                jump = float(np.max(np.abs(q - prev)))
+                if i > 0 and jump > max_joint_step:
+                    j = names[int(np.argmax(np.abs(q - prev)))]
+                    why = f"waypoint {i}: joint {j} jumps {jump:.2f} (> {max_joint_step}); path too coarse or branch flip"
+                    continue
+                if k:
+                    self.posture_yielded.append((i, scale, why))
+                why = ""
+                break
+            if why:
                 return self._prefix(out, prev, i, why, first)
             out.append(q)
             prev = q
         return np.array(out).reshape(len(out), len(names)), None
+
+    def _restore(self, prev: np.ndarray, options: IKOptions) -> None:
+        """Put the model back at a path configuration ``prev`` (controlled joints, then base)."""
+        k = len(self.kin.controlled_joints)
+        self.kin.set_q(prev[:k])
+        if self.moves_base(options):
+            self.kin.set_base_q(prev[k:])
 
     def _prefix(self, out: list[np.ndarray], prev: np.ndarray, i: int, why: str, options: IKOptions) -> tuple[np.ndarray, tuple[int, str]]:
         """Leave the model at the last good waypoint and return the path up to it."""

@@ -289,6 +289,12 @@ class IKOptions:
     posture_weight: float = 5e-3
     pole_offset_deg: float = 5.0  # aim place-high / place-low this far off the pole
     waist_regularization: float = 5e-2  # pulls the torso upright (posture tasks are torso-relative)
+    #: the waist's pull toward upright while a posture target is on (at least this; 0: the
+    #: plain ``waist_regularization``): the posture should shape the arm's redundancy, and a
+    #: light waist lets the torso-relative posture turn the torso instead (measured on a door
+    #: with path options' 1e-2: waist yaw -0.45 rad, the torso into the swinging panel;
+    #: issue 14 — the articulation drives set it, :data:`lfo_bt.skills.articulation.POSTURE_WAIST_WEIGHT`)
+    posture_waist_regularization: float = 0.0
     arm_regularization: float = 1e-5  # pulls arms toward the start configuration
     damping: float = 1e-6  # placo regularization of the step
     self_collision: bool = True

@@ -383,13 +383,21 @@ class Primitives:
         T0 = self.commanded_tool_pose(side, p_palm_tool)
         return self.move_through(side, waypoint_poses([T0, *poses], self.path_step)[1:], p_palm_tool, guard, what=what, **kw)
 
-    def move_to(self, side: str, T_goal: np.ndarray, p_palm_tool: Sequence[float], guard: Guard | None = None, what: str = "move to") -> PrimitiveResult:
-        """Free-space move: one IK solve for ``T_goal`` (restarts allowed), then a straight
-        joint-space move there.  The hand's path in between is not a line and nothing checks
-        it against the furniture: use it only where the way is clear (away from objects)."""
+    def move_to(self, side: str, T_goal: np.ndarray, p_palm_tool: Sequence[float], guard: Guard | None = None, what: str = "move to",
+                postures: Sequence[PostureTarget] = ()) -> PrimitiveResult:
+        """Free-space move: one IK solve for ``T_goal`` (restarts allowed; ``postures``: the arm
+        shape to reach it with, issue 14), then a straight joint-space move there.  The hand's
+        path in between is not a line and nothing checks it against the furniture: use it only
+        where the way is clear (away from objects)."""
         q0 = self.commanded_q()
         try:
-            res = self.ik.solve([HandTarget.from_pose(side, T_goal, p_palm_tool)], q_start=dict(zip(CONTROLLED_JOINTS, q0)), options=IKOptions())
+            try:
+                res = self.ik.solve([HandTarget.from_pose(side, T_goal, p_palm_tool)], postures, q_start=dict(zip(CONTROLLED_JOINTS, q0)), options=IKOptions())
+            except PlanningError:
+                if not postures:
+                    raise
+                # the posture is a preference, the hand target is the task
+                res = self.ik.solve([HandTarget.from_pose(side, T_goal, p_palm_tool)], q_start=dict(zip(CONTROLLED_JOINTS, q0)), options=IKOptions())
         except PlanningError as exc:
             return PrimitiveResult(False, f"{what}: no motion: {exc}", self.backend.world(), 0.0)
         return self.execute(np.vstack([q0, (q0 + res.q_array) / 2, res.q_array]), guard, what)
@@ -404,12 +412,14 @@ class Primitives:
         guard: Guard | None = None,
         via: Sequence[np.ndarray] = (),
         free_space: bool = False,
+        postures: Sequence[PostureTarget] = (),
     ) -> PrimitiveResult:
         """Go to a pre-pose ``distance`` [m] back from ``T_goal`` along ``axis_world`` (the
         direction of the final motion), already in the goal orientation, then move straight
         in along the axis.  ``via``: optional tool poses to pass on the way to the pre-pose;
         ``free_space``: reach the pre-pose by :meth:`move_to` (a joint-space move) instead
         of a Cartesian line — for long moves with a large rotation, away from objects.
+        ``postures``: the arm shape held on the way and along the straight approach (issue 14).
 
         The goal orientation is reached *before* the final straight segment (robots/g1/NOTES.md:
         moving and rotating at once near a handle swept the fingers through it).
@@ -419,12 +429,13 @@ class Primitives:
         T_pre = np.array(T_goal, float)
         T_pre[:3, 3] -= distance * a
         if free_space and not via:
-            r = self.move_to(side, T_pre, p_palm_tool, what="to pre-pose")
+            r = self.move_to(side, T_pre, p_palm_tool, what="to pre-pose", postures=postures)
         else:
-            r = self.move_waypoints(side, [*via, T_pre], p_palm_tool, what="to pre-pose")
+            r = self.move_waypoints(side, [*via, T_pre], p_palm_tool, what="to pre-pose", postures=postures)
         if not r:
             return r
-        r2 = self.move_through(side, line_poses(self.commanded_tool_pose(side, p_palm_tool), T_goal, self.path_step * 0.7)[1:], p_palm_tool, guard, what="approach")
+        r2 = self.move_through(side, line_poses(self.commanded_tool_pose(side, p_palm_tool), T_goal, self.path_step * 0.7)[1:], p_palm_tool, guard,
+                               postures=postures, what="approach")
         return PrimitiveResult(r2.ok, r2.reason, r2.world, r.duration + r2.duration, r2.detail)
 
     def retreat(self, side: str, axis_world: Sequence[float], distance: float, p_palm_tool: Sequence[float] = (0.0, 0.0, 0.0)) -> PrimitiveResult:

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from lfo_bt.backend import WorldState
-from lfo_bt.errors import TaskFailure
+from lfo_bt.errors import PlanningError, TaskFailure
 from lfo_bt.model.environment import Articulation
 from lfo_bt.motion.primitives import arc_poses, line_poses
 from lfo_bt.motion.retarget import MIN_SHARE, PANEL_CLEARANCE_M, Retargeted, step_away_goal, swept_panel_clearance
@@ -59,6 +59,10 @@ OVERSHOOT_M = 0.01
 ARC_STEP_M = 0.01  #: [m] spacing of an arc's samples
 LINE_STEP_M = 0.008  #: [m] spacing of a rail's samples
 MIN_RAIL_ALIGNMENT = 0.5  #: cosine: a demonstrated direction further off the rail is refused
+#: The waist's IK regularization while a handle is driven with the demonstrated posture (the
+#: single-solve default; the path default 1e-2 let the posture turn the torso 0.45 rad into a
+#: swinging door, issue 14)
+POSTURE_WAIST_WEIGHT = 5e-2
 #: The base's IK weight while a door swings: light, so the robot steps back and turns with it
 #: (robots/g1/NOTES.md: 1e-2 opened the door to 110° with a 0.25 m step at 90°).
 DOOR_BASE_WEIGHT = 1e-2
@@ -170,11 +174,28 @@ def _motion_sense(ctx: DecoderContext, side: str, name: str, point, rising: bool
     return tangent
 
 
+def _reachable_with_posture(ctx: DecoderContext, side: str, poses: Sequence[np.ndarray], point: Sequence[float], postures: list,
+                            what: str, **kw) -> tuple[np.ndarray, tuple[int, str] | None]:
+    """:meth:`DecoderContext.plan_reachable` with the demonstrated posture; when that path
+    ends short of the one planned without it, the posture-free one (the posture is a
+    preference, the handle's path is the task: ``notes["posture_dropped"]`` says so)."""
+    Q, stop = ctx.plan_reachable(side, poses, point, postures, what, posture_waist_weight=POSTURE_WAIST_WEIGHT, **kw)
+    if stop is None or not postures:
+        return Q, stop
+    Q0, stop0 = ctx.plan_reachable(side, poses, point, (), what, **kw)
+    if len(Q0) > len(Q):
+        ctx.notes.setdefault("posture_dropped", []).append({"what": what, "why": stop[1][:200]})
+        return Q0, stop0
+    return Q, stop
+
+
 def drive_handle(ctx: DecoderContext, side: str, name: str, point: Sequence[float], poses: Sequence[np.ndarray], target: float, what: str,
-                 progress: Progress, speed: float, Q: np.ndarray | None = None, limit: ForceLimit | None = None) -> None:
+                 progress: Progress, speed: float, Q: np.ndarray | None = None, limit: ForceLimit | None = None,
+                 posture_task: object | None = None) -> None:
     """Stream the hand along ``poses`` (or the joint path ``Q`` already planned for them) until
     the joint of ``name`` reads ``target``; stop early (a failure) if the part does not follow
-    the hand, or if the hand's force along the motion exceeds ``limit``."""
+    the hand, or if the hand's force along the motion exceeds ``limit``.  ``posture_task``:
+    the task whose demonstrated posture the arm follows along the path (issue 14)."""
     value = ctx.world().articulations[name].value
     reached = (lambda v: v >= target) if target > value else (lambda v: v <= target)
     follows = _follows(ctx, side, name, point)
@@ -194,7 +215,10 @@ def drive_handle(ctx: DecoderContext, side: str, name: str, point: Sequence[floa
         return follows(w)
 
     if Q is None:
-        Q = ctx.plan(side, poses, point, what=what, tolerance=DRIVE_TOLERANCE_M)
+        Q, stop = _reachable_with_posture(ctx, side, poses, point, ctx.posture_path(posture_task, side, len(poses)), what=what,
+                                          tolerance=DRIVE_TOLERANCE_M)
+        if stop is not None:
+            raise PlanningError(f"{what}: no motion: {stop[1]}")
     try:
         ctx.execute(Q, what, guard=guard, speed=speed, settle=0.1)
     except TaskFailure:
@@ -205,15 +229,16 @@ def drive_handle(ctx: DecoderContext, side: str, name: str, point: Sequence[floa
 
 def turn_handle(ctx: DecoderContext, side: str, name: str, center: Sequence[float], axis: Sequence[float], target: float, what: str,
                 progress: Progress, speed: float = DRIVE_SPEED, task: str = "RV-RV", demonstrated: float | None = None,
-                limit: ForceLimit | None = None) -> float:
+                limit: ForceLimit | None = None, posture_task: object | None = None) -> float:
     """Carry the held handle about the hinge (``center``, ``axis`` in the joint's sense) until
     the joint reads ``target`` [rad]; the door's measured angle ends the motion.
 
     Retargeting: the arc is executed as far as the body reaches it (IK, base included) and as
     far as the swinging panel stays clear of the robot's trunk and idle arm; a shorter turn
     than asked is recorded in ``ctx.retargeted`` (``demonstrated`` [rad]: the sweep the person
-    showed, default the asked one).  ``limit``: see :func:`drive_handle`.  Returns the joint
-    value driven toward [rad]."""
+    showed, default the asked one).  ``limit``: see :func:`drive_handle`.  ``posture_task``:
+    the task whose demonstrated posture the arm follows along the arc, time-mapped (issue 14;
+    the hand target stays the priority).  Returns the joint value driven toward [rad]."""
     start = ctx.world().articulations[name].value
     sweep = target - start
     if abs(sweep) < MIN_SWEEP_RAD:
@@ -228,8 +253,8 @@ def turn_handle(ctx: DecoderContext, side: str, name: str, center: Sequence[floa
     kin = ctx.primitives.ik.kin
     edges = [T[:3, 3] for T in poses]  # the handle, near the free edge, stands for the panel's end
     goals = lambda i, base: step_away_goal(kin, idle, center, axis, edges[i])  # noqa: E731
-    Q, stop = ctx.plan_reachable(side, poses, point, what=what, orientation="bar", tolerance=DRIVE_TOLERANCE_M,
-                                 base_weight=DOOR_BASE_WEIGHT, base_goals=goals)
+    Q, stop = _reachable_with_posture(ctx, side, poses, point, ctx.posture_path(posture_task, side, len(poses)), what=what,
+                                      orientation="bar", tolerance=DRIVE_TOLERANCE_M, base_weight=DOOR_BASE_WEIGHT, base_goals=goals)
     why = f"out of reach: {stop[1]}" if stop is not None else ""
     # Q[0] is the start; Q[i] reaches poses[i-1]
     safe = swept_panel_clearance(kin, Q[1:], ctx.path_joints(Q), idle, center, axis, edges)
@@ -251,10 +276,11 @@ def turn_handle(ctx: DecoderContext, side: str, name: str, center: Sequence[floa
 
 
 def slide_handle(ctx: DecoderContext, side: str, name: str, direction: Sequence[float], target: float, what: str,
-                 progress: Progress, speed: float = DRIVE_SPEED, limit: ForceLimit | None = None) -> None:
+                 progress: Progress, speed: float = DRIVE_SPEED, limit: ForceLimit | None = None,
+                 posture_task: object | None = None) -> None:
     """Carry the held handle along the rail until the joint reads ``target`` [m];
-    ``direction`` (the demonstrated one, world) must run along the rail.  ``limit``: see
-    :func:`drive_handle`."""
+    ``direction`` (the demonstrated one, world) must run along the rail.  ``limit`` and
+    ``posture_task``: see :func:`drive_handle`."""
     art = ctx.environment.articulation(name)
     travel = target - ctx.world().articulations[name].value
     if abs(travel) < MIN_TRAVEL_M:
@@ -268,6 +294,7 @@ def slide_handle(ctx: DecoderContext, side: str, name: str, direction: Sequence[
     T0 = ctx.tool_pose(side, point)
     T1 = T0.copy()
     T1[:3, 3] += ja * (travel + math.copysign(OVERSHOOT_M, travel))
-    drive_handle(ctx, side, name, point, line_poses(T0, T1, LINE_STEP_M)[1:], target, what, progress, speed, limit=limit)
+    drive_handle(ctx, side, name, point, line_poses(T0, T1, LINE_STEP_M)[1:], target, what, progress, speed, limit=limit,
+                 posture_task=posture_task)
 
 

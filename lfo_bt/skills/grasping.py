@@ -22,7 +22,7 @@ import numpy as np
 
 from lfo_bt.errors import PlanningError, TaskFailure
 from lfo_bt.motion.ik import GRASP_POINT_BAR, GRASP_POINT_CUP, PALM_NORMAL, HandTarget, PostureTarget
-from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, SEGMENT_POINT_FRAMES
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, SEGMENT_POINT_FRAMES, limits_arrays
 from lfo_bt.motion.primitives import PrimitiveResult, line_poses, rotation_about
 
 if TYPE_CHECKING:
@@ -513,8 +513,11 @@ def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda
     if ctx.is_articulation(s.object):
         # a handle is reached through free space, turning the hand on the way, and only the
         # straight approach is a Cartesian line (moving and turning at once near the bar
-        # swept the fingers through it)
-        r = prims.approach(side, plan.T_goal, plan.approach, HANDLE_APPROACH_M, plan.p_palm_tool, free_space=True)
+        # swept the fingers through it); issue 14: reached with the arm shape the person
+        # showed on the handle (the grasp task's posture at its end)
+        at_handle = ctx.posture_path(task, side, 1, share=(1.0, 1.0), ramp=False)
+        r = prims.approach(side, plan.T_goal, plan.approach, HANDLE_APPROACH_M, plan.p_palm_tool, free_space=True,
+                           postures=at_handle[0] if at_handle else ())
         if not r:
             raise TaskFailure(r.reason)
     else:
@@ -748,7 +751,12 @@ def relax_arm(ctx: DecoderContext, side: str, settle_s: float = RELAX_SETTLE_S) 
     arm = [n for n in CONTROLLED_JOINTS if n.startswith(f"{side}_")]
     idx = [CONTROLLED_JOINTS.index(n) for n in arm]
     gap = float(np.max(np.abs(ctx.commanded_q()[idx] - w.q(arm))))
-    ctx.command_joints({n: float(w.joint_positions[n]) for n in arm})
+    # a loaded arm can stand a little past a joint's stop (measured: the right shoulder roll
+    # after an elbow-high door swing, issue 14); commanded there, every retreat path began
+    # outside the limits and its timing failed — command the stop instead
+    lim = limits_arrays(arm)
+    q = np.clip(w.q(arm), lim["lower"], lim["upper"])
+    ctx.command_joints({n: float(v) for n, v in zip(arm, q)})
     for _ in range(max(1, int(round(settle_s / ctx.dt)))):
         ctx.step()
     return gap

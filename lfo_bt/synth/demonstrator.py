@@ -398,12 +398,15 @@ def demonstrators(registry=None) -> dict[str, PlanBuilder]:
 
 
 def synthesize(operation: str, env: EnvironmentModel, seed: int = 0, noise: str = "nominal",
-               duration_s: float | None = None, registry=None) -> Synthesis:
+               duration_s: float | None = None, registry=None, elbow_swivel_rad: float | None = None) -> Synthesis:
     """Synthesize one demonstration of ``operation`` in ``env``; deterministic in ``seed``.
 
     ``operation`` is a built-in one or one a task plugin registered (:func:`demonstrators`;
     ``registry`` overrides the installed plugins).  ``duration_s`` lengthens the final rest
-    so the clip lasts that long (speed benchmarks).
+    so the clip lasts that long (speed benchmarks).  ``elbow_swivel_rad``: how the person
+    holds the manipulating arm's elbow (:func:`lfo_bt.synth.body.arm_ik`'s swivel: 0 hangs it
+    straight down, π/2 raises it out to the side) instead of the seed's natural 0.35–0.6
+    rad — two demonstrations of one operation, elbow low and elbow high (issue 14).
     """
     known = OPERATIONS if operation in OPERATIONS else demonstrators(registry)
     if operation not in known:
@@ -485,6 +488,8 @@ def synthesize(operation: str, env: EnvironmentModel, seed: int = 0, noise: str 
     shift = _smooth(_smooth(shift, half), half)
     lean = _smooth(_smooth(lean, half), half)
     swivel0 = {side: float(rng.uniform(0.35, 0.6)), other: float(rng.uniform(0.15, 0.3))}
+    if elbow_swivel_rad is not None:  # the draw above still happens: the rest of the seed's stream is unchanged
+        swivel0[side] = float(elbow_swivel_rad)
     sway = rng.uniform(0, 2 * np.pi, 2)
     for i in range(n):
         st = Stance((float(base[0] + shift[i] * f[0]), float(base[1] + shift[i] * f[1])), yaw, lean=float(lean[i]))

@@ -42,7 +42,8 @@ class DetachPrismaticBehaviour(TaskBehaviour):
         self.outcome = ArticulationAim(name, value, target, DETACH_DISTANCE)
         limit = force_limit(ctx, self.task, name)  # the task's force (or --force) + 40 % along the motion
         try:
-            slide_handle(ctx, side, name, self.task.skill.axis, target, f"pull {name} off its stop", self.progress, speed=DETACH_SPEED, limit=limit)
+            slide_handle(ctx, side, name, self.task.skill.axis, target, f"pull {name} off its stop", self.progress, speed=DETACH_SPEED, limit=limit,
+                         posture_task=self.task)  # issue 14: the arm follows the demonstrated posture
         finally:  # the report gives the peak measured, failed or not
             record_limit(ctx, self.task, limit, "prismatic")
 

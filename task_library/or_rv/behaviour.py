@@ -52,7 +52,8 @@ class DetachRevoluteBehaviour(TaskBehaviour):
         self.outcome = ArticulationAim(name, value, target, detach)
         limit = force_limit(ctx, self.task, name)  # the task's force (or --force) + 40 % along the motion
         try:
-            turn_handle(ctx, side, name, o, a, target, f"pull {name} off its stop", self.progress, speed=DETACH_SPEED, limit=limit)
+            turn_handle(ctx, side, name, o, a, target, f"pull {name} off its stop", self.progress, speed=DETACH_SPEED, limit=limit,
+                        posture_task=self.task)  # issue 14: the arm follows the demonstrated posture
         finally:  # the report gives the peak measured, failed or not
             record_limit(ctx, self.task, limit, "revolute")
 

@@ -44,7 +44,8 @@ class LineBehaviour(TaskBehaviour):
         self.outcome = ArticulationAim(name, value, target)
         limit = force_limit(ctx, self.task, name)  # the task's force (or --force) + 40 % along the motion
         try:
-            slide_handle(ctx, side, name, s.axis, target, f"slide {name}", self.progress, limit=limit)
+            slide_handle(ctx, side, name, s.axis, target, f"slide {name}", self.progress, limit=limit,
+                         posture_task=self.task)  # issue 14: the arm follows the demonstrated posture
         finally:  # the report gives the peak measured, failed or not
             record_limit(ctx, self.task, limit, "prismatic")
 

@@ -81,7 +81,8 @@ class ArcBehaviour(TaskBehaviour):
         self.outcome = ArticulationAim(name, value, value + sign * s.angle)
         limit = force_limit(ctx, self.task, name)  # the task's force (or --force) + 40 % along the motion
         try:
-            turn_handle(ctx, side, name, center, axis, target, f"turn {name}", self.progress, task="RV-RV", demonstrated=s.angle, limit=limit)
+            turn_handle(ctx, side, name, center, axis, target, f"turn {name}", self.progress, task="RV-RV", demonstrated=s.angle, limit=limit,
+                        posture_task=self.task)  # issue 14: the arm follows the demonstrated posture
         finally:  # the report gives the peak measured, failed or not
             record_limit(ctx, self.task, limit, "revolute")
 
