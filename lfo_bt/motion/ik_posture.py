@@ -60,17 +60,19 @@ def posture_directions(posture: PostureSequence, segment: str, t: Sequence[float
 
 def _ramp(start: np.ndarray, dirs: np.ndarray, rate_rad: float) -> np.ndarray:
     """``dirs`` entered gradually from ``start``: sample ``i``'s target is at most
-    ``(i + 1) × rate_rad`` [rad] from ``start`` toward it (normalized blend; the rest of the path unchanged)."""
+    ``(i + 1) × rate_rad`` [rad] from ``start`` toward it, on the great circle between them
+    (the rest of the path unchanged)."""
     out = dirs.copy()
     s = start / np.linalg.norm(start)
     for i, d in enumerate(dirs):
         ang = float(np.arccos(np.clip(s @ d, -1.0, 1.0)))
         if ang <= (i + 1) * rate_rad or ang < 1e-9:
             continue
-        a = (i + 1) * rate_rad / ang  # share of the way from start to d
-        v = (1.0 - a) * s + a * d
-        nv = float(np.linalg.norm(v))
-        out[i] = v / nv if nv > 1e-6 else d
+        a = (i + 1) * rate_rad / ang  # share of the way from start to d, along the great circle (slerp)
+        if ang > np.pi - 1e-6:  # opposite: no unique circle; the demonstrated direction
+            continue
+        v = (np.sin((1.0 - a) * ang) * s + np.sin(a * ang) * d) / np.sin(ang)
+        out[i] = v / np.linalg.norm(v)
     return out
 
 
