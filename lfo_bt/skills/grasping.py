@@ -584,6 +584,12 @@ HANDLE_BACK_M = 0.05  #: off a handle: back along the fingers after the sideways
 #: fingertips touch the panel, 1.4 the bar; 1.0 moved the door 0.3–0.5°, 2–3 mm at the handle)
 HANDLE_OFF_OPENING = 1.0
 HANDLE_STRAIGHT_BACK_M = 0.06  #: off a handle, the last way out: straight back [m]
+#: [m] off a handle, when every way out jumps a wrist joint between 1 cm samples (an
+#: elbow-high arm at the end of a door swing, its wrist near a limit: 0.5-0.7 rad of wrist
+#: pitch per cm, issue 14): the sideways way out again in samples this fine, so the wrist
+#: turns fast but continuously
+FINE_RETREAT_STEP_M = 0.002
+FINE_RETREAT_SHARE = 0.6  #: ... and, failing that, only this share of the sideways way out
 RELEASE_TIMEOUT_S = 1.5  #: the fingers must have left the object within this [s]
 #: A free object is let go while the hand backs out this far the way it came in [m], the
 #: fingers opening in step with the hand's measured travel: a closed Dex3 hand holds a cup
@@ -805,10 +811,12 @@ def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, 
         back[:3, 3] -= HANDLE_BACK_M * T[:3, 0]
         straight = T.copy()
         straight[:3, 3] -= HANDLE_STRAIGHT_BACK_M * T[:3, 0]
-        for path in ([away, back], [away], [straight]):
+        near = T.copy()  # the last way out: fine samples, and only as far off the bar as it goes
+        near[:3, 3] += FINE_RETREAT_SHARE * RELEASE_OFF_M * off
+        for path, step in (([away, back], 0.01), ([away], 0.01), ([straight], 0.01), ([away], FINE_RETREAT_STEP_M), ([near], FINE_RETREAT_STEP_M)):
             try:
                 # the arm alone: a stepping base beside a wide-open door knocks it with the idle arm
-                ctx.move(side, path, (0.0, 0.0, 0.0), "retreat", speed=RETREAT_SPEED, tolerance=0.012, move_base=False)
+                ctx.move(side, path, (0.0, 0.0, 0.0), "retreat", speed=RETREAT_SPEED, tolerance=0.012, move_base=False, step=step)
                 return
             except TaskFailure as exc:
                 ctx.notes.setdefault("retreat_failed", []).append(str(exc)[:200])
