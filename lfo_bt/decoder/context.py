@@ -78,6 +78,8 @@ class DecoderContext:
         #: its own kinematics instance, so measuring never disturbs the planner's
         self.posture_watch = PostureWatch(load_kinematics(with_collisions=False))
         self.posture_targeted: dict[str, bool] = {}  #: node label → the planner was given the demonstrated posture
+        #: node label → the planned paths' waypoints that could not follow the posture, and why (issue 14)
+        self.posture_infeasible: dict[str, list[dict[str, Any]]] = {}
         self.running: LockStep | None = None  #: the behaviour script being stepped now
         #: the backend as scripts see it: ``step()`` waits for the tree's next tick
         self.robot = SteppedBackend(backend, lambda: self.running, self.world, self.command_joints, self.command_hand)
@@ -262,8 +264,10 @@ class DecoderContext:
             wps = [[HandTarget.from_pose(side, T, p_palm_tool)] for T in poses]
         Q, stop = ik.solve_path_prefix(wps, postures, max_joint_step=0.35, options=opts, base_goals=base_goals)
         if ik.posture_yielded:  # issue 14: the waypoints that could not follow the posture, and why
-            self.notes.setdefault("posture_infeasible", []).append(
-                {"what": what, "waypoints": [i for i, _, _ in ik.posture_yielded], "of": len(poses), "why": ik.posture_yielded[0][2][:200]})
+            entry = {"what": what, "waypoints": [i for i, _, _ in ik.posture_yielded], "of": len(poses), "why": ik.posture_yielded[0][2][:200]}
+            self.notes.setdefault("posture_infeasible", []).append(entry)
+            if self.running is not None:
+                self.posture_infeasible.setdefault(self.running.name, []).append(entry)
         return np.vstack([q0, Q]), stop
 
     def path_joints(self, Q: np.ndarray) -> tuple[str, ...]:

@@ -177,7 +177,7 @@ def execute(
             "final_joint_speed_max": float(np.max(np.abs([backend.world().joint_velocities[n] for n in CONTROLLED_JOINTS]))),
         },
     )
-    report["posture"] = context.posture_watch.report(context.posture_targeted)
+    report["posture"] = context.posture_watch.report(context.posture_targeted, context.posture_infeasible)
     report["tasks"] = [  # what each task was asked to do, in its skill model's own units
         {"operation": i, "type": t.type, "skill": dict(describe(t.skill)), **_task_force(t, forces, force)}
         for i, op in enumerate(doc.operations) for t in op.tasks

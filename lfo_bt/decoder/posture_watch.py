@@ -107,16 +107,19 @@ class PostureWatch:
             "executed_end": digitize(ts.vectors[segment][-1]).value,
         }
 
-    def report(self, targeted: dict[str, bool] | None = None) -> dict[str, Any]:
+    def report(self, targeted: dict[str, bool] | None = None, infeasible: dict[str, list[dict[str, Any]]] | None = None) -> dict[str, Any]:
         """Per task (by its node label): the manipulating arm, samples, and per segment the
         whole-task agreement, the end-of-task match and the median angle [deg]; tasks with no
-        demonstrated posture are listed with ``null`` scores."""
+        demonstrated posture are listed with ``null`` scores.  ``infeasible``: per task, the
+        planned paths' waypoints that could not follow the posture and why (the IK solved
+        them with the posture weaker or without it: a branch flip, no solution)."""
         out: dict[str, Any] = {}
         for ts in self.tasks:
             out[ts.label] = {
                 "side": ts.side,
                 "samples": len(ts.times),
                 "posture_targeted": bool((targeted or {}).get(ts.label, False)),
+                "infeasible": list((infeasible or {}).get(ts.label, [])),
                 **{seg: self._score(ts, seg) for seg in SEGMENTS},
             }
         return out

@@ -32,7 +32,7 @@ import mujoco
 from lfo_bt.scene import BuiltScene
 from scenes.g1 import WORLD_CONAFFINITY, WORLD_CONTYPE, build_g1_spec
 from scenes.kitchen import KitchenScene
-from scenes.kitchen.furniture import add_kitchen
+from scenes.kitchen.furniture import add_kitchen, look_at_xyaxes
 from scenes.kitchen.layout import environment_model
 
 __all__ = ["OBSTACLE_BODY", "ObstacleKitchen", "scene"]
@@ -42,6 +42,9 @@ OBSTACLE_BODY = "obstacle_block"
 #: origin, facing +x; the fridge door's hinge at (0.50, -0.09), its handle at (0.40, -0.43, 1.13))
 CENTER_M = (0.06, -0.30, 1.00)
 HALF_M = (0.03, 0.03, 0.03)
+#: [m, world] the scene's extra camera ``obstacle``
+CAMERA_EYE_M = (-0.55, -1.25, 1.45)
+CAMERA_TARGET_M = (0.15, -0.30, 1.02)
 
 
 class ObstacleKitchen(KitchenScene):
@@ -68,6 +71,12 @@ class ObstacleKitchen(KitchenScene):
         g.pos = list(self.center_m)
         g.rgba = [0.8, 0.3, 0.2, 1.0]
         g.contype, g.conaffinity = WORLD_CONTYPE, WORLD_CONAFFINITY
+        cam = spec.worldbody.add_camera()  # behind the robot's right shoulder, looking at the block and the handle
+        cam.name = "obstacle"
+        cam.pos = list(CAMERA_EYE_M)
+        cam.alt.type = mujoco.mjtOrientation.mjORIENTATION_XYAXES
+        cam.alt.xyaxes = look_at_xyaxes(CAMERA_EYE_M, CAMERA_TARGET_M)
+        cam.fovy = 50.0
         return BuiltScene("kitchen", spec, spec.compile(), layout, env, time.perf_counter() - t0)
 
 
