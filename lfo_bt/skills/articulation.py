@@ -253,7 +253,12 @@ def turn_handle(ctx: DecoderContext, side: str, name: str, center: Sequence[floa
     kin = ctx.primitives.ik.kin
     edges = [T[:3, 3] for T in poses]  # the handle, near the free edge, stands for the panel's end
     goals = lambda i, base: step_away_goal(kin, idle, center, axis, edges[i])  # noqa: E731
-    Q, stop = _reachable_with_posture(ctx, side, poses, point, ctx.posture_path(posture_task, side, len(poses)), what=what,
+    # issue 14, partial: on a mobile mount the arc is planned without the posture — with the
+    # light base weight a swinging door needs, the torso-relative posture walked the base 14 cm
+    # aside (example fridge, seed 5) and left the arm where no way off the handle was
+    # continuous (the release moved the door 14 mm); a firmer base then lost the door's reach
+    arc_posture = [] if ctx.primitives.ik.moves_base() else ctx.posture_path(posture_task, side, len(poses))
+    Q, stop = _reachable_with_posture(ctx, side, poses, point, arc_posture, what=what,
                                       orientation="bar", tolerance=DRIVE_TOLERANCE_M, base_weight=DOOR_BASE_WEIGHT, base_goals=goals)
     why = f"out of reach: {stop[1]}" if stop is not None else ""
     # Q[0] is the start; Q[i] reaches poses[i-1]
