@@ -180,3 +180,17 @@ def test_the_demonstrated_posture_keeps_the_arm_off_an_obstacle_the_default_arm_
     assert not touched, f"with the posture the arm touched the block: {touched}"
     ex0, _, touched0 = run_measuring_elbow(doc, side, scene=OBSTACLE_SCENE, weight=0.0, obstacle=OBSTACLE_BODY)
     assert any(b.startswith(f"{side}_") for b in touched0), f"without the posture the arm did not touch the block ({ex0.result.outcome})"
+
+
+def test_the_report_says_which_waypoints_could_not_follow_the_posture():
+    from types import SimpleNamespace
+
+    from lfo_bt.decoder.posture_watch import PostureWatch
+
+    w = PostureWatch(kinematics=None)
+    w.begin("RV-RV 0", SimpleNamespace(posture=None, t_start=None, t_end=None), "right")
+    w.end()
+    entry = {"what": "turn fridge-door", "waypoints": [16], "of": 39, "why": "waypoint 16: joint right_shoulder_yaw_joint jumps 0.54"}
+    r = w.report({"RV-RV 0": True}, {"RV-RV 0": [entry]})
+    assert r["RV-RV 0"]["posture_targeted"] and r["RV-RV 0"]["infeasible"] == [entry]
+    assert w.report()["RV-RV 0"]["infeasible"] == []
