@@ -194,3 +194,25 @@ def test_the_report_says_which_waypoints_could_not_follow_the_posture():
     r = w.report({"RV-RV 0": True}, {"RV-RV 0": [entry]})
     assert r["RV-RV 0"]["posture_targeted"] and r["RV-RV 0"]["infeasible"] == [entry]
     assert w.report()["RV-RV 0"]["infeasible"] == []
+
+
+def test_a_waypoint_the_posture_would_flip_yields_and_the_path_stays_on_its_branch():
+    """A posture that asks for the other arm branch mid-path (weighted 20×, so it wins): the
+    waypoints where following it would jump a joint are solved with it weaker or without it
+    (``posture_yielded``), the path before keeps it, and the whole path stays continuous —
+    before, the path failed and was planned again without any posture."""
+    from lfo_bt.motion.ik import GRASP_POINT_CUP, HandTarget, PostureTarget, WholeBodyIK
+    from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, load_kinematics, pose_matrix
+
+    T = pose_matrix([0.0, 0.0, 0.793])
+    kin = load_kinematics()
+    kin.set_T_world_base(T)
+    ik = WholeBodyIK(T, kinematics=kin)
+    ik.set_q(np.zeros(len(CONTROLLED_JOINTS)))
+    path = [[HandTarget.from_pose("right", pose_matrix([0.30, y, 0.86]), GRASP_POINT_CUP["right"])] for y in np.linspace(-0.25, -0.15, 11)]
+    post = [[PostureTarget("right", "place-low", "forward-middle")]] * 5 + [[PostureTarget("right", "right-middle", "left-middle", weight=20.0)]] * 6
+    Q, stop = ik.solve_path_prefix(path, post, max_joint_step=0.35)
+    assert stop is None and Q.shape == (11, len(CONTROLLED_JOINTS))
+    assert np.max(np.abs(np.diff(Q, axis=0))) <= 0.35
+    yielded = [i for i, _, _ in ik.posture_yielded]
+    assert yielded and min(yielded) >= 5 and all("jumps" in why for _, _, why in ik.posture_yielded)
