@@ -392,7 +392,11 @@ class Primitives:
         q0 = self.commanded_q()
         try:
             try:
-                res = self.ik.solve([HandTarget.from_pose(side, T_goal, p_palm_tool)], postures, q_start=dict(zip(CONTROLLED_JOINTS, q0)), options=IKOptions())
+                # the posture shapes the arm; the waist stays where it is (turned toward the
+                # posture, the torso stood nearer a door the hand then swung: panel-clearance
+                # cuts at 38° on the example fridge, issue 14)
+                res = self.ik.solve([HandTarget.from_pose(side, T_goal, p_palm_tool)], postures, q_start=dict(zip(CONTROLLED_JOINTS, q0)),
+                                    options=IKOptions(lock_waist=bool(postures)))
             except PlanningError:
                 if not postures:
                     raise

@@ -15,6 +15,7 @@ geometry, not the joint's reading.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -174,19 +175,35 @@ def _motion_sense(ctx: DecoderContext, side: str, name: str, point, rising: bool
     return tangent
 
 
+#: the demonstrated posture's weight along a handle's path, tried in turn until a path runs to
+#: its end (then the longest): a full-weight posture can lead the arm into a shape from which
+#: the rest of the arc is not continuous (the example fridge: a 0.8 rad shoulder flip at 23 of
+#: 39 samples), where a lighter one still shapes the elbow
+POSTURE_PATH_SCALES = (1.0, 0.3, 0.0)
+
+
 def _reachable_with_posture(ctx: DecoderContext, side: str, poses: Sequence[np.ndarray], point: Sequence[float], postures: list,
-                            what: str, **kw) -> tuple[np.ndarray, tuple[int, str] | None]:
-    """:meth:`DecoderContext.plan_reachable` with the demonstrated posture; when that path
-    ends short of the one planned without it, the posture-free one (the posture is a
-    preference, the handle's path is the task: ``notes["posture_dropped"]`` says so)."""
-    Q, stop = ctx.plan_reachable(side, poses, point, postures, what, posture_waist_weight=POSTURE_WAIST_WEIGHT, **kw)
-    if stop is None or not postures:
-        return Q, stop
-    Q0, stop0 = ctx.plan_reachable(side, poses, point, (), what, **kw)
-    if len(Q0) > len(Q):
-        ctx.notes.setdefault("posture_dropped", []).append({"what": what, "why": stop[1][:200]})
-        return Q0, stop0
-    return Q, stop
+                            what: str, usable: Callable[[np.ndarray], int] | None = None, **kw) -> tuple[np.ndarray, tuple[int, str] | None]:
+    """:meth:`DecoderContext.plan_reachable` with the demonstrated posture at the weights of
+    :data:`POSTURE_PATH_SCALES` in turn: the first path that runs to its end (and all of whose
+    rows ``usable(Q)`` accepts), else the one that goes furthest.  When that is not the
+    full-weight one, ``notes["posture_dropped"]`` says so and why (the posture is a preference,
+    the handle's path is the task)."""
+    best: tuple[int, np.ndarray, tuple[int, str] | None, float] | None = None
+    first_why = ""
+    for scale in POSTURE_PATH_SCALES if postures else (1.0,):
+        tried = [[dataclasses.replace(p, weight=p.weight * scale) for p in ps] for ps in postures] if scale > 0 else []
+        Q, stop = ctx.plan_reachable(side, poses, point, tried, what, posture_waist_weight=POSTURE_WAIST_WEIGHT, **kw)
+        n = min(len(Q), usable(Q)) if usable is not None else len(Q)
+        if best is None or n > best[0]:
+            best = (n, Q, stop, scale)
+        if stop is None and n == len(Q):
+            break
+        first_why = first_why or (stop[1] if stop is not None else f"only {n - 1} of {len(poses)} samples usable")
+    assert best is not None
+    if postures and best[3] < 1.0:
+        ctx.notes.setdefault("posture_dropped", []).append({"what": what, "weight_kept": best[3], "why": first_why[:200]})
+    return best[1], best[2]
 
 
 def drive_handle(ctx: DecoderContext, side: str, name: str, point: Sequence[float], poses: Sequence[np.ndarray], target: float, what: str,
@@ -258,10 +275,11 @@ def turn_handle(ctx: DecoderContext, side: str, name: str, center: Sequence[floa
     # aside (example fridge, seed 5) and left the arm where no way off the handle was
     # continuous (the release moved the door 14 mm); a firmer base then lost the door's reach
     arc_posture = [] if ctx.primitives.ik.moves_base() else ctx.posture_path(posture_task, side, len(poses))
-    Q, stop = _reachable_with_posture(ctx, side, poses, point, arc_posture, what=what,
+    # Q[0] is the start; Q[i] reaches poses[i-1]
+    clear = lambda Q: 1 + swept_panel_clearance(kin, Q[1:], ctx.path_joints(Q), idle, center, axis, edges)  # noqa: E731
+    Q, stop = _reachable_with_posture(ctx, side, poses, point, arc_posture, what=what, usable=clear,
                                       orientation="bar", tolerance=DRIVE_TOLERANCE_M, base_weight=DOOR_BASE_WEIGHT, base_goals=goals)
     why = f"out of reach: {stop[1]}" if stop is not None else ""
-    # Q[0] is the start; Q[i] reaches poses[i-1]
     safe = swept_panel_clearance(kin, Q[1:], ctx.path_joints(Q), idle, center, axis, edges)
     if safe < len(Q) - 1:
         why = f"the door would come within {PANEL_CLEARANCE_M * 100:.0f} cm of the robot's body or {idle} arm"
