@@ -15,6 +15,7 @@ geometry, not the joint's reading.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -23,7 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from lfo_bt.backend import WorldState
-from lfo_bt.errors import TaskFailure
+from lfo_bt.errors import PlanningError, TaskFailure
 from lfo_bt.model.environment import Articulation
 from lfo_bt.motion.primitives import arc_poses, line_poses
 from lfo_bt.motion.retarget import MIN_SHARE, PANEL_CLEARANCE_M, Retargeted, step_away_goal, swept_panel_clearance
@@ -59,6 +60,10 @@ OVERSHOOT_M = 0.01
 ARC_STEP_M = 0.01  #: [m] spacing of an arc's samples
 LINE_STEP_M = 0.008  #: [m] spacing of a rail's samples
 MIN_RAIL_ALIGNMENT = 0.5  #: cosine: a demonstrated direction further off the rail is refused
+#: The waist's IK regularization while a handle is driven with the demonstrated posture (the
+#: single-solve default; the path default 1e-2 let the posture turn the torso 0.45 rad into a
+#: swinging door, issue 14)
+POSTURE_WAIST_WEIGHT = 5e-2
 #: The base's IK weight while a door swings: light, so the robot steps back and turns with it
 #: (robots/g1/NOTES.md: 1e-2 opened the door to 110° with a 0.25 m step at 90°).
 DOOR_BASE_WEIGHT = 1e-2
@@ -170,11 +175,44 @@ def _motion_sense(ctx: DecoderContext, side: str, name: str, point, rising: bool
     return tangent
 
 
+#: the demonstrated posture's weight along a handle's path, tried in turn until a path runs to
+#: its end (then the longest): a full-weight posture can lead the arm into a shape from which
+#: the rest of the arc is not continuous (the example fridge: a 0.8 rad shoulder flip at 23 of
+#: 39 samples), where a lighter one still shapes the elbow
+POSTURE_PATH_SCALES = (1.0, 0.3, 0.0)
+
+
+def _reachable_with_posture(ctx: DecoderContext, side: str, poses: Sequence[np.ndarray], point: Sequence[float], postures: list,
+                            what: str, usable: Callable[[np.ndarray], int] | None = None, **kw) -> tuple[np.ndarray, tuple[int, str] | None]:
+    """:meth:`DecoderContext.plan_reachable` with the demonstrated posture at the weights of
+    :data:`POSTURE_PATH_SCALES` in turn: the first path that runs to its end (and all of whose
+    rows ``usable(Q)`` accepts), else the one that goes furthest.  When that is not the
+    full-weight one, ``notes["posture_dropped"]`` says so and why (the posture is a preference,
+    the handle's path is the task)."""
+    best: tuple[int, np.ndarray, tuple[int, str] | None, float] | None = None
+    first_why = ""
+    for scale in POSTURE_PATH_SCALES if postures else (1.0,):
+        tried = [[dataclasses.replace(p, weight=p.weight * scale) for p in ps] for ps in postures] if scale > 0 else []
+        Q, stop = ctx.plan_reachable(side, poses, point, tried, what, posture_waist_weight=POSTURE_WAIST_WEIGHT, **kw)
+        n = min(len(Q), usable(Q)) if usable is not None else len(Q)
+        if best is None or n > best[0]:
+            best = (n, Q, stop, scale)
+        if stop is None and n == len(Q):
+            break
+        first_why = first_why or (stop[1] if stop is not None else f"only {n - 1} of {len(poses)} samples usable")
+    assert best is not None
+    if postures and best[3] < 1.0:
+        ctx.notes.setdefault("posture_dropped", []).append({"what": what, "weight_kept": best[3], "why": first_why[:200]})
+    return best[1], best[2]
+
+
 def drive_handle(ctx: DecoderContext, side: str, name: str, point: Sequence[float], poses: Sequence[np.ndarray], target: float, what: str,
-                 progress: Progress, speed: float, Q: np.ndarray | None = None, limit: ForceLimit | None = None) -> None:
+                 progress: Progress, speed: float, Q: np.ndarray | None = None, limit: ForceLimit | None = None,
+                 posture_task: object | None = None) -> None:
     """Stream the hand along ``poses`` (or the joint path ``Q`` already planned for them) until
     the joint of ``name`` reads ``target``; stop early (a failure) if the part does not follow
-    the hand, or if the hand's force along the motion exceeds ``limit``."""
+    the hand, or if the hand's force along the motion exceeds ``limit``.  ``posture_task``:
+    the task whose demonstrated posture the arm follows along the path (issue 14)."""
     value = ctx.world().articulations[name].value
     reached = (lambda v: v >= target) if target > value else (lambda v: v <= target)
     follows = _follows(ctx, side, name, point)
@@ -194,7 +232,10 @@ def drive_handle(ctx: DecoderContext, side: str, name: str, point: Sequence[floa
         return follows(w)
 
     if Q is None:
-        Q = ctx.plan(side, poses, point, what=what, tolerance=DRIVE_TOLERANCE_M)
+        Q, stop = _reachable_with_posture(ctx, side, poses, point, ctx.posture_path(posture_task, side, len(poses)), what=what,
+                                          tolerance=DRIVE_TOLERANCE_M)
+        if stop is not None:
+            raise PlanningError(f"{what}: no motion: {stop[1]}")
     try:
         ctx.execute(Q, what, guard=guard, speed=speed, settle=0.1)
     except TaskFailure:
@@ -205,15 +246,16 @@ def drive_handle(ctx: DecoderContext, side: str, name: str, point: Sequence[floa
 
 def turn_handle(ctx: DecoderContext, side: str, name: str, center: Sequence[float], axis: Sequence[float], target: float, what: str,
                 progress: Progress, speed: float = DRIVE_SPEED, task: str = "RV-RV", demonstrated: float | None = None,
-                limit: ForceLimit | None = None) -> float:
+                limit: ForceLimit | None = None, posture_task: object | None = None) -> float:
     """Carry the held handle about the hinge (``center``, ``axis`` in the joint's sense) until
     the joint reads ``target`` [rad]; the door's measured angle ends the motion.
 
     Retargeting: the arc is executed as far as the body reaches it (IK, base included) and as
     far as the swinging panel stays clear of the robot's trunk and idle arm; a shorter turn
     than asked is recorded in ``ctx.retargeted`` (``demonstrated`` [rad]: the sweep the person
-    showed, default the asked one).  ``limit``: see :func:`drive_handle`.  Returns the joint
-    value driven toward [rad]."""
+    showed, default the asked one).  ``limit``: see :func:`drive_handle`.  ``posture_task``:
+    the task whose demonstrated posture the arm follows along the arc, time-mapped (issue 14;
+    the hand target stays the priority).  Returns the joint value driven toward [rad]."""
     start = ctx.world().articulations[name].value
     sweep = target - start
     if abs(sweep) < MIN_SWEEP_RAD:
@@ -228,10 +270,16 @@ def turn_handle(ctx: DecoderContext, side: str, name: str, center: Sequence[floa
     kin = ctx.primitives.ik.kin
     edges = [T[:3, 3] for T in poses]  # the handle, near the free edge, stands for the panel's end
     goals = lambda i, base: step_away_goal(kin, idle, center, axis, edges[i])  # noqa: E731
-    Q, stop = ctx.plan_reachable(side, poses, point, what=what, orientation="bar", tolerance=DRIVE_TOLERANCE_M,
-                                 base_weight=DOOR_BASE_WEIGHT, base_goals=goals)
-    why = f"out of reach: {stop[1]}" if stop is not None else ""
+    # issue 14, partial: on a mobile mount the arc is planned without the posture — with the
+    # light base weight a swinging door needs, the torso-relative posture walked the base 14 cm
+    # aside (example fridge, seed 5) and left the arm where no way off the handle was
+    # continuous (the release moved the door 14 mm); a firmer base then lost the door's reach
+    arc_posture = [] if ctx.primitives.ik.moves_base() else ctx.posture_path(posture_task, side, len(poses))
     # Q[0] is the start; Q[i] reaches poses[i-1]
+    clear = lambda Q: 1 + swept_panel_clearance(kin, Q[1:], ctx.path_joints(Q), idle, center, axis, edges)  # noqa: E731
+    Q, stop = _reachable_with_posture(ctx, side, poses, point, arc_posture, what=what, usable=clear,
+                                      orientation="bar", tolerance=DRIVE_TOLERANCE_M, base_weight=DOOR_BASE_WEIGHT, base_goals=goals)
+    why = f"out of reach: {stop[1]}" if stop is not None else ""
     safe = swept_panel_clearance(kin, Q[1:], ctx.path_joints(Q), idle, center, axis, edges)
     if safe < len(Q) - 1:
         why = f"the door would come within {PANEL_CLEARANCE_M * 100:.0f} cm of the robot's body or {idle} arm"
@@ -251,10 +299,11 @@ def turn_handle(ctx: DecoderContext, side: str, name: str, center: Sequence[floa
 
 
 def slide_handle(ctx: DecoderContext, side: str, name: str, direction: Sequence[float], target: float, what: str,
-                 progress: Progress, speed: float = DRIVE_SPEED, limit: ForceLimit | None = None) -> None:
+                 progress: Progress, speed: float = DRIVE_SPEED, limit: ForceLimit | None = None,
+                 posture_task: object | None = None) -> None:
     """Carry the held handle along the rail until the joint reads ``target`` [m];
-    ``direction`` (the demonstrated one, world) must run along the rail.  ``limit``: see
-    :func:`drive_handle`."""
+    ``direction`` (the demonstrated one, world) must run along the rail.  ``limit`` and
+    ``posture_task``: see :func:`drive_handle`."""
     art = ctx.environment.articulation(name)
     travel = target - ctx.world().articulations[name].value
     if abs(travel) < MIN_TRAVEL_M:
@@ -268,6 +317,7 @@ def slide_handle(ctx: DecoderContext, side: str, name: str, direction: Sequence[
     T0 = ctx.tool_pose(side, point)
     T1 = T0.copy()
     T1[:3, 3] += ja * (travel + math.copysign(OVERSHOOT_M, travel))
-    drive_handle(ctx, side, name, point, line_poses(T0, T1, LINE_STEP_M)[1:], target, what, progress, speed, limit=limit)
+    drive_handle(ctx, side, name, point, line_poses(T0, T1, LINE_STEP_M)[1:], target, what, progress, speed, limit=limit,
+                 posture_task=posture_task)
 
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from lfo_bt.errors import PlanningError, TaskFailure
 from lfo_bt.motion.ik import GRASP_POINT_BAR, GRASP_POINT_CUP, PALM_NORMAL, HandTarget, PostureTarget
-from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, SEGMENT_POINT_FRAMES
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, SEGMENT_POINT_FRAMES, limits_arrays
 from lfo_bt.motion.primitives import PrimitiveResult, line_poses, rotation_about
 
 if TYPE_CHECKING:
@@ -513,8 +513,11 @@ def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda
     if ctx.is_articulation(s.object):
         # a handle is reached through free space, turning the hand on the way, and only the
         # straight approach is a Cartesian line (moving and turning at once near the bar
-        # swept the fingers through it)
-        r = prims.approach(side, plan.T_goal, plan.approach, HANDLE_APPROACH_M, plan.p_palm_tool, free_space=True)
+        # swept the fingers through it); issue 14: reached with the arm shape the person
+        # showed on the handle (the grasp task's posture at its end)
+        at_handle = ctx.posture_path(task, side, 1, share=(1.0, 1.0), ramp=False)
+        r = prims.approach(side, plan.T_goal, plan.approach, HANDLE_APPROACH_M, plan.p_palm_tool, free_space=True,
+                           postures=at_handle[0] if at_handle else ())
         if not r:
             raise TaskFailure(r.reason)
     else:
@@ -581,6 +584,12 @@ HANDLE_BACK_M = 0.05  #: off a handle: back along the fingers after the sideways
 #: fingertips touch the panel, 1.4 the bar; 1.0 moved the door 0.3–0.5°, 2–3 mm at the handle)
 HANDLE_OFF_OPENING = 1.0
 HANDLE_STRAIGHT_BACK_M = 0.06  #: off a handle, the last way out: straight back [m]
+#: [m] off a handle, when every way out jumps a wrist joint between 1 cm samples (an
+#: elbow-high arm at the end of a door swing, its wrist near a limit: 0.5-0.7 rad of wrist
+#: pitch per cm, issue 14): the sideways way out again in samples this fine, so the wrist
+#: turns fast but continuously
+FINE_RETREAT_STEP_M = 0.002
+FINE_RETREAT_SHARE = 0.6  #: ... and, failing that, only this share of the sideways way out
 RELEASE_TIMEOUT_S = 1.5  #: the fingers must have left the object within this [s]
 #: A free object is let go while the hand backs out this far the way it came in [m], the
 #: fingers opening in step with the hand's measured travel: a closed Dex3 hand holds a cup
@@ -748,7 +757,12 @@ def relax_arm(ctx: DecoderContext, side: str, settle_s: float = RELAX_SETTLE_S) 
     arm = [n for n in CONTROLLED_JOINTS if n.startswith(f"{side}_")]
     idx = [CONTROLLED_JOINTS.index(n) for n in arm]
     gap = float(np.max(np.abs(ctx.commanded_q()[idx] - w.q(arm))))
-    ctx.command_joints({n: float(w.joint_positions[n]) for n in arm})
+    # a loaded arm can stand a little past a joint's stop (measured: the right shoulder roll
+    # after an elbow-high door swing, issue 14); commanded there, every retreat path began
+    # outside the limits and its timing failed — command the stop instead
+    lim = limits_arrays(arm)
+    q = np.clip(w.q(arm), lim["lower"], lim["upper"])
+    ctx.command_joints({n: float(v) for n, v in zip(arm, q)})
     for _ in range(max(1, int(round(settle_s / ctx.dt)))):
         ctx.step()
     return gap
@@ -797,10 +811,12 @@ def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, 
         back[:3, 3] -= HANDLE_BACK_M * T[:3, 0]
         straight = T.copy()
         straight[:3, 3] -= HANDLE_STRAIGHT_BACK_M * T[:3, 0]
-        for path in ([away, back], [away], [straight]):
+        near = T.copy()  # the last way out: fine samples, and only as far off the bar as it goes
+        near[:3, 3] += FINE_RETREAT_SHARE * RELEASE_OFF_M * off
+        for path, step in (([away, back], 0.01), ([away], 0.01), ([straight], 0.01), ([away], FINE_RETREAT_STEP_M), ([near], FINE_RETREAT_STEP_M)):
             try:
                 # the arm alone: a stepping base beside a wide-open door knocks it with the idle arm
-                ctx.move(side, path, (0.0, 0.0, 0.0), "retreat", speed=RETREAT_SPEED, tolerance=0.012, move_base=False)
+                ctx.move(side, path, (0.0, 0.0, 0.0), "retreat", speed=RETREAT_SPEED, tolerance=0.012, move_base=False, step=step)
                 return
             except TaskFailure as exc:
                 ctx.notes.setdefault("retreat_failed", []).append(str(exc)[:200])
