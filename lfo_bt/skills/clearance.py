@@ -26,10 +26,11 @@ CLEARANCE_M = 0.03  #: [m] the object's bottom above a surface it passes over
 RAMP_SLOPE = 1.0  #: [m/m] steepest rise toward a surface ahead (45°)
 DENSE_STEP_M = 0.01  #: [m] the path is judged at this spacing
 MIN_SPACING_M = 1e-3  #: [m] nearer samples of the raised path are one
-#: A closed Dex3 hand's extent in its palm frame [m]: x along the fingers (wrist end to
-#: curled fingertips), y the palm normal (back of the hand to the fingers' far side), z the
-#: spread axis (robots/g1/collision.py's palm and finger boxes, rounded out).
-HAND_BOX_M = ((-0.02, 0.13), (-0.03, 0.06), (-0.05, 0.05))
+#: A closed Dex3 hand's extent in its palm frame [m]: x along the fingers (palm to the
+#: curled fingertips), y along the palm normal (the back of the hand, −, to the fingers,
+#: +: mirrored for a hand whose normal is −y), z the spread axis (robots/g1/collision.py's
+#: palm box, ±4.4 cm along the spread axis, and finger capsules).
+HAND_BOX_M = ((0.0, 0.10), (-0.02, 0.05), (-0.044, 0.044))
 
 
 def densify(W: np.ndarray, step: float = DENSE_STEP_M) -> np.ndarray:
@@ -81,9 +82,12 @@ def clear_surfaces(W: Sequence[Sequence[float]], env: EnvironmentModel, parts: S
     return out[keep], raised
 
 
-def hand_parts(T_world_palm: np.ndarray, p_ref: Sequence[float]) -> list[tuple[np.ndarray, float]]:
+def hand_parts(T_world_palm: np.ndarray, p_ref: Sequence[float], normal_sign: float = 1.0) -> list[tuple[np.ndarray, float]]:
     """The corners of a closed hand's box in the palm frame (:data:`HAND_BOX_M`), as offsets
-    from the held object's reference point ``p_ref`` [m, world], each a point (radius 0)."""
+    from the held object's reference point ``p_ref`` [m, world], each a point (radius 0).
+    ``normal_sign``: the sign of the palm normal's y in the palm frame (the left Dex3's is −)."""
     (x0, x1), (y0, y1), (z0, z1) = HAND_BOX_M
+    if normal_sign < 0:
+        y0, y1 = -y1, -y0
     R, p = np.asarray(T_world_palm, float)[:3, :3], np.asarray(T_world_palm, float)[:3, 3]
     return [(R @ np.array([x, y, z]) + p - np.asarray(p_ref, float), 0.0) for x in (x0, x1) for y in (y0, y1) for z in (z0, z1)]

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfo_bt.skills import Check, DecoderContext, Task, TaskBehaviour, WorldState, clear_surfaces, grasp_point, hand_parts
+from lfo_bt.skills import Check, DecoderContext, Task, TaskBehaviour, WorldState, PALM_NORMAL, clear_surfaces, grasp_point, hand_parts
 
 #: The tool point must end within this distance of the last (re-anchored) waypoint [m].
 END_TOLERANCE_M = 0.03
@@ -56,7 +56,7 @@ class CarryBehaviour(TaskBehaviour):
         if info is not None:
             w = ctx.world()
             below = info.size[2] / 2 + float(T0[2, 3] - w.objects[obj].position[2])  # the object's bottom under the tool point
-            parts = [((0.0, 0.0, -below), max(info.size[0], info.size[1]) / 2), *hand_parts(w.palms[side], T0[:3, 3])]
+            parts = [((0.0, 0.0, -below), max(info.size[0], info.size[1]) / 2), *hand_parts(w.palms[side], T0[:3, 3], PALM_NORMAL[side][1])]
             W, raised = clear_surfaces(W, ctx.environment, parts)
             if raised > 0.002:
                 ctx.notes.setdefault("carry_raised_m", []).append(round(raised, 3))
