@@ -37,13 +37,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENE = str(ROOT / "scenes" / "kitchen" / "obstacle.py")
 BLOCK = "obstacle_block"
 
-
-def _seeds(text: str) -> list[int]:
-    out: list[int] = []
-    for part in text.split(","):
-        a, _, b = part.partition("-")
-        out += list(range(int(a), int(b) + 1)) if b else [int(a)]
-    return out
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_posture import _seeds  # noqa: E402  (the same "1000-1019,1030" seed lists)
 
 
 def encode(seed: int, swivel: float, tmp: Path):
