@@ -32,7 +32,8 @@ WALK_SPEED = 0.8
 
 
 def operation_points(ctx: Any, op: Any) -> tuple[str, list[np.ndarray], tuple[float, float, float]]:
-    """(hand, world points the tool must reach, the tool point) for operation ``op``, now."""
+    """(hand, what the tool must reach — world points, or for a door or drawer the hand's 4×4
+    poses on its handle (:func:`articulation_poses`) —, the tool point) for operation ``op``, now."""
     grasp, *middle, release = op.tasks
     side, obj = grasp.skill.hand, grasp.skill.object
     if ctx.is_articulation(obj):
@@ -79,8 +80,7 @@ def furniture_footprints(env: Any, kin: Any) -> list[np.ndarray]:
     for a in env.areas:
         if a.name in handles or a.center[2] - a.size[2] / 2 > z_pelvis + FURNITURE_ABOVE_PELVIS_M:
             continue
-        sx, sy = a.size[0] / 2, a.size[1] / 2
-        out.append(np.array([a.to_world((x, y, 0.0))[:2] for x, y in ((-sx, -sy), (sx, -sy), (sx, sy), (-sx, sy))]))
+        out.append(a.footprint())
     return out
 
 

@@ -52,6 +52,11 @@ class Area(_Strict):
         """A point ``q`` of the box's frame [m] in the world."""
         return np.asarray(self.center, float) + self.rotation() @ np.asarray(q, float)
 
+    def footprint(self) -> np.ndarray:
+        """The box's 4 floor-plan corners [m, world], in order (4 × 2)."""
+        sx, sy = self.size[0] / 2, self.size[1] / 2
+        return np.array([self.to_world((x, y, 0.0))[:2] for x, y in ((-sx, -sy), (sx, -sy), (sx, sy), (-sx, sy))])
+
     def contains(self, p: np.ndarray | Vec3, margin: float = 0.0) -> bool:
         """Whether point ``p`` [m, world] lies inside the box grown by ``margin`` [m]."""
         d = np.abs(self.local(p))

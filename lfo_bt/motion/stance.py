@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lfo_bt.model.floorplan import disc_touches
 from lfo_bt.motion.ik import HandTarget, IKOptions, solve_ik
 from lfo_bt.motion.kinematics import RobotKinematics
 from lfo_bt.motion.online import JerkLimitedTrajectory, plan_point_to_point
@@ -128,26 +129,6 @@ def _rot2(yaw: float) -> np.ndarray:
     return np.array([[c, -s], [s, c]])
 
 
-def _cross2(a: np.ndarray, b: np.ndarray) -> float:
-    """The z of the cross product of two floor-plan vectors."""
-    return float(a[0] * b[1] - a[1] * b[0])
-
-
-def _disc_off_polygon(c: np.ndarray, r: float, poly: np.ndarray) -> bool:
-    """Whether a disc stays clear of a convex floor-plan polygon (corners in order)."""
-    n = len(poly)
-    inside = all(_cross2(poly[(i + 1) % n] - poly[i], c - poly[i]) >= 0 for i in range(n)) or \
-        all(_cross2(poly[(i + 1) % n] - poly[i], c - poly[i]) <= 0 for i in range(n))
-    if inside:
-        return False
-    for i in range(n):
-        a, b = poly[i], poly[(i + 1) % n]
-        t = float(np.clip((c - a) @ (b - a) / max(1e-12, (b - a) @ (b - a)), 0.0, 1.0))
-        if np.linalg.norm(a + t * (b - a) - c) < r:
-            return False
-    return True
-
-
 def choose_stance(
     kin: RobotKinematics,
     side: str,
@@ -181,7 +162,7 @@ def choose_stance(
         return origin[:2] + R[:2, :2] @ b[:2]
 
     def free(b: np.ndarray) -> bool:
-        return all(_disc_off_polygon(pelvis_xy(b), BODY_RADIUS_M, np.asarray(poly, float)) for poly in keep_out)
+        return not any(disc_touches(pelvis_xy(b), BODY_RADIUS_M, poly) for poly in keep_out)
 
     def in_zone(b: np.ndarray) -> bool:
         return zone is None or zone.contains(_rot2(-float(b[2])) @ (first_m - b[:2]))

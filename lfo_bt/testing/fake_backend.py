@@ -389,7 +389,7 @@ class FakeBackend:
 
         width, height = max(16, int(width)), max(16, int(height))
         env = self.environment
-        pts = [a.to_world((sx * a.size[0] / 2, sy * a.size[1] / 2, 0.0))[:2] for a in env.areas for sx in (-1, 1) for sy in (-1, 1)]
+        pts = [c for a in env.areas for c in a.footprint()]
         pts.append(np.asarray(env.robot.base_position)[:2])
         P = np.asarray(pts)
         lo, hi = P.min(axis=0) - 0.1, P.max(axis=0) + 0.1
@@ -401,8 +401,7 @@ class FakeBackend:
         img = Image.new("RGB", (width, height), (250, 250, 245))
         draw = ImageDraw.Draw(img)
         for a in env.areas:
-            corners = [px(a.to_world((sx * a.size[0] / 2, sy * a.size[1] / 2, 0.0))[:2]) for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
-            draw.polygon(corners, outline=(150, 150, 150))
+            draw.polygon([px(c) for c in a.footprint()], outline=(150, 150, 150))
         for j in self._joints.values():
             c, r = px(self._bar(j, j.value)[_HANDLE_SAMPLES // 2])
             draw.rectangle([c - 3, r - 3, c + 3, r + 3], fill=(90, 90, 200))

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from lfo_bt.model.environment import Area, Articulation, EnvironmentModel, ObjectInfo, RobotMount
+from lfo_bt.model.floorplan import disc_touches, polygons_overlap
 
 __all__ = [
     "ROBOT_BASE",
@@ -295,37 +296,6 @@ MAX_DRAWS = 500
 MAX_OBJECT_DRAWS = 100
 
 
-def _overlap(a: np.ndarray, b: np.ndarray, gap: float = 0.0) -> bool:
-    """Whether two convex floor-plan polygons (corner arrays) come closer than ``gap`` [m]
-    (separating-axis test on their edge normals)."""
-    for poly in (a, b):
-        for i in range(len(poly)):
-            e = poly[(i + 1) % len(poly)] - poly[i]
-            n = np.array([-e[1], e[0]]) / max(1e-12, float(np.hypot(*e)))
-            pa, pb = a @ n, b @ n
-            if pa.max() + gap <= pb.min() or pb.max() + gap <= pa.min():
-                return False
-    return True
-
-
-def _cross2(a: np.ndarray, b: np.ndarray) -> float:
-    """The z of the cross product of two floor-plan vectors."""
-    return float(a[0] * b[1] - a[1] * b[0])
-
-
-def _disc_hits(center: np.ndarray, radius: float, poly: np.ndarray) -> bool:
-    """Whether a disc touches a convex polygon (inside it, or nearer than ``radius`` to an edge)."""
-    inside = all(_cross2(poly[(i + 1) % 4] - poly[i], center - poly[i]) >= 0 for i in range(4))
-    if inside:
-        return True
-    for i in range(4):
-        p, q = poly[i], poly[(i + 1) % 4]
-        t = float(np.clip((center - p) @ (q - p) / max(1e-12, (q - p) @ (q - p)), 0.0, 1.0))
-        if np.hypot(*(p + t * (q - p) - center)) < radius:
-            return True
-    return False
-
-
 def layout_problems(L: KitchenLayout) -> list[str]:
     """Why a layout is not one a kitchen could have (empty: it is): furniture through
     furniture, the shelf off the table, the opened drawer into the shelf, the robot starting
@@ -333,7 +303,7 @@ def layout_problems(L: KitchenLayout) -> list[str]:
     out = []
     tab, cab = L.table_placement().footprint(L.table), L.cabinet_placement().footprint(L.cabinet)
     shelf = L.shelf_placement().footprint(L.shelf)
-    if _overlap(tab, cab, CLEARANCE_M):
+    if polygons_overlap(tab, cab, CLEARANCE_M):
         out.append("table into cabinet")
     tl = L.table_placement()
     # the shelf stands on the table: its corners, in the table's frame, inside the top
@@ -345,12 +315,12 @@ def layout_problems(L: KitchenLayout) -> list[str]:
             break
     o = L.drawer_opening
     sweep = Box((o.lo[0] - L.drawer_travel - L.handle_standoff - 0.02, o.lo[1], 0.0), (o.lo[0], o.hi[1], 0.0))
-    if _overlap(L.cabinet_placement().footprint(sweep), shelf, CLEARANCE_M):
+    if polygons_overlap(L.cabinet_placement().footprint(sweep), shelf, CLEARANCE_M):
         out.append("opened drawer into shelf")
     rs = L.robot_start
     robot_xy = np.array([ROBOT_BASE[0] + rs[0], ROBOT_BASE[1] + rs[1]])
     for name, poly in (("table", tab), ("cabinet", cab)):
-        if _disc_hits(robot_xy, ROBOT_FOOTPRINT_M, poly):
+        if disc_touches(robot_xy, ROBOT_FOOTPRINT_M, poly):
             out.append(f"robot starts in the {name}")
     arms = Placement(rs[2], (robot_xy[0], robot_xy[1], 0.0)).footprint(ROBOT_START_BOX)
     # the handles stand out in front of their faces (toward -x), bar and posts
@@ -360,14 +330,14 @@ def layout_problems(L: KitchenLayout) -> list[str]:
     door_handle = L.fridge_placement().footprint(Box((hn[0] - L.handle_standoff - r, fy - r, 0.0), (hn[0], fy + r, 0.0)))
     for name, poly in (("shelf", shelf), ("cabinet", cab), ("fridge", L.fridge_placement().footprint(L.fridge)),
                        ("drawer's handle", drawer_handle), ("fridge's handle", door_handle)):
-        if _overlap(arms, poly, CLEARANCE_M):
+        if polygons_overlap(arms, poly, CLEARANCE_M):
             out.append(f"robot's arms start in the {name}")
     for name, xy, r in (("cup", L.cup_xy, L.cup_radius), ("sponge", L.sponge_xy, 0.5 * math.hypot(L.sponge_size[0], L.sponge_size[1]))):
         x, y, _ = inv.apply((xy[0] - tl.t[0], xy[1] - tl.t[1], 0.0))
         t = L.table
         if not (t.lo[0] + r + CLEARANCE_M <= x <= t.hi[0] - r - CLEARANCE_M and t.lo[1] + r + CLEARANCE_M <= y <= t.hi[1] - r - CLEARANCE_M):
             out.append(f"{name} off the table")
-        if _disc_hits(np.asarray(xy, float), r + (HAND_ROOM_M if name == "cup" else CUP_CLEARANCE_M), shelf):
+        if disc_touches(np.asarray(xy, float), r + (HAND_ROOM_M if name == "cup" else CUP_CLEARANCE_M), shelf):
             out.append(f"{name} under the shelf")
     sp = L.sponge_xy
     if math.hypot(L.cup_xy[0] - sp[0], L.cup_xy[1] - sp[1]) < L.cup_radius + 0.5 * math.hypot(*L.sponge_size[:2]) + CUP_CLEARANCE_M:
