@@ -56,7 +56,8 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         rows = [run_at(x, y, Path(tmp)) for x in args.x for y in args.y]
     print("cup example, fixed stand, nominal kitchen, cup at (x, y) [m] (pelvis at 0, 0; left shoulder at y ≈ +0.15)")
-    print(f"{'x \\ y':>8}" + "".join(f"{y:>+10.2f}" for y in args.y))
+    corner = "x \\ y"
+    print(f"{corner:>8}" + "".join(f"{y:>+10.2f}" for y in args.y))
     for x in args.x:
         cells = [next(r for r in rows if r["x"] == x and r["y"] == y) for y in args.y]
         print(f"{x:>8.2f}" + "".join(f"{'✓' if c['ok'] else '✗':>10}" for c in cells))
