@@ -103,8 +103,8 @@ ARC_STEP_RAD = math.radians(10.0)
 #: ... up to this much of the demonstrated sweep [rad]: a door opened 60° is open (RV-RV's
 #: purpose), and the rest of a wider swing is executed as far as it goes (retargeted).  Why
 #: not all of it: the check reaches each pose on its own, not as one path, and a stance that
-#: reached a 100° arc point by point stood where the arc's path stopped at 57°, where the
-#: robot's own place reached 67° (the 110° door of tests/test_reach.py).
+#: reached a 100° arc point by point stood where the arc's path stopped at 57°, short of the
+#: 60° the robot reached from its own place (the 110° door of tests/test_reach.py).
 ARC_CHECK_MAX_RAD = math.radians(60.0)
 
 
