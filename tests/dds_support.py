@@ -17,6 +17,7 @@ emulator itself, which goes silent for 50 ms and more, and the watchdog is right
 from __future__ import annotations
 
 import itertools
+import re
 import os
 import signal
 import subprocess
@@ -31,6 +32,17 @@ _NO_RT = os.environ.get("LFO_BT_DDS_NO_RT", "")
 AS_ROOT = hasattr(os, "geteuid") and os.geteuid() == 0 and _NO_RT in ("", "0", "client")
 CLIENT_PRIORITY = 10 if AS_ROOT and _NO_RT != "client" else 0
 _next = itertools.count()
+
+
+def client_second() -> None:
+    """``preexec_fn`` for a client process: it runs at nice +10, after the emulator.
+
+    On a real G1 the robot's controller has a computer of its own; here the emulator shares
+    two cores with the client, whose planning can take both.  Where real-time priority is
+    refused (a container, even as root), the emulator at the same niceness as a planning
+    client can miss its 2 ms period by 50 ms, and the client's watchdog rightly stops the run.
+    """
+    os.nice(10)
 
 
 def fresh_domain() -> int:
@@ -60,11 +72,22 @@ class Emulator:
         self.kill()
         raise RuntimeError("emulator did not start:\n" + "".join(self.lines))
 
+    def finish(self) -> str:
+        """Stop it (SIGTERM) and return what it printed from then on: its closing summary."""
+        self.kill(signal.SIGTERM)
+        return "".join(self.lines)
+
+    def longest_silence_ms(self) -> float | None:
+        """The longest gap between two states the emulator wrote, from its summary (after ``finish``)."""
+        m = re.search(r"longest silence ([0-9.]+) ms", "".join(self.lines))
+        return float(m.group(1)) if m else None
+
     def kill(self, sig: int = signal.SIGKILL) -> None:
         if self.proc.poll() is None:
             self.proc.send_signal(sig)
             try:
-                self.proc.wait(timeout=10)
+                out, _ = self.proc.communicate(timeout=10)  # until it exits: its summary
+                self.lines.append(out or "")
             except subprocess.TimeoutExpired:
                 self.proc.kill()
                 self.proc.wait(timeout=10)

@@ -17,7 +17,9 @@ import sys
 import pytest
 
 from conftest import EXAMPLES
-from dds_support import CLIENT_PRIORITY, ROOT, emulator  # noqa: F401  (the fixture)
+from dds_support import CLIENT_PRIORITY, ROOT, Emulator, client_second, fresh_domain
+
+WATCHDOG_MS = 50.0  # the backend's default, the issue's limit
 
 pytestmark = pytest.mark.sim
 
@@ -26,15 +28,33 @@ def inside(p, area) -> bool:
     return all(abs(a - c) <= s / 2 for a, c, s in zip(p, area["center"], area["size"]))
 
 
-def test_cup_ends_on_the_shelf_upright_and_released_over_dds(tmp_path, emulator):  # noqa: F811
+def run_once(report) -> tuple[subprocess.CompletedProcess, Emulator]:
+    pytest.importorskip("cyclonedds")
+    emulator = Emulator(fresh_domain(), "--seed", "3", "--randomize", "--mount", "mobile")
+    try:
+        p = subprocess.run(
+            [sys.executable, "-m", "lfo_bt", "run", str(EXAMPLES / "pick-carry-place-cup.json"), "--report", str(report),
+             "--backend", "g1-dds", "--mount", "mobile", "--network", "lo", "--domain", str(emulator.domain), "--display", "lines",
+             "--backend-option", f"realtime_priority={CLIENT_PRIORITY}"],
+            capture_output=True, text=True, timeout=300, cwd=ROOT, preexec_fn=client_second,
+        )
+    finally:
+        emulator.finish()
+    return p, emulator
+
+
+def test_cup_ends_on_the_shelf_upright_and_released_over_dds(tmp_path):
+    """One retry, only on the robot's own evidence: when the run stopped for a stale state and
+    the emulator's summary says *it* went silent past the watchdog (a machine that starved the
+    emulated robot), the watchdog was right and the backend is not at fault: run again on a
+    fresh emulator.  A stale stop the emulator does not own is a failure at once."""
     report = tmp_path / "report.json"
-    p = subprocess.run(
-        [sys.executable, "-m", "lfo_bt", "run", str(EXAMPLES / "pick-carry-place-cup.json"), "--report", str(report),
-         "--backend", "g1-dds", "--mount", "mobile", "--network", "lo", "--domain", str(emulator.domain), "--display", "lines",
-         "--backend-option", f"realtime_priority={CLIENT_PRIORITY}"],
-        capture_output=True, text=True, timeout=300, cwd=ROOT,
-    )
-    assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
+    p, emulator = run_once(report)
+    silence = emulator.longest_silence_ms()
+    if p.returncode != 0 and "robot state stale" in p.stdout and silence is not None and silence > WATCHDOG_MS:
+        print(f"the emulator went silent for {silence:.1f} ms (this machine starved it); running again")
+        p, emulator = run_once(report)
+    assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:] + "\nemulator: " + "".join(emulator.lines)[-1500:]
     r = json.loads(report.read_text())
     cup = r["world"]["objects"]["cup"]
     assert inside(cup["position"], r["world"]["areas"]["shelf-top"])
@@ -59,3 +79,4 @@ def test_cup_ends_on_the_shelf_upright_and_released_over_dds(tmp_path, emulator)
     assert loco["requests_sent"] > 0 and loco["replies_refused"] == [] and loco["replies_ok"] >= loco["requests_sent"] - 2, loco
     assert r["world"]["base"]["mount"] == "mobile"
     print("base", r["world"]["base"], "loco", loco, "receiver", b["receiver"], "robot time", r["timing"])
+    print("emulator", "".join(emulator.lines).strip().splitlines()[-1])

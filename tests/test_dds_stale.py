@@ -14,7 +14,7 @@ import time
 import pytest
 
 from conftest import EXAMPLES
-from dds_support import CLIENT_PRIORITY, ROOT, emulator  # noqa: F401  (the fixture)
+from dds_support import CLIENT_PRIORITY, ROOT, client_second, emulator  # noqa: F401  (the fixture)
 
 pytestmark = pytest.mark.sim
 pytest.importorskip("cyclonedds")
@@ -36,7 +36,7 @@ def test_emulator_killed_mid_carry_is_a_stale_state_failure_with_nothing_sent_af
         [sys.executable, "-m", "lfo_bt", "run", str(EXAMPLES / "pick-carry-place-cup.json"), "--report", str(report),
          "--backend", "g1-dds", "--network", "lo", "--domain", str(emulator.domain), "--display", "lines",
          "--backend-option", f"realtime_priority={CLIENT_PRIORITY}"],
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT,
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT, preexec_fn=client_second,
     )
     out: list[str] = []
     carrying = threading.Event()

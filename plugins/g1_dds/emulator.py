@@ -164,6 +164,8 @@ class G1Emulator:
         self.overruns = 0
         self.late_starts = 0  #: steps that started more than 0.1 ms after they were due
         self.longest_step_s = 0.0
+        self.longest_silence_s = 0.0  #: the longest wall-clock gap between two rt/lowstate writes in the loop
+        self._last_write_s: float | None = None
         self._stop = False
 
     @staticmethod
@@ -271,6 +273,10 @@ class G1Emulator:
         st.reserve = [self.last_seq & 0xFFFFFFFF, self.refused_crc & 0xFFFFFFFF, self.overruns & 0xFFFFFFFF, self.last_cmd_delay_us & 0xFFFFFFFF]
         st.crc = crc_of_c_layout(st.c_struct())
         self._state_writer.write(st)
+        now = time.perf_counter()
+        if self._last_write_s is not None:  # a robot that went silent: what a client's watchdog would see
+            self.longest_silence_s = max(self.longest_silence_s, now - self._last_write_s)
+        self._last_write_s = now
         if self.steps % self._hand_every == 0:
             for side, idx in self._hand.items():
                 hs = self.hand_state[side]
@@ -308,6 +314,7 @@ class G1Emulator:
         gc.freeze()
         if ready is not None:
             ready()
+        self._last_write_s = None  # the silence counts from the loop's first state on
         nxt = time.perf_counter()
         t_end = None if duration_s is None else self.sim.data.time + duration_s
         while not self._stop and (t_end is None or self.sim.data.time < t_end):
@@ -385,7 +392,8 @@ def run_from_args(args: argparse.Namespace) -> int:
         emu.run(args.duration, ready)
     finally:
         print(f"g1 emulator stopped at t={emu.sim.data.time:.3f} s: {emu.applied} commands applied, "
-              f"{emu.refused_crc} refused (CRC), {emu.overruns} overruns, {emu.late_starts} steps started > 0.1 ms late, longest step {emu.longest_step_s * 1000:.1f} ms"
+              f"{emu.refused_crc} refused (CRC), {emu.overruns} overruns, {emu.late_starts} steps started > 0.1 ms late, longest step {emu.longest_step_s * 1000:.1f} ms, "
+              f"longest silence {emu.longest_silence_s * 1000:.1f} ms"
               + ("" if emu.loco is None else f"; locomotion: {emu.loco.accepted} velocity requests accepted, {emu.loco.refused} refused, "
                                              f"{emu.loco.expired} ran out"), flush=True)
         emu.close()
