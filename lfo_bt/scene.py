@@ -48,10 +48,13 @@ class Scene(Protocol):
         """The environment model of the reset with this seed (the nominal one without ``randomize``)."""
         ...
 
-    def build(self, seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed") -> BuiltScene:
+    def build(self, seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed",
+              visuals: bool = True) -> BuiltScene:
         """The MJCF world, robot included, compiled; the robot on ``mount`` (``"fixed"``: a
         stand; ``"mobile"``: a planar base, see ``docs/mobile-base.md``).  A scene that only
-        offers the fixed mount may omit the argument."""
+        offers the fixed mount may omit the argument.  ``visuals=False`` may leave out what
+        only rendering uses (meshes without collision), for a run that renders nothing; the
+        physics must not change.  A scene without the argument is always built whole."""
         ...
 
     def reset(self, model: Any, data: Any, seed: int | None = None, randomize: bool = False) -> tuple[EnvironmentModel, Any]:

@@ -27,6 +27,7 @@ import os
 import time
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 if not os.environ.get("DISPLAY"):
     os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering on headless machines
@@ -68,6 +69,7 @@ class MujocoBackend:
         settle_time: float = 0.2,
         mount: str = "fixed",
         viewer: bool = False,
+        visuals: bool = True,
     ):
         substeps = round(1.0 / (control_rate * timestep))
         if substeps < 1 or abs(substeps * timestep * control_rate - 1.0) > 1e-6:
@@ -80,6 +82,14 @@ class MujocoBackend:
         self.scene_plugin = get_scene(scene)  #: the :class:`lfo_bt.scene.Scene` (by name or file)
         self.scene = self.scene_plugin.name
         kw = {"mount": mount} if mount != "fixed" else {}  # a user's scene may know only the stand
+        #: whether the robot's visual meshes were built: ``visuals=False`` (``lfo-bt run``
+        #: without ``--video``/``--viewer``, eval workers) skips their ~1.7 s compile; the
+        #: physics is the same, and rendering is refused
+        self.visuals = bool(visuals or viewer)
+        if not self.visuals and _takes_visuals(self.scene_plugin):
+            kw["visuals"] = False
+        else:
+            self.visuals = True  # a scene that cannot leave them out is built whole
         self.built = self.scene_plugin.build(seed=seed, randomize=randomize, timestep=timestep, **kw)
         self.model: mujoco.MjModel = self.built.model
         self.data = mujoco.MjData(self.model)
@@ -380,6 +390,9 @@ class MujocoBackend:
 
     # --- images ---------------------------------------------------------------------------
     def _renderer(self, width: int, height: int) -> mujoco.Renderer:
+        if not self.visuals:
+            raise RuntimeError("this MuJoCo backend was built without the robot's visual meshes (visuals=False, as `lfo-bt run` "
+                               "does without --video or --viewer): build it with visuals=True to render")
         key = (width, height)
         if key not in self._renderers:
             self._renderers[key] = offscreen_renderer(self.model, width, height)
@@ -435,9 +448,20 @@ class MujocoBackend:
         self.close()
 
 
-def make_backend(scene: str = "kitchen", mount: str = "fixed", **options) -> MujocoBackend:
-    """Backend factory: ``make_backend("kitchen", seed=3, randomize=True, mount="mobile")``."""
-    return MujocoBackend(scene, mount=mount, **options)
+def _takes_visuals(scene: Any) -> bool:
+    """Whether a scene's ``build`` names ``visuals`` (a user's scene may predate it)."""
+    import inspect
+
+    try:
+        return "visuals" in inspect.signature(scene.build).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+def make_backend(scene: str = "kitchen", mount: str = "fixed", visuals: bool = True, **options) -> MujocoBackend:
+    """Backend factory: ``make_backend("kitchen", seed=3, randomize=True, mount="mobile")``;
+    ``visuals=False`` for a run that renders nothing (:class:`MujocoBackend`)."""
+    return MujocoBackend(scene, mount=mount, visuals=visuals, **options)
 
 
 @hookimpl

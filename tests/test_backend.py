@@ -123,3 +123,24 @@ def test_png_and_mp4(backend, tmp_path):
     path = backend.stop_recording()
     assert path == tmp_path / "v.mp4" and path.stat().st_size > 1000
     assert backend.stop_recording() is None
+
+
+def test_a_backend_without_visuals_has_the_same_physics_and_refuses_to_render(backend):
+    """``visuals=False`` (``lfo-bt run`` without --video or --viewer) leaves out the robot's
+    visual meshes, nearly all of a build's compile time: the same motion, to the last bit,
+    the same contacts, and a clear refusal to render instead of a robot drawn without a body."""
+    bare = MujocoBackend(seed=0, randomize=True, visuals=False)
+    try:
+        assert bare.model.ngeom < backend.model.ngeom and bare.model.nmesh == 0 < backend.model.nmesh
+        runs = []
+        for b in (backend, bare):
+            b.reset(seed=4, randomize=True)
+            b.set_joint_targets({"right_elbow_joint": 0.2, "right_shoulder_pitch_joint": -0.9, "waist_yaw_joint": -0.3})
+            b.set_hand("right", 1.0)
+            w = b.wait(1.0)
+            runs.append((b.data.qpos.copy(), sorted((k, tuple(sorted(h.bodies))) for k, h in w.hands.items())))
+        assert np.array_equal(runs[0][0], runs[1][0]) and runs[0][1] == runs[1][1]
+        with pytest.raises(RuntimeError, match="without the robot's visual meshes"):
+            bare.render()
+    finally:
+        bare.close()

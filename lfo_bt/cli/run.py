@@ -111,6 +111,8 @@ def run(args: argparse.Namespace) -> int:
     opts = backend_options(args)
     if args.viewer:
         opts["viewer"] = True  # a backend that has no viewer refuses the option
+    if not (args.video or args.viewer) and _takes(factory, "visuals"):
+        opts["visuals"] = False  # nothing is rendered: the robot's meshes need not be built (~1.7 s)
     if args.mount is not None or _takes(factory, "mount"):  # a backend without mounts (the fake one) keeps its own robot
         opts["mount"] = args.mount or "mobile"
     try:
@@ -118,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
     except TypeError as exc:
         if not opts:
             raise
-        given = sorted(k for k in opts if k != "mount" or args.mount is not None)  # the default mount is not the user's
+        given = sorted(k for k in opts if (k != "mount" or args.mount is not None) and k != "visuals")  # the defaults are not the user's
         raise BadInput("--backend", f"backend {args.backend!r} does not take {', '.join(given or sorted(opts))}: {exc}") from None
     except TaskFailure as exc:  # a robot that cannot start (no state, far from the start pose)
         print(f"error: {exc}", file=sys.stderr)

@@ -101,12 +101,18 @@ def build_g1_spec(
     base_quaternion: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0),
     timestep: float = DEFAULT_TIMESTEP_S,
     mount: str = "fixed",
+    visuals: bool = True,
 ) -> mujoco.MjSpec:
     """The G1 upper body with hands as an ``MjSpec``, pelvis at ``base_position`` [m, world]
     with orientation ``base_quaternion`` [w, x, y, z] — held there (``mount="fixed"``) or on a
     planar base starting there (``mount="mobile"``).
 
     Scenes add their furniture to ``spec.worldbody`` of the returned spec.
+
+    ``visuals=False`` leaves out the visual meshes, the robot's look and nothing else (its
+    collision shapes are primitives, its inertia the URDF's): loading and compiling them is
+    nearly all of a scene's compile time (~1.7 s of ~1.7 s), which a run that renders nothing
+    need not pay.
     """
     check_mount(mount)
     d = g1_description_dir()
@@ -134,14 +140,17 @@ def build_g1_spec(
         if body.name != "world":
             body.gravcomp = 1.0  # without it the arm sags under position control (NOTES)
 
-    for geom in spec.geoms:
+    for geom in list(spec.geoms):
         if geom.contype == 0 and geom.conaffinity == 0:
-            geom.group = 2  # visual-only meshes
+            if not visuals and geom.type == mujoco.mjtGeom.mjGEOM_MESH:
+                spec.delete(geom)
+            else:
+                geom.group = 2  # visual-only meshes
     _replace_collision_meshes(spec)
     used = {g.meshname for g in spec.geoms if g.type == mujoco.mjtGeom.mjGEOM_MESH}
     for mesh in list(spec.meshes):
         if mesh.name not in used:
-            spec.delete(mesh)  # leg meshes: loading them costs compile time for nothing
+            spec.delete(mesh)  # leg meshes (and, without visuals, all): loading them costs compile time for nothing
 
     for joint in spec.joints:
         g = BASE_GAINS.get(joint.name) or actuator_gains(joint.name)

@@ -88,11 +88,11 @@ class CabinetScene:
     def environment(self, seed: int | None = None, randomize: bool = False) -> EnvironmentModel:
         return environment_model(cabinet_layout(seed, randomize))
 
-    def build(self, seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed") -> BuiltScene:
+    def build(self, seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed", visuals: bool = True) -> BuiltScene:
         t0 = time.perf_counter()
         layout = cabinet_layout(seed, randomize)
         env = environment_model(layout)
-        spec = build_g1_spec(env.robot.base_position, env.robot.base_quaternion, timestep=timestep, mount=mount)
+        spec = build_g1_spec(env.robot.base_position, env.robot.base_quaternion, timestep=timestep, mount=mount, visuals=visuals)
         spec.modelname = "lfo_bt_cabinet"
         add_stage(spec)
         add_cabinet_and_drawer(spec, layout)

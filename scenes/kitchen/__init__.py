@@ -33,20 +33,21 @@ VARIATION_OF_MOUNT = {"mobile": "stand", "fixed": "stand"}
 __all__ = ["KitchenScene", "build_kitchen_spec", "build_kitchen", "plugin"]
 
 
-def build_kitchen_spec(seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed") -> tuple[mujoco.MjSpec, KitchenLayout]:
+def build_kitchen_spec(seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed",
+                       visuals: bool = True) -> tuple[mujoco.MjSpec, KitchenLayout]:
     """The kitchen ``MjSpec`` (robot included, on ``mount``) for one reset, and its layout."""
     layout = sample_layout(seed, randomize, VARIATION_OF_MOUNT[mount])
     env = environment_model(layout)
-    spec = build_g1_spec(env.robot.base_position, env.robot.base_quaternion, timestep=timestep, mount=mount)
+    spec = build_g1_spec(env.robot.base_position, env.robot.base_quaternion, timestep=timestep, mount=mount, visuals=visuals)
     spec.modelname = "lfo_bt_kitchen"
     add_kitchen(spec, layout)
     return spec, layout
 
 
-def build_kitchen(seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed") -> BuiltScene:
+def build_kitchen(seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed", visuals: bool = True) -> BuiltScene:
     """Build and compile the kitchen; ``randomize`` uses ``seed`` for object and furniture offsets."""
     t0 = time.perf_counter()
-    spec, layout = build_kitchen_spec(seed, randomize, timestep, mount)  # type: ignore[arg-type]
+    spec, layout = build_kitchen_spec(seed, randomize, timestep, mount, visuals)  # type: ignore[arg-type]
     model = spec.compile()
     return BuiltScene("kitchen", spec, model, layout, environment_model(layout), time.perf_counter() - t0)
 
@@ -78,11 +79,11 @@ class KitchenScene:
     def environment(self, seed: int | None = None, randomize: bool = False, mount: str = "mobile") -> EnvironmentModel:
         return environment_model(self.layout(seed, randomize, mount))
 
-    def build(self, seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed") -> BuiltScene:
+    def build(self, seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed", visuals: bool = True) -> BuiltScene:
         t0 = time.perf_counter()
         layout = self.layout(seed, randomize, mount)
         env = environment_model(layout)
-        spec = build_g1_spec(env.robot.base_position, env.robot.base_quaternion, timestep=timestep, mount=mount)
+        spec = build_g1_spec(env.robot.base_position, env.robot.base_quaternion, timestep=timestep, mount=mount, visuals=visuals)
         spec.modelname = "lfo_bt_kitchen"
         add_kitchen(spec, layout)
         model = spec.compile()

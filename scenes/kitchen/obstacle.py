@@ -55,11 +55,11 @@ class ObstacleKitchen(KitchenScene):
         super().__init__(**layout)
         self.center_m, self.half_m = tuple(center_m), tuple(half_m)
 
-    def build(self, seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed") -> BuiltScene:
+    def build(self, seed: int | None = None, randomize: bool = False, timestep: float = 0.004, mount: str = "fixed", visuals: bool = True) -> BuiltScene:
         t0 = time.perf_counter()
         layout = self.layout(seed, randomize)
         env = environment_model(layout)
-        spec = build_g1_spec(env.robot.base_position, env.robot.base_quaternion, timestep=timestep, mount=mount)
+        spec = build_g1_spec(env.robot.base_position, env.robot.base_quaternion, timestep=timestep, mount=mount, visuals=visuals)
         spec.modelname = "lfo_bt_kitchen_obstacle"
         add_kitchen(spec, layout)
         body = spec.worldbody.add_body()
