@@ -109,7 +109,8 @@ class G1Emulator:
         self.gravity = gravity
         self.mode = mode
         self.dt = 1.0 / state_rate_hz
-        self.sim = MujocoBackend(scene, seed=seed, randomize=randomize, timestep=self.dt, control_rate=state_rate_hz, mount=mount)
+        self.sim = MujocoBackend(scene, seed=seed, randomize=randomize, timestep=self.dt, control_rate=state_rate_hz, mount=mount,
+                                 visuals=False)  # the robot renders nothing
         self.mount = self.sim.mount
         m = self.sim.model
         self._truth_every = max(1, round(state_rate_hz / truth_rate_hz))
