@@ -279,8 +279,14 @@ class RobotKinematics:
         """Smallest distance between checked collision pairs [m] (negative = penetration)."""
         if not self.with_collisions:
             raise RuntimeError("model loaded without collisions")
-        d = self.robot.distances()
-        return float(min(x.min_distance for x in d)) if len(d) else math.inf
+        key = np.asarray(self.robot.state.q).tobytes()
+        memo = getattr(self, "_collision_memo", None)
+        if memo is not None and memo[0] == key:
+            return memo[1]  # the same configuration: an IK solve asks twice (its best try, its result)
+        d = self.robot.distances()  # every checked pair (~3 ms): a third of a path waypoint's IK time
+        out = float(min(x.min_distance for x in d)) if len(d) else math.inf
+        self._collision_memo = (key, out)
+        return out
 
 
 class _WrapperPool:
