@@ -113,6 +113,11 @@ class GraspPlan:
     #: a flat object found by touch: how far the hand still advances while closing [m]
     #: (None: :data:`FLAT_ALONG_M` − :data:`FLAT_HELD_ALONG_M`, as planned)
     advance_m: float | None = None
+    #: a tall object grasped above its centre (a short one: the open hand must clear its
+    #: surface, :data:`FINGER_CLEARANCE_M`): how far its centre lies below the tool point [m,
+    #: world z].  The held tool point is moved down by it, so carrying and placing move the
+    #: object's centre, not a point above it, where the task model says.
+    centre_below_m: float = 0.0
 
 
 #: Where a bar handle sits in the palm frame [m] (G1-NOTES; ``scenes.kitchen.scripted``).
@@ -176,8 +181,9 @@ def handle_point(ctx: DecoderContext, articulation: str) -> np.ndarray:
 #: the arm, held off its target, shoved the cup 1-2 cm as the hand closed; under perception
 #: noise, where a tall object is grasped 2 σ lower than it is seen, that was every cup grasp.)
 FINGER_CLEARANCE_M = 0.045
-#: An object whose centre is less than this above its surface is flat: grasped from above [m]
-#: (the 7 cm sponge: 3.5 cm; the cup: 4.5 cm).
+#: An object the environment model gives no size is flat (grasped from above) when its centre
+#: is less than this above its surface [m] (the 7 cm sponge: 3.5 cm; the 9 cm cup: 4.5 cm).
+#: An object with a size is flat when it is lower than it is long (:func:`grasp_plan`).
 FLAT_M = 0.04
 FLAT_NORMAL_OFFSET_M = 0.043  #: [m] a flat object's centre from the palm plane: a 4 cm block just off the palm's face (±2.1 cm)
 #: A flat object is grasped with the palm origin (the spread axis' middle, where the thumb
@@ -213,6 +219,14 @@ def _seen_grasp_height(ctx: DecoderContext, z: float) -> float:
     return z if estimator is None else z - SEEN_LOWER_SIGMAS * float(estimator.sigma_m)
 
 
+def _model_size(ctx: DecoderContext, obj: str) -> tuple[float, float, float] | None:
+    """The object's bounding box, full edges resting upright (``ObjectInfo.size``) [m], or None."""
+    for o in ctx.environment.objects:
+        if o.name == obj and o.size is not None:
+            return tuple(float(x) for x in o.size)  # type: ignore[return-value]
+    return None
+
+
 def _model_height(ctx: DecoderContext, obj: str) -> float | None:
     """The object's height resting upright, from the environment model's object size
     (``ObjectInfo.size[2]``: static geometry of its model) [m], or None.
@@ -236,6 +250,7 @@ def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None
     w = ctx.world()
     body = ctx.body_of(obj)
     flat = False
+    below = 0.0
     if ctx.is_articulation(obj):
         p = handle_point(ctx, obj)
     elif obj in w.objects:
@@ -249,9 +264,17 @@ def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None
                 # sponge's: read raw, it took one cup in five at σ = 1 cm for a flat object,
                 # grasped it from above and lost it (bench_run, seeds 1-40)
                 p[2] = surface_z + height / 2
-            flat = p[2] - surface_z < FLAT_M
+            size = _model_size(ctx, obj)
+            # flat: lower than it is long (a block lying down, taken from above); a known
+            # object is judged by its shape, not by a height line — a 77 mm cup (the kitchen's
+            # variation: 76–104 mm) has its centre under 4 cm and was grasped like the sponge,
+            # from above, and lost (4 of 20 cups, issue 13)
+            flat = size[2] < max(size[0], size[1]) if size is not None else p[2] - surface_z < FLAT_M
             seen_z = p[2] if height is not None else _seen_grasp_height(ctx, p[2])
+            centre_z = p[2]
             p[2] = surface_z + FLAT_PALM_HEIGHT_M if flat else max(seen_z, surface_z + FINGER_CLEARANCE_M)
+            if not flat and height is not None:
+                below = p[2] - centre_z
     else:
         raise TaskFailure(f"{obj} is not in the scene")
     if ctx.is_articulation(obj):
@@ -281,7 +304,7 @@ def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None
     point = grasp_point(ctx, side, obj)
     if flat:  # against the palm, ahead of the thumb, the fingers curling round its far side
         point = (FLAT_ALONG_M, math.copysign(FLAT_NORMAL_OFFSET_M, point[1]), point[2])
-    return GraspPlan(side, body, T, point, approach)
+    return GraspPlan(side, body, T, point, approach, centre_below_m=below)
 
 
 #: [m] largest measured-vs-commanded offset of the tool point a flat grasp corrects for
@@ -453,6 +476,15 @@ def _flat_touch_in(ctx: DecoderContext, side: str, obj: str, plan: GraspPlan, pr
     return dataclasses.replace(plan, T_goal=T_here, advance_m=advance), err
 
 
+def _held_centre(plan: GraspPlan) -> tuple[float, float, float]:
+    """Where the closed hand holds a tall object's centre, in the palm frame [m]: the tool
+    point, moved down (world z, at the grasp's orientation) by :attr:`GraspPlan.centre_below_m`."""
+    if plan.centre_below_m <= 1e-6:  # grasped at its centre (the nominal cup: exactly there)
+        return plan.p_palm_tool
+    p = np.asarray(plan.p_palm_tool, float) + plan.T_goal[:3, :3].T @ np.array([0.0, 0.0, -plan.centre_below_m])
+    return (float(p[0]), float(p[1]), float(p[2]))
+
+
 def _held_point(plan: GraspPlan) -> tuple[float, float, float]:
     """Where the closed hand holds a flat object, in the palm frame [m]."""
     x, y, z = plan.p_palm_tool
@@ -561,9 +593,13 @@ def reach_and_grasp(ctx: DecoderContext, task: Task, progress: Progress = lambda
     if not r:
         raise TaskFailure(r.reason)
     ctx.held[side] = s.object
-    ctx.tool_points[(side, s.object)] = _held_point(plan) if T_side is not None else plan.p_palm_tool
+    ctx.tool_points[(side, s.object)] = _held_point(plan) if T_side is not None else _held_centre(plan)
     R = ctx.tool_pose(side, (0.0, 0.0, 0.0))[:3, :3]
     ctx.grasp_approaches[(side, s.object)] = tuple(float(x) for x in R.T @ plan.approach)
+    ik = ctx.primitives.ik
+    if ik.moves_base():
+        ik.sync_base()
+        ctx.grasp_bases[(side, s.object)] = np.array(ik.kin.base_q(), float)
     ctx.active_hand = side
     ctx.grasp_positions[s.object] = np.asarray(ctx.world().objects[s.object].position if s.object in ctx.world().objects else plan.T_goal[:3, 3], float)
     progress(r.reason)

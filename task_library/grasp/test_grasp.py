@@ -89,3 +89,20 @@ def test_a_cup_seen_lower_than_it_stands_is_still_grasped_from_the_side():
     assert abs(low.position[2] - (cup.position[2] - 0.008)) < 1e-12, "the belief is not changed by planning"
     ctx.environment = ctx.environment.model_copy(update={"objects": [o.model_copy(update={"size": None}) for o in ctx.environment.objects]})
     assert grasp_plan(ctx, "left", "cup", surface_z=surface_z).approach[2] < -0.9, "read raw, the cup seen low is flat"
+
+
+def test_a_short_cup_is_still_grasped_from_the_side():
+    """Flat or tall is the object's shape (lower than it is long), not a height line: the
+    shortest cup of the kitchen's variation (76.5 mm, its centre 3.8 cm up, under the 4 cm
+    line) is a side grasp; the sponge (9 × 4 cm, 7 cm tall) stays one from above."""
+    from lfo_bt.skills.grasping import FLAT_M, grasp_plan
+
+    backend, ctx = fake_context("kitchen")
+    surface_z = 0.74
+    short = [o.model_copy(update={"size": (0.0476, 0.0476, 0.0765)}) if o.name == "cup" else o for o in ctx.environment.objects]
+    ctx.environment = ctx.environment.model_copy(update={"objects": short})
+    assert 0.0765 / 2 < FLAT_M
+    plan = grasp_plan(ctx, "left", "cup", surface_z=surface_z)
+    assert abs(plan.approach[2]) < 1e-9, "a side grasp comes in horizontally"
+    assert plan.centre_below_m > 0.005, "grasped above its centre, which the hand then carries"
+    assert grasp_plan(ctx, "left", "sponge", surface_z=surface_z).approach[2] < -0.9
