@@ -91,6 +91,9 @@ class DecoderContext:
         self.tool_points: dict[tuple[str, str], tuple[float, float, float]] = {}  #: (hand, object) → palm-frame point holding it
         #: (hand, object) → the direction the hand came in to grasp it, palm frame (a release backs out the other way)
         self.grasp_approaches: dict[tuple[str, str], tuple[float, float, float]] = {}
+        #: (hand, object) → where the planar base stood when the hand closed on it (x, y, yaw,
+        #: the mount's frame; a mobile mount): a door closed again is closed from there
+        self.grasp_bases: dict[tuple[str, str], np.ndarray] = {}
         self.failures: list[tuple[str, str]] = []
         self.planned: list[tuple[str, float, float]] = []  #: (what, toppra duration, executed duration) [s]
         self.notes: dict[str, Any] = {}  #: per-run measurements tasks leave for the report

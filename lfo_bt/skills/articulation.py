@@ -56,8 +56,12 @@ MIN_TRAVEL_M = 0.003  #: a drawer this close to its target is not moved [m]
 #: The path runs past the target by this much, so the joint's reading, not the path's end,
 #: stops the motion.
 OVERSHOOT_RAD = math.radians(2.0)
+#: a turn that ends this close to the closed stop closes the door onto it [rad] (RV-OR aims
+#: 0.5° short of it; an RV-RV that leaves it open ends farther)
+ONTO_STOP_RAD = math.radians(3.0)
 OVERSHOOT_M = 0.01
 ARC_STEP_M = 0.01  #: [m] spacing of an arc's samples
+ARC_REFINE = 3  #: an arc whose joint path jumps between two samples is planned again this many times finer
 LINE_STEP_M = 0.008  #: [m] spacing of a rail's samples
 MIN_RAIL_ALIGNMENT = 0.5  #: cosine: a demonstrated direction further off the rail is refused
 #: The waist's IK regularization while a handle is driven with the demonstrated posture (the
@@ -264,21 +268,48 @@ def turn_handle(ctx: DecoderContext, side: str, name: str, center: Sequence[floa
     T0 = ctx.tool_pose(side, point)
     # the hand turns less than the door (it rotates about the bar), keeping the wrist in range
     total = sweep + math.copysign(OVERSHOOT_RAD, sweep)
-    poses = arc_poses(T0, center, axis, total, step=ARC_STEP_M, turn=HAND_TURN)[1:]
     # the base steps along as the door swings (a person steps back and turns)
     idle = "left" if side == "right" else "right"
     kin = ctx.primitives.ik.kin
-    edges = [T[:3, 3] for T in poses]  # the handle, near the free edge, stands for the panel's end
-    goals = lambda i, base: step_away_goal(kin, idle, center, axis, edges[i])  # noqa: E731
-    # issue 14, partial: on a mobile mount the arc is planned without the posture — with the
-    # light base weight a swinging door needs, the torso-relative posture walked the base 14 cm
-    # aside (example fridge, seed 5) and left the arm where no way off the handle was
-    # continuous (the release moved the door 14 mm); a firmer base then lost the door's reach
-    arc_posture = [] if ctx.primitives.ik.moves_base() else ctx.posture_path(posture_task, side, len(poses))
-    # Q[0] is the start; Q[i] reaches poses[i-1]
-    clear = lambda Q: 1 + swept_panel_clearance(kin, Q[1:], ctx.path_joints(Q), idle, center, axis, edges)  # noqa: E731
-    Q, stop = _reachable_with_posture(ctx, side, poses, point, arc_posture, what=what, usable=clear,
-                                      orientation="bar", tolerance=DRIVE_TOLERANCE_M, base_weight=DOOR_BASE_WEIGHT, base_goals=goals)
+    # closing onto the stop: the base heads back to where it stood when the hand took the
+    # closed door's handle (a reach known to work there), as a person steps back in; the
+    # panel's clearance still comes first.  Pulled only to where it stood at each waypoint,
+    # the waist ran to its limits 9 mm short and the door stayed 6–6.5° open (close-fridge,
+    # kitchen variation seeds 6, 11, 12).  Only onto the stop: pulled home while the door
+    # still swung through its middle, the panel came within reach of the trunk (seed 11)
+    home = getattr(ctx, "grasp_bases", {}).get((side, name))
+    lo = ctx.environment.articulation(name).range[0]
+    closing = home is not None and abs(target - lo) < ONTO_STOP_RAD < abs(start - lo)
+
+    def plan_arc(step: float) -> tuple[list, list, np.ndarray, tuple[int, str] | None]:
+        poses = arc_poses(T0, center, axis, total, step=step, turn=HAND_TURN)[1:]
+        edges = [T[:3, 3] for T in poses]  # the handle, near the free edge, stands for the panel's end
+
+        def goals(i: int, base: np.ndarray) -> np.ndarray:
+            g = step_away_goal(kin, idle, center, axis, edges[i])
+            return home if closing and np.allclose(g, kin.base_q()) else g
+
+        # issue 14, partial: on a mobile mount the arc is planned without the posture — with the
+        # light base weight a swinging door needs, the torso-relative posture walked the base 14 cm
+        # aside (example fridge, seed 5) and left the arm where no way off the handle was
+        # continuous (the release moved the door 14 mm); a firmer base then lost the door's reach
+        arc_posture = [] if ctx.primitives.ik.moves_base() else ctx.posture_path(posture_task, side, len(poses))
+        # Q[0] is the start; Q[i] reaches poses[i-1]
+        clear = lambda Q: 1 + swept_panel_clearance(kin, Q[1:], ctx.path_joints(Q), idle, center, axis, edges)  # noqa: E731
+        Q, stop = _reachable_with_posture(ctx, side, poses, point, arc_posture, what=what, usable=clear,
+                                          orientation="bar", tolerance=DRIVE_TOLERANCE_M, base_weight=DOOR_BASE_WEIGHT, base_goals=goals)
+        return poses, edges, Q, stop
+
+    poses, edges, Q, stop = plan_arc(ARC_STEP_M)
+    if stop is not None and "jumps" in stop[1]:
+        # "path too coarse or branch flip": the same arc in finer samples tells them apart — a
+        # fast but continuous turn of the arm passes, a flip still jumps.  Kept if it goes
+        # farther (the fridge, kitchen variation seed 9: the elbow turned 0.39 rad in one 1 cm
+        # sample at 30°, and the door stopped there)
+        fine = plan_arc(ARC_STEP_M / ARC_REFINE)
+        if (len(fine[2]) - 1) / len(fine[0]) > (len(Q) - 1) / len(poses):
+            ctx.notes.setdefault("arc_refined", []).append({"what": what, "why": stop[1][:160], "kept_share": round((len(fine[2]) - 1) / len(fine[0]), 3)})
+            poses, edges, Q, stop = fine
     why = f"out of reach: {stop[1]}" if stop is not None else ""
     safe = swept_panel_clearance(kin, Q[1:], ctx.path_joints(Q), idle, center, axis, edges)
     if safe < len(Q) - 1:
