@@ -35,6 +35,8 @@ def render_snapshot(snap: Snapshot) -> Group:
             line.append(f" {v.elapsed:5.2f}s", style="dim")
         if v.feedback:
             line.append(f" -- {v.feedback}", style="italic")
+        if v.note:
+            line.append(f" | {v.note}", style="cyan")
         lines.append(line)
     return Group(*lines)
 
@@ -54,6 +56,8 @@ class TreeDisplay:
 
     def _print_transition(self, tr: Transition) -> None:
         print(tr.line(), file=self.stream, flush=True)
+        if tr.note:  # once per task, as it ends: a log stays one line per change plus this
+            print(f"{'':11}{tr.node}: {tr.note}", file=self.stream, flush=True)
 
     def __enter__(self) -> TreeDisplay:
         if self.live:

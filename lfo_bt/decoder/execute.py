@@ -169,9 +169,10 @@ def execute(
     context.site_motions = site_motions
     if site:
         context.notes["site"] = site
+    context.posture_watch.index_tasks(doc)  # report.posture names each task's place (lfo-bt show --report)
     root = build_tree(doc, context, registry)
     root.setup_with_descendants()
-    monitor = TreeMonitor(root)
+    monitor = TreeMonitor(root, annotate=context.posture_watch.annotation)  # the posture beside each task
     live = {"auto": None, "live": True, "lines": False, "quiet": False}[display]
     travel = ObjectTravel(last_true_world(backend, context.world()))
     with TreeDisplay(monitor, stream=stream, live=live, quiet=display == "quiet") as shown:

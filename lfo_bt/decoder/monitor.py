@@ -40,6 +40,9 @@ class Transition:
     old: str
     new: str
     feedback: str
+    #: what ``TreeMonitor.annotate`` says of the node as it leaves RUNNING (a task's posture
+    #: agreement), printed by the line display on its own line
+    note: str = ""
 
     def line(self) -> str:
         fb = f" -- {self.feedback}" if self.feedback else ""
@@ -55,6 +58,7 @@ class NodeView:
     elapsed: float
     feedback: str
     is_tip: bool
+    note: str = ""  #: ``TreeMonitor.annotate``'s text (a task's posture, demonstrated vs executed)
 
 
 @dataclass(frozen=True)
@@ -89,6 +93,9 @@ class TreeMonitor:
     #: robot time between two snapshots when nothing changed [s]: a display redraws at 8 Hz,
     #: and building a view of a 60-node tree every 2 ms control cycle cost 11 % of a run
     snapshot_period: float = 0.1
+    #: optional extra text per node, read when a snapshot is built and when a node leaves
+    #: RUNNING (the decoder gives the posture watch's :meth:`annotation`); it must be cheap
+    annotate: Callable[[py_trees.behaviour.Behaviour], str | None] | None = None
     _last: Snapshot | None = None
 
     def __post_init__(self) -> None:
@@ -131,7 +138,8 @@ class TreeMonitor:
                     s.successes += 1
                 elif new == "FAILURE":
                     s.failures += 1
-                tr = Transition(t, self._key(node), s.status, new, node.feedback_message or "")
+                note = (self.annotate(node) or "") if self.annotate and s.status == "RUNNING" else ""
+                tr = Transition(t, self._key(node), s.status, new, node.feedback_message or "", note)
                 self.transitions.append(tr)
                 if self.on_transition:
                     self.on_transition(tr)
@@ -165,7 +173,8 @@ class TreeMonitor:
         def walk(node: py_trees.behaviour.Behaviour, depth: int) -> None:
             s = self.stats[self._key(node)]
             elapsed = s.elapsed + (t - s.started if s.status == "RUNNING" and s.started is not None else 0.0)
-            views.append(NodeView(depth, node_kind(node), self._key(node), s.status, elapsed, s.feedback, node is tip))
+            note = (self.annotate(node) or "") if self.annotate else ""
+            views.append(NodeView(depth, node_kind(node), self._key(node), s.status, elapsed, s.feedback, node is tip, note))
             for child in node.children:
                 walk(child, depth + 1)
 
