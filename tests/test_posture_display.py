@@ -13,6 +13,7 @@ import pytest
 
 from lfo_bt.cli import main
 from lfo_bt.decoder import execute
+from lfo_bt.decoder.context import DecoderContext
 from lfo_bt.decoder.display import render_snapshot
 from lfo_bt.model.posture import Direction
 from lfo_bt.model.taskmodel import load_task_model
@@ -38,9 +39,22 @@ def run():
         if task is not None and len(seen) < 400 and int(round(ctx.time() / ctx.dt)) % 50 == 0:
             seen.append((task, ctx.posture_watch.annotation(SimpleNamespace(task=task))))
 
+    targets: list = []  # every posture target the IK was given (tests/test_posture_retarget.py)
+    plan = DecoderContext.plan
+
+    def spy(self, side, poses, p_palm_tool, postures=(), *a, **kw):
+        for p in postures:
+            targets.extend(p if isinstance(p, (list, tuple)) else [p])
+        return plan(self, side, poses, p_palm_tool, postures, *a, **kw)
+
     out = io.StringIO()
     backend = get_registry().backend("fake")("kitchen", seed=3, randomize=True)
-    ex = execute(doc, backend, display="lines", stream=out, on_cycle=on_cycle)
+    DecoderContext.plan = spy
+    try:
+        ex = execute(doc, backend, display="lines", stream=out, on_cycle=on_cycle)
+    finally:
+        DecoderContext.plan = plan
+    ex.posture_targets_given = targets
     return ex, out.getvalue(), seen
 
 
@@ -59,6 +73,21 @@ def test_the_running_task_shows_demonstrated_and_robot_codes(run):
         assert (mark_u == "✓") == (demo_u == robot_u) and (mark_f == "✓") == (demo_f == robot_f)
     # the robot's code changes as the arm moves (it is read, not copied from the model)
     assert len({n for _, n in seen}) > 3
+
+
+def test_a_left_handed_demonstration_drives_the_robots_left_arm(run):
+    """Item 2: the example cup is carried in the left hand; every posture target the IK got is
+    for the robot's left arm, with the demonstrated left arm's codes (not the right's)."""
+    ex, _, _ = run
+    doc = load_task_model(MODEL)
+    pairs = {side: {(f.code(f"{side}_upper_arm").value, f.code(f"{side}_forearm").value)
+                    for op in doc.operations for t in op.tasks if t.posture for f in t.posture.frames} for side in ("left", "right")}
+    assert doc.operations[0].tasks[0].skill.hand == "left" and pairs["left"] - pairs["right"]
+    coded = [p for p in ex.posture_targets_given if isinstance(p.upper_arm, Direction)]
+    assert coded, "the carry's posture target (codes at its end) was never given to the IK"
+    assert {p.side for p in ex.posture_targets_given} == {"left"}
+    assert {(p.upper_arm.value, p.forearm.value) for p in coded} <= pairs["left"]
+    assert {e["side"] for e in ex.report["posture"].values()} == {"left"}
 
 
 def test_lines_print_each_tasks_agreement_once_at_its_end(run):
