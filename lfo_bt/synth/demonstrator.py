@@ -36,6 +36,10 @@ __all__ = ["OPERATIONS", "RATE_HZ", "Synthesis", "synthesize", "min_jerk", "Demo
            "demonstrators", "scene_object", "surface_point", "side_for", "start_position"]
 
 RATE_HZ = 30.0
+#: How much further out a person raises the manipulating elbow while holding a handle [rad of
+#: swivel, lfo_bt.synth.body.arm_ik]: on top of the natural 0.35–0.6 rad, the elbow ~50–60°
+#: out from straight down while pulling a door or a drawer.
+HANDLE_ELBOW_OUT_RAD = 0.5
 _UP = np.array([0.0, 0.0, 1.0])
 
 
@@ -506,10 +510,18 @@ def synthesize(operation: str, env: EnvironmentModel, seed: int = 0, noise: str 
     if elbow_swivel_rad is not None:  # the draw above still happens: the rest of the seed's stream is unchanged
         swivel0[side] = float(elbow_swivel_rad)
     sway = rng.uniform(0, 2 * np.pi, 2)
+    # A person who takes a door's or a drawer's handle and pulls raises the elbow out to the
+    # side (issue 14): the manipulating elbow's swivel rises by HANDLE_ELBOW_OUT_RAD over the
+    # reach and falls back over the retreat.  Without it the drawer's upper arm hung straight
+    # down (place-low) through the whole pull.  An explicit elbow_swivel_rad holds the elbow
+    # as given instead.
+    out = np.zeros(n)
+    if plan.target_is_articulation and elbow_swivel_rad is None:
+        out = HANDLE_ELBOW_OUT_RAD * (min_jerk((t - T0) / t_reach) - min_jerk((t - T4) / t_retreat))
     for i in range(n):
         st = Stance((float(base[0] + shift[i] * f[0]), float(base[1] + shift[i] * f[1])), yaw, lean=float(lean[i]))
         oth = rest_other + 0.01 * np.array([math.sin(0.8 * t[i] + sway[0]), 0.0, math.sin(0.5 * t[i] + sway[1])])
-        sw = {side: swivel0[side] + 0.1 * math.sin(0.7 * t[i]), other: swivel0[other]}
+        sw = {side: swivel0[side] + 0.1 * math.sin(0.7 * t[i]) + float(out[i]), other: swivel0[other]}
         j = skeleton(body, st, {side: hand[i], other: oth}, sw)
         joints[i] = [j[name] for name in AZURE_KINECT_JOINTS]
     actual = joints[:, AZURE_KINECT_JOINTS.index(f"HAND_{side.upper()}")]
