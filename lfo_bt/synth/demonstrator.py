@@ -37,9 +37,9 @@ __all__ = ["OPERATIONS", "RATE_HZ", "Synthesis", "synthesize", "min_jerk", "Demo
 
 RATE_HZ = 30.0
 #: How much further out a person raises the manipulating elbow while holding a handle [rad of
-#: swivel, lfo_bt.synth.body.arm_ik]: on top of the natural 0.35–0.6 rad, the elbow ~50–60°
+#: swivel, lfo_bt.synth.body.arm_ik]: on top of the natural 0.35–0.6 rad, the elbow ~65–80°
 #: out from straight down while pulling a door or a drawer.
-HANDLE_ELBOW_OUT_RAD = 0.5
+HANDLE_ELBOW_OUT_RAD = 0.8
 _UP = np.array([0.0, 0.0, 1.0])
 
 
