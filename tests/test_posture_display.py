@@ -105,9 +105,10 @@ def test_lines_print_each_tasks_agreement_once_at_its_end(run):
     frame = io.StringIO()
     from rich.console import Console
     Console(file=frame, width=300).print(render_snapshot(ex.monitor.snapshot(fresh=True)))
+    rows = frame.getvalue().splitlines()
     for label, entry in posture.items():
-        row = next(r for r in frame.getvalue().splitlines() if re.search(rf"--> {re.escape(label)} \[", r))
-        assert f"| posture upper {100 * entry['upper_arm']['agreement']:.0f} % agree" in row
+        k = next(i for i, r in enumerate(rows) if re.search(rf"--> {re.escape(label)} \[", r))
+        assert rows[k + 1].strip().startswith(f"posture upper {100 * entry['upper_arm']['agreement']:.0f} % agree"), rows[k:k + 2]
 
 
 def test_show_with_the_report_prints_both_codes_per_task(run, tmp_path, capsys):

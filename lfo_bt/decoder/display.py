@@ -35,9 +35,9 @@ def render_snapshot(snap: Snapshot) -> Group:
             line.append(f" {v.elapsed:5.2f}s", style="dim")
         if v.feedback:
             line.append(f" -- {v.feedback}", style="italic")
-        if v.note:
-            line.append(f" | {v.note}", style="cyan")
         lines.append(line)
+        if v.note:  # its own line: after a long feedback a terminal's width would crop it
+            lines.append(Text("    " * v.depth + "    " + v.note, style="cyan"))
     return Group(*lines)
 
 
