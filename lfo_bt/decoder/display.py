@@ -36,6 +36,8 @@ def render_snapshot(snap: Snapshot) -> Group:
         if v.feedback:
             line.append(f" -- {v.feedback}", style="italic")
         lines.append(line)
+        if v.note:  # its own line: after a long feedback a terminal's width would crop it
+            lines.append(Text("    " * v.depth + "    " + v.note, style="cyan"))
     return Group(*lines)
 
 
@@ -54,6 +56,8 @@ class TreeDisplay:
 
     def _print_transition(self, tr: Transition) -> None:
         print(tr.line(), file=self.stream, flush=True)
+        if tr.note:  # once per task, as it ends: a log stays one line per change plus this
+            print(f"{'':11}{tr.node}: {tr.note}", file=self.stream, flush=True)
 
     def __enter__(self) -> TreeDisplay:
         if self.live:
