@@ -43,10 +43,7 @@ def test_wipe_holds_the_force_along_the_stroke(force):
     assert np.median(felt[len(felt) // 3:]) == pytest.approx(target, rel=0.2)  # what the table felt, not what was asked
     path = np.asarray(path)
     assert np.ptp(path[:, 1]) > 0.04  # the sponge went along the stroke ...
-    # ... on the table, never lifted off it.  Within 1 µm, not 1 nm: the fake holds a gripped
-    # sponge where the palm is, and the grasp's IK may leave it 19 nm above the table (the
-    # example's person-derived posture does), from where the stroke's press seats it exactly
-    assert np.all(np.abs(path[:, 2] - start[2]) < 1e-6)
+    assert np.all(np.abs(path[:, 2] - start[2]) < 1e-9)  # ... on the table, never lifted off it
     assert backend.world().hands["left"].thumb_and_finger("sponge")
 
 
