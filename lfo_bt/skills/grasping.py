@@ -235,10 +235,8 @@ def _model_height(ctx: DecoderContext, obj: str) -> float | None:
     more than the 1 cm between the cup's centre height and the sponge's; at σ = 1 cm a first
     reading up to 1.5 cm off took the sponge for a tall object, grasped from the side, on 10
     of seeds 1–40, and the cup for a flat one on 8 (issue 15)."""
-    for o in ctx.environment.objects:
-        if o.name == obj and o.size is not None:
-            return float(o.size[2])
-    return None
+    size = _model_size(ctx, obj)
+    return None if size is None else size[2]
 
 
 def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None = None) -> GraspPlan:
