@@ -720,8 +720,9 @@ def seen_postures(document, seen_t: np.ndarray) -> list[str]:
     and the interpolated "forward-high" reach sent the hand to the pre-grasp with the elbow up,
     past the cup).  ``seen_t``: the times [s] of the frames in which the arm's shoulder, elbow
     and wrist were all detected.  A task none of whose frames saw the arm has no posture (the
-    decoder then leaves the arm to the IK), and so has a carry (NC-NC) whose arm was last seen
-    more than :data:`POSTURE_END_GAP_S` before its end.  Edits ``document`` in place; returns the notes."""
+    decoder then leaves the arm to the IK), and so has a carry (NC-NC) or a free object's grasp
+    whose arm was last seen more than :data:`POSTURE_END_GAP_S` before its end
+    (:func:`_held_by_end_posture`).  Edits ``document`` in place; returns the notes."""
     seen_t = np.asarray(seen_t, float)
     notes: list[str] = []
     for op in document.operations:
@@ -730,11 +731,13 @@ def seen_postures(document, seen_t: np.ndarray) -> list[str]:
                 continue
             keep = [f for f in task.posture.frames if seen_t.size and float(np.min(np.abs(seen_t - f.t))) < 1e-6]
             n_seen = len(keep)
-            late = (task.type == "NC-NC" and bool(keep) and task.t_end is not None
+            # a carry, or the grasp of a free object (not a handle's: issue 14 reaches a handle with
+            # the arm shape shown on it), whose arm was last seen well before the task's end
+            late = (_held_by_end_posture(op.tasks, i) and bool(keep) and task.t_end is not None
                     and task.t_end - keep[-1].t > POSTURE_END_GAP_S)
             if late:
                 note = (f"{task.type} at {task.t_start:.2f} s: {n_seen} of its {len(task.posture.frames)} frames saw the arm, "
-                        f"none within {POSTURE_END_GAP_S:.1f} s of the carry's end (the last at {keep[-1].t:.2f} s, "
+                        f"none within {POSTURE_END_GAP_S:.1f} s of the task's end (the last at {keep[-1].t:.2f} s, "
                         f"{task.t_end - keep[-1].t:.1f} s before it): no posture, the arm is left to the IK")
                 keep = []
             elif len(keep) == len(task.posture.frames):
@@ -747,6 +750,18 @@ def seen_postures(document, seen_t: np.ndarray) -> list[str]:
     return notes
 
 
+def _held_by_end_posture(tasks, i: int) -> bool:
+    """Whether the arm shape at the end of ``tasks[i]`` is what the decoder drives the arm to
+    there: a carry (NC-NC, held along it), or the grasp of a free object, one the next task
+    lifts off its support (PC-NC) — its reach follows the grasp's posture to the pre-grasp, and
+    the lift, the carry, the place and a wipe start from the shape it ends with.  Past the last
+    frame that saw the arm, that shape is the one seen then, with the person's hand still on
+    its way.  Not a handle's grasp (followed by OR-RV or OP-PR): it is reached with the arm
+    shape shown on the handle (issue 14), and the fridge's and the drawer's keep theirs."""
+    t = tasks[i]
+    return t.type == "NC-NC" or (t.type == "grasp" and i + 1 < len(tasks) and tasks[i + 1].type == "PC-NC")
+
+
 #: A carry's posture must have been seen this close to the carry's end [s].  Why: the decoder
 #: holds the arm along the whole carry as it was where the carry ends
 #: (:meth:`~lfo_bt.decoder.context.DecoderContext.posture_targets` takes the frame at
@@ -754,7 +769,12 @@ def seen_postures(document, seen_t: np.ndarray) -> list[str]:
 #: not that.  Wipe: the carry's arm seen in 4 frames at 13.5–13.7 s of a carry to 15.3 s; the
 #: person's raised right elbow, mirrored onto the robot's left arm, drove its elbow onto the
 #: shelf beside the wipe area (88 N on seed 1, the carry lifted over the shelf) and the carry
-#: ended 6 cm short.  Carries only, as measured: the wipe's grasp was also last seen 2.3 s
-#: before its end, and without its posture its blocked approach (the wrist on the shelf's
-#: board, 149 N on seed 4) went, but the carry's IK then flipped the wrist on 3 of 5 seeds.
+#: ended 6 cm short.  Also a free object's grasp (:func:`_held_by_end_posture`): the wipe's
+#: grasp was last seen 2.3 s before its end; with that posture the reach to the sponge was
+#: blocked (the wrist on the shelf's board), the elbow-in retry took 26 s, and the arm shape it
+#: left put the left elbow on the shelf's top board during the stroke (8–25 N, seeds 2 and 4:
+#: the force in band for 71–72 % of it, 80 % asked); without it the reach went on seeds 1–5 and
+#: the stroke was in band 91–94 % (2026-12-17, the sponge held through the carry; docs/video.md).
+#: (An earlier session saw the carry's IK flip the wrist on 3 of 5 seeds without it; not seen
+#: on main 8be5aca.)
 POSTURE_END_GAP_S = 0.5
