@@ -248,7 +248,14 @@ def test_a_carry_clears_the_scenes_furniture_beside_its_path(encoded):
     assert W[-1, 2] - sponge.size[2] / 2 - (env.area("wipe-area").center[2] - env.area("wipe-area").size[2] / 2) < 0.12  # the set-down reaches the table
     assert "lifted over the scene's raised supports" in doc.provenance.notes
     assert carry.posture is None or not carry.posture.frames
-    assert "none within 0.5 s of the carry's end" in doc.provenance.notes
+    assert "NC-NC" in doc.provenance.notes and "none within 0.5 s of the task's end" in doc.provenance.notes
+    # so is the grasp's, seen 2.3 s before its end (its arm shape put the elbow on the shelf's
+    # board in the stroke); a grasp seen to within 0.5 s of its end (pick-place-can) and a
+    # handle's grasp (fridge, drawer: reached with the arm shape shown on the handle) keep theirs
+    grasp = doc.operations[0].tasks[0]
+    assert grasp.type == "grasp" and (grasp.posture is None or not grasp.posture.frames)
+    for clip in ("pick-place-can", "fridge", "drawer"):
+        assert encoded(clip)[0].encoding.document.operations[0].tasks[0].posture.frames
     for clip in ("pick-place-can", "shelf"):
         assert "lifted over" not in encoded(clip)[0].encoding.document.provenance.notes
 
@@ -348,8 +355,8 @@ def test_the_hand_never_closes_on_anything(tmp_path):
 
 
 # The bound models of the drawer, pick-place-can and the fridge run here on seed 1 (the shortest
-# runs); ``python benchmarks/bench_video.py --sim`` runs all five on seeds 1–5 (the wipe's fails
-# in the decoder's sponge carry, as docs/video.md says).
+# runs); ``python benchmarks/bench_video.py --sim`` runs all five on seeds 1–5 (the wipe's loses
+# the sponge in the carry: MuJoCo's friction creep, docs/video.md; not here).
 @pytest.mark.sim
 @pytest.mark.parametrize("clip", ["drawer", "pick-place-can", "fridge"])
 def test_bound_model_runs_in_the_kitchen(encoded, clip, tmp_path):
