@@ -260,6 +260,28 @@ def test_a_carry_clears_the_scenes_furniture_beside_its_path(encoded):
         assert "lifted over" not in encoded(clip)[0].encoding.document.provenance.notes
 
 
+def test_a_late_seen_posture_is_dropped_from_carries_and_free_grasps_only():
+    """A grasp the next task lifts (PC-NC) or a carry whose arm was last seen more than
+    POSTURE_END_GAP_S before its end has no posture; a handle's grasp (followed by OR-RV) seen
+    as late keeps the frames that saw the arm."""
+    from lfo_bt.encoder.binding import POSTURE_END_GAP_S, seen_postures
+    from lfo_bt.model.taskmodel import load_task_model
+
+    examples = ROOT / "task_library" / "examples"
+    cup = load_task_model(examples / "pick-carry-place-cup.json")
+    fridge = load_task_model(examples / "open-fridge.json")
+    for doc in (cup, fridge):
+        grasp = doc.operations[0].tasks[0]
+        first = grasp.posture.frames[0].t
+        assert grasp.t_end - first > POSTURE_END_GAP_S  # only the first frame seen: late
+        notes = seen_postures(doc, np.array([first]))
+        kept = doc.operations[0].tasks[0].posture.frames
+        if doc is cup:
+            assert not kept and any("grasp" in n and "no posture" in n for n in notes)
+        else:
+            assert [f.t for f in kept] == [first]
+
+
 def test_overlay_video_has_every_processed_frame(encoded, tmp_path):
     from lfo_bt.cli.encode import write_overlay
 
