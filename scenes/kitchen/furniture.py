@@ -199,6 +199,17 @@ def _add_free_objects(spec: mujoco.MjSpec, L: KitchenLayout) -> None:
     half = tuple(v / 2 for v in L.sponge_size)
     gs = _geom(sp, "sponge", mujoco.mjtGeom.mjGEOM_BOX, half, (0, 0, 0), YELLOW, mass=L.sponge_mass)
     gs.friction = [1.3, 0.01, 0.0002]
+    # Harder contacts than MuJoCo's default (solimp dmax 0.95 -> 0.99; solmix 1000, so that a
+    # contact of the sponge takes the sponge's solimp instead of the average with the hand's or the
+    # table's).  Why: MuJoCo's friction is a soft constraint with no position term, so a body held
+    # by friction slides at a speed proportional to its load times the regularisation
+    # (1 - d)/d * A, large for a 30 g body, however hard it is squeezed.  Measured (docs/video.md,
+    # the wipe clip): held by the closed left hand at 38.8 N, 170 times its weight, the sponge slid
+    # down the palm at 4.4 mm/s and fell 4.3 s into a 13 s carry; with this, 0.4 mm/s.  A foam
+    # sponge in a padded hand does not creep.  Only the sponge's contacts: impratio (all contacts)
+    # held it too but dragged the cup as the hand let go (release 3 -> 8-10 mm).
+    gs.solimp = [0.9, 0.99, 0.001, 0.5, 2.0]
+    gs.solmix = 1000.0
 
 
 def look_at_xyaxes(eye, target, up=(0.0, 0.0, 1.0)) -> list[float]:
