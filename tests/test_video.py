@@ -377,8 +377,8 @@ def test_the_hand_never_closes_on_anything(tmp_path):
 
 
 # The bound models of the drawer, pick-place-can and the fridge run here on seed 1 (the shortest
-# runs); ``python benchmarks/bench_video.py --sim`` runs all five on seeds 1–5 (the wipe's loses
-# the sponge in the carry: MuJoCo's friction creep, docs/video.md; not here).
+# runs); ``python benchmarks/bench_video.py --sim`` runs all five on seeds 1–5 (the wipe's run, 5/5
+# there, takes 15–31 s per seed on a loaded machine: over this suite's budget, so not here).
 @pytest.mark.sim
 @pytest.mark.parametrize("clip", ["drawer", "pick-place-can", "fridge"])
 def test_bound_model_runs_in_the_kitchen(encoded, clip, tmp_path):
