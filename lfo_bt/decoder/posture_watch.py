@@ -40,6 +40,7 @@ __all__ = ["PostureWatch", "SAMPLE_EVERY", "short_code", "side_by_side", "agreem
 
 SAMPLE_EVERY = 4  #: control cycles between samples (125 Hz / 4 ≈ the 30 Hz of a recording)
 SEGMENTS = ("upper_arm", "forearm")
+_LABEL = {"upper_arm": "upper", "forearm": "fore"}  #: how the tree names a segment
 
 
 @dataclass
@@ -69,7 +70,7 @@ def side_by_side(pairs: dict[str, tuple[Any, Any]]) -> str:
     parts = []
     for seg, (demo, robot) in pairs.items():
         mark = "✓" if getattr(demo, "value", demo) == getattr(robot, "value", robot) else "✗"
-        parts.append(f"{'upper' if seg == 'upper_arm' else 'fore'} {short_code(demo)} / {short_code(robot)} {mark}")
+        parts.append(f"{_LABEL[seg]} {short_code(demo)} / {short_code(robot)} {mark}")
     return "posture " + ", ".join(parts)
 
 
@@ -83,7 +84,7 @@ def agreement_line(scores: dict[str, dict[str, Any] | None], short: bool = True)
         sc = scores.get(seg)
         if not sc:
             continue
-        text = f"{'upper' if seg == 'upper_arm' else 'fore'} {100 * sc['agreement']:.0f} % agree, median {sc['median_angle_deg']:.0f}°"
+        text = f"{_LABEL[seg]} {100 * sc['agreement']:.0f} % agree, median {sc['median_angle_deg']:.0f}°"
         if sc.get("demonstrated_end") is not None and sc.get("executed_end") is not None:
             demo, robot = sc["demonstrated_end"], sc["executed_end"]
             text += f", end {name(demo)} / {name(robot)} {'✓' if demo == robot else '✗'}"
@@ -99,7 +100,7 @@ def ended_line(scores: dict[str, dict[str, Any] | None]) -> str | None:
         sc = scores.get(seg)
         if sc:
             end = "✓" if sc.get("end_match") else "✗"
-            parts.append(f"{'upper' if seg == 'upper_arm' else 'fore'} {100 * sc['agreement']:.0f} %"
+            parts.append(f"{_LABEL[seg]} {100 * sc['agreement']:.0f} %"
                          f"{' agree' if not parts else ''} ({'median ' if not parts else ''}{sc['median_angle_deg']:.0f}°, end {end})")
     return "posture " + ", ".join(parts) if parts else None
 
@@ -153,7 +154,7 @@ class PostureWatch:
     def annotation(self, node: Any) -> str | None:
         """What a task's node shows: while it runs, the demonstrated and the robot's current
         code of each segment (:func:`side_by_side`); once ended, its agreement
-        (:func:`agreement_line`); None for other nodes, or a task without a demonstrated
+        (:func:`ended_line`); None for other nodes, or a task without a demonstrated
         posture.  Reads only stored samples."""
         ts = self._by_task.get(id(getattr(node, "task", None)))
         if ts is None:
