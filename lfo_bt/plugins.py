@@ -84,6 +84,19 @@ class Registry:
             raise UnknownPlugin("scene", name, list(self.scenes)) from None
 
 
+def names_keyword(fn: Any, name: str) -> bool:
+    """Whether a plugin's callable (a backend factory, a scene's ``build``) names the keyword
+    ``name`` in its signature: the core then passes an optional argument only to plugins that
+    know it (one that only forwards ``**options`` is not assumed to)."""
+    import inspect
+
+    try:
+        params = inspect.signature(fn).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    return any(p.name == name for p in params)
+
+
 def make_plugin_manager(extra: list[Any] = (), load_entry_points: bool = True) -> Registry:  # type: ignore[assignment]
     """Build a fresh plugin manager and registry (tests pass ``extra`` plugin objects)."""
     pm = pluggy.PluginManager(GROUP)

@@ -27,7 +27,6 @@ import os
 import time
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
 
 if not os.environ.get("DISPLAY"):
     os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering on headless machines
@@ -41,6 +40,7 @@ from lfo_bt.errors import TaskFailure
 from lfo_bt.model.environment import EnvironmentModel
 from lfo_bt.robot import check_mount
 from plugins.mujoco_render import Mp4Writer, offscreen_renderer, png_bytes
+from lfo_bt.plugins import names_keyword
 from lfo_bt.scene import get_scene
 from robots.g1.joints import ARM_JOINTS, BASE_GAINS, BASE_JOINTS, BASE_LIMITS, HAND_BODIES, HAND_JOINTS, PALM_BODY, WAIST_JOINTS, hand_closure_targets
 
@@ -83,10 +83,10 @@ class MujocoBackend:
         self.scene = self.scene_plugin.name
         kw = {"mount": mount} if mount != "fixed" else {}  # a user's scene may know only the stand
         #: whether the robot's visual meshes were built: ``visuals=False`` (``lfo-bt run``
-        #: without ``--video``/``--viewer``, eval workers) skips their ~1.7 s compile; the
+        #: without ``--video``/``--viewer``, the G1 emulator) skips their ~1.7 s compile; the
         #: physics is the same, and rendering is refused
         self.visuals = bool(visuals or viewer)
-        if not self.visuals and _takes_visuals(self.scene_plugin):
+        if not self.visuals and names_keyword(self.scene_plugin.build, "visuals"):  # a user's scene may predate it
             kw["visuals"] = False
         else:
             self.visuals = True  # a scene that cannot leave them out is built whole
@@ -446,16 +446,6 @@ class MujocoBackend:
 
     def __exit__(self, *exc) -> None:
         self.close()
-
-
-def _takes_visuals(scene: Any) -> bool:
-    """Whether a scene's ``build`` names ``visuals`` (a user's scene may predate it)."""
-    import inspect
-
-    try:
-        return "visuals" in inspect.signature(scene.build).parameters
-    except (TypeError, ValueError):
-        return False
 
 
 def make_backend(scene: str = "kitchen", mount: str = "fixed", visuals: bool = True, **options) -> MujocoBackend:

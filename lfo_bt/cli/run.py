@@ -20,7 +20,7 @@ from lfo_bt.fileio import check_output_path
 from lfo_bt.model.bounds import MAX_HAND_FORCE_N
 from lfo_bt.model.taskmodel import load_task_model
 from lfo_bt.perception import MAX_SIGMA_M, with_perception_noise
-from lfo_bt.plugins import get_registry
+from lfo_bt.plugins import get_registry, names_keyword
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -55,18 +55,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     hw.add_argument("--backend-option", action="append", default=[], metavar="KEY=VALUE",
                     help="any other backend option, e.g. watchdog_ms=50 or weight_ramp_s=2 (repeatable)")
     p.set_defaults(func=run)
-
-
-def _takes(factory, name: str) -> bool:
-    """Whether a backend factory names the keyword ``name`` in its signature (a factory that
-    only passes ``**options`` through is not assumed to)."""
-    import inspect
-
-    try:
-        params = inspect.signature(factory).parameters.values()
-    except (TypeError, ValueError):
-        return False
-    return any(p.name == name for p in params)
 
 
 def backend_options(args: argparse.Namespace) -> dict:
@@ -111,9 +99,9 @@ def run(args: argparse.Namespace) -> int:
     opts = backend_options(args)
     if args.viewer:
         opts["viewer"] = True  # a backend that has no viewer refuses the option
-    if not (args.video or args.viewer) and _takes(factory, "visuals"):
+    if not (args.video or args.viewer) and names_keyword(factory, "visuals"):
         opts["visuals"] = False  # nothing is rendered: the robot's meshes need not be built (~1.7 s)
-    if args.mount is not None or _takes(factory, "mount"):  # a backend without mounts (the fake one) keeps its own robot
+    if args.mount is not None or names_keyword(factory, "mount"):  # a backend without mounts (the fake one) keeps its own robot
         opts["mount"] = args.mount or "mobile"
     try:
         backend = factory(args.scene, seed=args.seed, randomize=args.randomize, **opts)
