@@ -25,8 +25,12 @@ Example::
 
 from __future__ import annotations
 
+import importlib
+import importlib.util
 import logging
 import math
+import sys
+import types
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
@@ -107,6 +111,55 @@ class TimedTrajectory:
         return self.sample(self.duration)[0]
 
 
+
+class _DeferredPyplot(types.ModuleType):
+    """Stands in for ``matplotlib.pyplot`` until one of its attributes is read.
+
+    The first read imports the real pyplot, puts it back in ``sys.modules`` (later imports
+    get the real module) and copies its namespace here, so a module that bound this
+    stand-in at import (toppra's ``plt``) plots as it would have.
+    """
+
+    def __getattr__(self, name: str):
+        if sys.modules.get(self.__name__) is self:
+            del sys.modules[self.__name__]
+        real = importlib.import_module(self.__name__)
+        self.__dict__.update({k: v for k, v in vars(real).items() if k not in ("__spec__", "__loader__")})
+        return getattr(real, name)
+
+
+def _defer_pyplot() -> None:
+    """Make ``matplotlib.pyplot`` load on first use instead of on ``import toppra``.
+
+    toppra imports ``matplotlib.pyplot`` at module level (``toppra/algorithm/algorithm.py``)
+    although only its plotting helpers use it.  That import costs over a second of CPU, paid
+    by the first path a run times, that is while the tree runs (py-spy on the cup example:
+    a quarter of the planning thread's samples).  Until then a :class:`_DeferredPyplot`
+    stands in for it.  (:class:`importlib.util.LazyLoader` cannot: the import statement reads
+    the module's ``__spec__``, which loads it.)  Nothing is done when pyplot is already
+    imported or matplotlib is not installed.
+    """
+    if "matplotlib.pyplot" in sys.modules:
+        return
+    try:
+        spec = importlib.util.find_spec("matplotlib.pyplot")
+    except ImportError:
+        return
+    if spec is None:
+        return
+    stand_in = _DeferredPyplot(spec.name)
+    stand_in.__spec__ = spec
+    sys.modules[spec.name] = stand_in
+
+
+def _toppra():
+    """``toppra``, imported without its eager ``matplotlib.pyplot`` (see :func:`_defer_pyplot`)."""
+    if "toppra" not in sys.modules:
+        _defer_pyplot()
+    import toppra
+
+    return toppra
+
 def smooth_path(waypoints: np.ndarray, smoothing: float = 0.0, min_spacing: float = 1e-6):
     """A cubic spline through (or near) joint waypoints, at rest at both ends.
 
@@ -115,7 +168,7 @@ def smooth_path(waypoints: np.ndarray, smoothing: float = 0.0, min_spacing: floa
     lets a smoothing spline deviate that much (RMS) from noisy waypoints.  Returns a
     ``toppra.SplineInterpolator``-compatible object and the parameter values.
     """
-    import toppra as ta
+    ta = _toppra()
 
     W = np.asarray(waypoints, float)
     if W.ndim != 2 or W.shape[0] < 2:
@@ -186,7 +239,7 @@ def time_parameterize(
     Raises :class:`PlanningError` if toppra finds no parameterization, the spline leaves
     the position limits, or the limits stay violated after ``max_retries``.
     """
-    import toppra as ta
+    ta = _toppra()
     import toppra.algorithm as algo
     import toppra.constraint as constraint
 
