@@ -128,6 +128,7 @@ class MujocoBackend:
             self._base_ff = np.array([BASE_GAINS[n].kv / BASE_GAINS[n].kp for n in BASE_JOINTS])
         self._pelvis_id = m.body("pelvis").id
         self._joint_names = tuple(self._act)
+        self._act_idx = np.array([self._act[n] for n in self._joint_names])
         self._jq = {n: int(m.jnt_qposadr[m.joint(n).id]) for n in self._joint_names}
         self._jv = {n: int(m.jnt_dofadr[m.joint(n).id]) for n in self._joint_names}
         self._q_idx = np.array([self._jq[n] for n in self._joint_names])
@@ -142,8 +143,13 @@ class MujocoBackend:
                         self._geom_side[g] = k
                         self._geom_kind[g] = 1 if "thumb" in b else (2 if ("index" in b or "middle" in b) else 0)
         self._body_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, i) or f"body{i}" for i in range(m.nbody)]
+        # plain lists: the contact loops index them per contact (numpy scalars are slow there)
+        self._geom_side_l = self._geom_side.tolist()
+        self._geom_kind_l = self._geom_kind.tolist()
+        self._geom_body = m.geom_bodyid.tolist()
         self._palm_id = {s: m.body(PALM_BODY[s]).id for s in ("right", "left")}
         self._objects = {o.name: m.body(o.body).id for o in self.environment.objects}
+        self._object_of_body = {bid: name for name, bid in self._objects.items()}
         self._obj_free = {}
         for o in self.environment.objects:
             bid = m.body(o.body).id
@@ -153,7 +159,7 @@ class MujocoBackend:
             self._obj_free[o.name] = (int(m.jnt_qposadr[jid]), int(m.jnt_dofadr[jid]))
         self._art = {a.name: (a, int(m.jnt_qposadr[m.joint(a.joint).id]), int(m.jnt_dofadr[m.joint(a.joint).id])) for a in self.environment.articulations}
         self._closure = {"right": 0.0, "left": 0.0}
-        self._force_buf = np.zeros(6)
+        self._contacts_now: tuple = ([], [], [], np.zeros((0, 3)))
         self._resets = 0  #: resets so far: with the physics time, the key of the sensed state
         self._sensed_key: tuple | None = None
         self._hands_key: tuple | None = None
@@ -199,6 +205,7 @@ class MujocoBackend:
         # changes the key through qpos)
         key = (self._resets, d.time, d.qpos.tobytes())
         if self._sensed_key != key:
+            self._contacts_now = self._contacts()
             self._sensed_key, self._sensed = key, self._read_sensed()
             self._hands_key = None
         hands_key = (key, self._closure["right"], self._closure["left"])
@@ -209,7 +216,7 @@ class MujocoBackend:
             time=float(d.time),
             joint_positions=jp,
             joint_velocities=jv,
-            joint_targets={n: float(d.ctrl[a]) for n, a in self._act.items()},
+            joint_targets=dict(zip(self._joint_names, d.ctrl[self._act_idx].tolist())),
             objects=objects,
             articulations=arts,
             hands=self._hands,
@@ -233,9 +240,10 @@ class MujocoBackend:
             arts[name] = ArticulationState(name, a.kind, float(qpos[qa]), float(qvel[va]), tuple(a.range))
         palms = {}
         for s, bid in self._palm_id.items():
-            T = np.eye(4)
+            T = np.zeros((4, 4))
             T[:3, :3] = d.xmat[bid].reshape(3, 3)
             T[:3, 3] = d.xpos[bid]
+            T[3, 3] = 1.0
             palms[s] = T
         return jp, jv, objects, arts, palms, self._object_contacts()
 
@@ -277,58 +285,65 @@ class MujocoBackend:
         self._base_target = np.clip(self._base_target + v_joint * dt, lo, hi)
         self.data.ctrl[self._base_act] = np.clip(self._base_target + self._base_ff * v_joint, lo, hi)
 
-    def _object_contacts(self) -> dict[str, dict[str, float]]:
-        """Normal force [N] between each free object and every non-hand body it touches."""
+    def _contacts(self) -> tuple[list[int], list[int], list[float], np.ndarray]:
+        """Every contact of the physics state now: geom1, geom2, |normal force| [N] and the
+        world-frame force on geom2 [N] (normal and friction), read once for both the objects'
+        and the hands' contacts.  Plain lists, because a Python loop over numpy scalars cost
+        more than the physics step (world reads were 1.8× an ``mj_step``, py-spy, cup example)."""
         m, d = self.model, self.data
-        out: dict[str, dict[str, float]] = {name: {} for name in self._objects}
         n = d.ncon
         if not n:
-            return out
-        by_body = {bid: name for name, bid in self._objects.items()}
-        b1 = m.geom_bodyid[d.contact.geom1[:n]]
-        b2 = m.geom_bodyid[d.contact.geom2[:n]]
+            return [], [], [], np.zeros((0, 3))
+        con = d.contact
+        forces = np.empty((n, 6))
         for i in range(n):
-            for own, other, g_other in ((b1[i], b2[i], d.contact.geom2[i]), (b2[i], b1[i], d.contact.geom1[i])):
-                name = by_body.get(int(own))
-                if name is None or self._geom_side[g_other] >= 0:
+            mujoco.mj_contactForce(m, d, i, forces[i])
+        # contact frame rows: normal (geom1 → geom2), two tangents; the force acts on geom2
+        f_on_2 = np.einsum("nji,nj->ni", con.frame[:n].reshape(n, 3, 3), forces[:, :3])
+        return con.geom1[:n].tolist(), con.geom2[:n].tolist(), np.abs(forces[:, 0]).tolist(), f_on_2
+
+    def _object_contacts(self) -> dict[str, dict[str, float]]:
+        """Normal force [N] between each free object and every non-hand body it touches."""
+        out: dict[str, dict[str, float]] = {name: {} for name in self._objects}
+        g1, g2, fn, _ = self._contacts_now
+        if not g1:
+            return out
+        body_of, side_of, names = self._geom_body, self._geom_side_l, self._body_names
+        by_body = self._object_of_body
+        for a, b, f in zip(g1, g2, fn):
+            for own, other in ((a, b), (b, a)):
+                name = by_body.get(body_of[own])
+                if name is None or side_of[other] >= 0:
                     continue
-                mujoco.mj_contactForce(m, d, int(i), self._force_buf)
-                body = self._body_names[int(other)]
-                out[name][body] = out[name].get(body, 0.0) + abs(float(self._force_buf[0]))
+                body = names[body_of[other]]
+                out[name][body] = out[name].get(body, 0.0) + f
         return out
 
     def _hand_contacts(self) -> dict[str, HandContact]:
-        m, d = self.model, self.data
         acc = {0: {}, 1: {}}
         thumb = {0: set(), 1: set()}
         finger = {0: set(), 1: set()}
         by_part = {k: ({}, {}, {}) for k in (0, 1)}  # per side: palm/wrist, thumb, finger → body → N
         net = {0: {}, 1: {}}  # per side: body → force vector the hand exerts on it [N, world]
-        n = d.ncon
-        if n:
-            g1 = d.contact.geom1[:n]
-            g2 = d.contact.geom2[:n]
-            s1, s2 = self._geom_side[g1], self._geom_side[g2]
-            for i in np.flatnonzero((s1 >= 0) | (s2 >= 0)):
-                if s1[i] >= 0 and s2[i] >= 0:
-                    continue  # hand on hand: not contact with the world
-                hand_g, other_g = (g1[i], g2[i]) if s1[i] >= 0 else (g2[i], g1[i])
-                side = int(self._geom_side[hand_g])
-                mujoco.mj_contactForce(m, d, int(i), self._force_buf)
-                f = abs(float(self._force_buf[0]))
-                body = self._body_names[m.geom_bodyid[other_g]]
-                # contact frame rows: normal (geom1 → geom2), two tangents; the force acts on geom2
-                f_on_2 = d.contact.frame[i].reshape(3, 3).T @ self._force_buf[:3]
-                f_on_other = f_on_2 if hand_g == g1[i] else -f_on_2
-                net[side][body] = net[side].get(body, 0.0) + f_on_other
-                acc[side][body] = acc[side].get(body, 0.0) + f
-                kind = self._geom_kind[hand_g]
-                part = by_part[side][kind]
-                part[body] = part.get(body, 0.0) + f
-                if kind == 1:
-                    thumb[side].add(body)
-                elif kind == 2:
-                    finger[side].add(body)
+        g1, g2, fn, f_on_2 = self._contacts_now
+        side_of, kind_of, body_of, names = self._geom_side_l, self._geom_kind_l, self._geom_body, self._body_names
+        for i, (a, b) in enumerate(zip(g1, g2)):
+            sa, sb = side_of[a], side_of[b]
+            if (sa < 0) == (sb < 0):
+                continue  # no hand, or hand on hand: not contact with the world
+            hand_g, other_g, side = (a, b, sa) if sa >= 0 else (b, a, sb)
+            f = fn[i]
+            body = names[body_of[other_g]]
+            f_on_other = f_on_2[i] if hand_g == a else -f_on_2[i]
+            net[side][body] = net[side].get(body, 0.0) + f_on_other
+            acc[side][body] = acc[side].get(body, 0.0) + f
+            kind = kind_of[hand_g]
+            part = by_part[side][kind]
+            part[body] = part.get(body, 0.0) + f
+            if kind == 1:
+                thumb[side].add(body)
+            elif kind == 2:
+                finger[side].add(body)
         out = {}
         for k, side in enumerate(("right", "left")):
             out[side] = HandContact(
