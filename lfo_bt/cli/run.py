@@ -96,6 +96,9 @@ def run(args: argparse.Namespace) -> int:
         if path:
             check_output_path(path, f"--{flag}")
     factory = get_registry().backend(args.backend)
+    from lfo_bt.motion.timing import preload
+
+    preload()  # toppra's import overlaps the scene's build instead of stalling the first path
     opts = backend_options(args)
     if args.viewer:
         opts["viewer"] = True  # a backend that has no viewer refuses the option

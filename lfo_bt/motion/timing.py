@@ -30,6 +30,7 @@ import importlib.util
 import logging
 import math
 import sys
+import threading
 import types
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -159,6 +160,29 @@ def _toppra():
     import toppra
 
     return toppra
+
+
+def preload() -> threading.Thread:
+    """Import toppra (and scipy's interpolation under it, 0.8–1 s) in a daemon thread now.
+
+    ``lfo-bt run`` calls this before it builds the scene, so the import overlaps the build
+    instead of stalling the tree at its first timed path: a one-time cost of the process,
+    counted in the launch (``benchmarks/bench_launch.py``), not in the run's real-time
+    factor.  A path timed before the thread ends waits for it on the import lock.
+    """
+
+    def load() -> None:
+        try:
+            _toppra()
+            import toppra.algorithm  # noqa: F401
+            import toppra.constraint  # noqa: F401
+        except Exception:  # the first timed path raises it where it can be reported
+            pass
+
+    t = threading.Thread(target=load, name="lfo-bt toppra import", daemon=True)
+    t.start()
+    return t
+
 
 def smooth_path(waypoints: np.ndarray, smoothing: float = 0.0, min_spacing: float = 1e-6):
     """A cubic spline through (or near) joint waypoints, at rest at both ends.
