@@ -91,6 +91,9 @@ class TrialRunner:
             from lfo_bt.motion.kinematics import shared_kinematics
 
             shared_kinematics()  # the slim URDF and placo's model, once per process
+            from lfo_bt.motion.timing import preload
+
+            preload().join()  # toppra, once per process, not in the first trial's real-time factor
         self.load_s = time.perf_counter() - t0
 
     def ready(self) -> dict[str, Any]:
