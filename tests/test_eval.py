@@ -56,6 +56,18 @@ def test_seeds_are_derived_deterministically_and_differ_per_trial():
     assert seeds(p1) == seeds(p2)  # a trial's seeds depend on its place, not on the order of the command line
 
 
+def test_demo_seeds_follow_the_issues_protocol_synth_s_run_on_s_plus_1():
+    from lfo_bt.eval.specs import one_shot_trials, parse_seed_list
+
+    assert parse_seed_list("1000-1002,7,1001") == [1000, 1001, 1002, 7]
+    p = plan(EvalConfig(operations=["open-fridge"], demo_seeds=parse_seed_list("1000-1002"), trials=2))
+    assert [d.demo_seed for d in p.demos] == [1000, 1001, 1002]
+    assert p.config.demos == 3 and p.run_config["demo_seeds"] == [1000, 1001, 1002]
+    scenes = [s.scene_seed for d in p.demos for s in one_shot_trials(d, "", "", {}, 2, 0, 60.0)]
+    assert scenes == [1001, 1002, 1002, 1003, 1003, 1004]
+    assert len(p.order) == 6
+
+
 def test_criteria_read_from_the_examples_are_the_benchmark_cases():
     kinds = {a.name: a.kind for a in load_environment("kitchen").articulations}
     expected = {
@@ -125,6 +137,10 @@ def test_grasp_and_release_displacement_per_group_from_the_reports_notes():
         (["eval", "no-such-model.json"], "no-such-model.json"),
         (["eval", DRAWER, "--trials", "x"], "invalid int"),
         (["eval", DRAWER, "--perception-noise", "0.5"], "--perception-noise"),
+        (["eval", DRAWER, "--demo-seeds", "1-3"], "--demo-seeds"),
+        (["eval", "--one-shot", "open-fridge", "--demo-seeds", "9-3"], "A ≤ B"),
+        (["eval", "--one-shot", "open-fridge", "--demo-seeds", "x"], "not a seed"),
+        (["eval", "--one-shot", "open-fridge", "--demo-seeds", "1-3", "--demos", "2"], "not both"),
     ],
 )
 def test_bad_arguments_exit_2_and_write_nothing(tmp_path, capsys, argv, needle):

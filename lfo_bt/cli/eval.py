@@ -2,6 +2,7 @@
 
   lfo-bt eval MODEL.json… --trials N
   lfo-bt eval --one-shot OPERATION… --demos N --trials M
+  lfo-bt eval --one-shot OPERATION… --demo-seeds 1000-1099 [--trials M]
 
 Runs on Ray: a local instance with --workers K (default: the cores), or a cluster with
 --address ray://HOST:PORT.  Shows a progress bar, then per model/operation the successes with
@@ -26,6 +27,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--one-shot", nargs="+", metavar="OPERATION", default=[],
                    help="evaluate the one-shot loop (synth → encode → run) for these operations")
     p.add_argument("--demos", type=int, default=None, metavar="N", help="demonstrations per operation (--one-shot; default 1)")
+    p.add_argument("--demo-seeds", default=None, metavar="A-B",
+                   help="--one-shot: the synth seeds of the demonstrations (e.g. 1000-1099 or 3,7,9), each run on scenes S+1…S+M, "
+                        "as `lfo-bt synth OP --seed S` → encode → `run --randomize --seed S+1` (instead of --demos)")
     p.add_argument("--trials", type=int, default=1, metavar="M", help="randomized scenes per model (default 1)")
     p.add_argument("--seed", type=int, default=0, help="root seed: every demonstration and scene seed derives from it (default 0)")
     p.add_argument("--scene", default="kitchen", help="scene (default kitchen)")
@@ -72,6 +76,18 @@ def run(args: argparse.Namespace) -> int:
 
     if args.demos is not None and not args.one_shot:
         raise BadInput("--demos", "only means something with --one-shot")
+    demo_seeds = None
+    if args.demo_seeds is not None:
+        from lfo_bt.eval.specs import parse_seed_list
+
+        if not args.one_shot:
+            raise BadInput("--demo-seeds", "only means something with --one-shot")
+        if args.demos is not None:
+            raise BadInput("--demo-seeds", "give --demo-seeds or --demos, not both")
+        try:
+            demo_seeds = parse_seed_list(args.demo_seeds)
+        except ValueError as exc:
+            raise BadInput("--demo-seeds", str(exc)) from None
     if args.models and args.one_shot:
         raise BadInput("lfo-bt eval", "give task-model files or --one-shot OPERATION…, not both")
     import importlib.util
@@ -83,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
     cfg = EvalConfig(
         models=list(args.models), operations=list(args.one_shot), demos=args.demos or 1, trials=args.trials, seed=args.seed,
         scene=args.scene, backend=args.backend, backend_options=_backend_options(args), max_time_s=args.max_time, timeout_s=args.timeout, workers=args.workers,
-        address=args.address, out=args.out, resume=args.resume, video_failures=args.video_failures,
+        address=args.address, out=args.out, resume=args.resume, video_failures=args.video_failures, demo_seeds=demo_seeds,
     )
     live = {"auto": None, "live": True, "lines": False, "quiet": False}[args.display]
     evaluate(cfg, live=live, quiet=args.display == "quiet")

@@ -48,6 +48,9 @@ class EvalConfig:
     #: explicit scene seeds for the trials of each model, instead of derived ones (to
     #: reproduce ``lfo-bt run --randomize --seed S`` for S in the list; model mode only)
     scene_seeds: list[int] | None = None
+    #: explicit synth seeds of the demonstrations (one-shot mode; instead of ``demos``
+    #: derived ones): demonstration S is run on scenes S+1 … S+trials
+    demo_seeds: list[int] | None = None
 
 
 @dataclass
@@ -125,7 +128,12 @@ def plan(cfg: EvalConfig) -> Plan:
         raise BadInput("--one-shot", f"unknown operation(s) {', '.join(unknown)}; known: {', '.join(OPERATIONS)}")
     if len(set(cfg.operations)) != len(cfg.operations):
         raise BadInput("--one-shot", "an operation is named twice")
-    demos = one_shot_demos(list(cfg.operations), cfg.demos, cfg.seed, cfg.scene)
+    if cfg.demo_seeds is not None:
+        if not cfg.demo_seeds or len(set(cfg.demo_seeds)) != len(cfg.demo_seeds) or min(cfg.demo_seeds) < 0:
+            raise BadInput("--demo-seeds", "give distinct seeds ≥ 0")
+        cfg = dataclasses.replace(cfg, demos=len(cfg.demo_seeds))
+        base["demo_seeds"] = list(cfg.demo_seeds)
+    demos = one_shot_demos(list(cfg.operations), cfg.demos, cfg.seed, cfg.scene, cfg.demo_seeds)
     order = [s.id for d in demos for s in one_shot_trials(d, "", "", {}, cfg.trials, cfg.seed, cfg.max_time_s)]
     run_cfg = {"mode": "one-shot", **base, "operations": list(cfg.operations), "demos": cfg.demos}
     return Plan(cfg, True, run_cfg, demos=demos, order=order)
@@ -169,6 +177,7 @@ def evaluate(cfg: EvalConfig, stream: TextIO | None = None, live: bool | None = 
     from lfo_bt.eval.display import EvalDisplay, failure_table, summary_table
 
     p = plan(cfg)
+    cfg = p.config  # as planned (--demo-seeds sets the number of demonstrations)
     out = OutDir(cfg.out)
     done = out.prepare(p.run_config, cfg.resume)
     done = {k: v for k, v in done.items() if k in set(p.order)}

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["DemoSpec", "TrialSpec", "derive_seed", "model_trials", "one_shot_demos", "one_shot_trials"]
+__all__ = ["DemoSpec", "TrialSpec", "derive_seed", "model_trials", "one_shot_demos", "one_shot_trials", "parse_seed_list"]
 
 _DEMO, _SCENE = 1, 2  # the purpose of a derived seed
 
@@ -34,6 +34,10 @@ class DemoSpec:
     demo: int
     demo_seed: int
     scene: str = "kitchen"
+    #: the scene seed of this demonstration's trial 0 (trial t: this + t) when the seeds are
+    #: given (``--demo-seeds``: the issue's protocol, synth seed S run with ``--seed S+1``);
+    #: None: derived from the root seed
+    first_scene_seed: int | None = None
 
     @property
     def id(self) -> str:
@@ -80,16 +84,42 @@ def model_trials(models: list[tuple[str, str, str, dict[str, Any]]], trials: int
     ]
 
 
-def one_shot_demos(operations: list[str], demos: int, seed: int, scene: str) -> list[DemoSpec]:
-    """``demos`` demonstrations of each operation, each with its own derived seed."""
+def one_shot_demos(operations: list[str], demos: int, seed: int, scene: str, demo_seeds: list[int] | None = None) -> list[DemoSpec]:
+    """``demos`` demonstrations of each operation, each with its own derived seed; or, with
+    ``demo_seeds``, one per listed synth seed S, whose trials run on scenes S+1, S+2, …
+    (what ``lfo-bt synth OP --seed S`` → ``encode`` → ``run --randomize --seed S+1`` does)."""
+    if demo_seeds is not None:
+        return [DemoSpec(op, op, d, int(s), scene, first_scene_seed=int(s) + 1) for op in operations for d, s in enumerate(demo_seeds)]
     return [DemoSpec(op, op, d, derive_seed(seed, op, d, 0, _DEMO), scene) for op in operations for d in range(demos)]
+
+
+def parse_seed_list(text: str) -> list[int]:
+    """``"1000-1099"``, ``"3,7,9"`` or a mix (``"1-3,10"``) as a list of seeds, in order,
+    without repeats; raises ValueError saying what is wrong."""
+    out: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        a, sep, b = part.partition("-")
+        try:
+            lo, hi = (int(a), int(b)) if sep else (int(part), int(part))
+        except ValueError:
+            raise ValueError(f"{part!r} is not a seed or a range A-B of seeds") from None
+        if lo < 0 or hi < lo:
+            raise ValueError(f"{part!r}: seeds are ≥ 0 and a range A-B has A ≤ B")
+        out.extend(k for k in range(lo, hi + 1) if k not in out)
+    if not out:
+        raise ValueError("no seeds given")
+    return out
 
 
 def one_shot_trials(demo: DemoSpec, model_path: str, model_text: str, criterion: dict[str, Any], trials: int, seed: int,
                     max_time_s: float) -> list[TrialSpec]:
     """The ``trials`` runs of one encoded demonstration, on scenes it was not shown."""
+    def scene_seed(t: int) -> int:
+        return demo.first_scene_seed + t if demo.first_scene_seed is not None else derive_seed(seed, demo.group, demo.demo, t, _SCENE)
+
     return [
-        TrialSpec(group=demo.group, trial=t, scene_seed=derive_seed(seed, demo.group, demo.demo, t, _SCENE), model=model_path,
+        TrialSpec(group=demo.group, trial=t, scene_seed=scene_seed(t), model=model_path,
                   model_text=model_text, criterion=criterion, demo=demo.demo, demo_seed=demo.demo_seed, scene=demo.scene,
                   max_time_s=max_time_s)
         for t in range(trials)

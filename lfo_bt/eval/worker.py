@@ -69,6 +69,7 @@ def trial_record(spec: TrialSpec, report: dict[str, Any], trial_wall_s: float) -
         "world": world,
         "notes": notes,
         "planned": report.get("planned", []),
+        "retargeted": report.get("retargeted", []),
     }
 
 
