@@ -5,8 +5,8 @@ reported world state by the criterion the encoded model implies, :mod:`lfo_bt.ev
 
 Prints, per operation: demonstrations, encoded, successes and rate; the failures by reason
 (failing node and message with the numbers taken out, :func:`lfo_bt.eval.stats.failure_key`);
-and for ``open-fridge`` the door's demonstrated sweep (the encoded RV-RV angles) against the
-angle it ended at, with the count the issue asks for: of the runs whose demonstration opened
+and for ``open-fridge`` how far the person opened the door (the synthetic person's whole swing)
+against the angle it ended at, with the count the issue asks for: of the runs whose demonstration opened
 the door ≥ 90°, how many ended ≥ 85° (target: ≥ 95 %).
 
 Usage: ``python benchmarks/bench_one_shot.py [--seeds 1000-1099] [--ops open-fridge,...]
@@ -30,15 +30,13 @@ from pathlib import Path
 OPS = ("open-fridge", "pick-carry-place-cup", "open-drawer", "wipe-table")
 
 
-def demonstrated_sweep_deg(model_path: Path) -> float | None:
-    """The door sweep an encoded model asks for: the sum of its RV-RV angles [deg]."""
-    try:
-        doc = json.loads(model_path.read_text())
-    except (OSError, ValueError):
-        return None
-    rad = sum(float(t.get("skill", t).get("angle", 0.0)) for op in doc.get("operations", []) for t in op.get("tasks", [])
-              if t.get("type") == "RV-RV")
-    return math.degrees(rad) if rad else None
+def shown_door_deg(seed: int, scene: str = "kitchen") -> float | None:
+    """How far the synthetic person opened the door [deg]: the whole swing (its ground truth,
+    the same demonstration the evaluator encoded), not only the encoded RV-RV share."""
+    from lfo_bt.eval.core import load_environment, synthesize
+
+    travel = synthesize("open-fridge", load_environment(scene), seed=seed).truth.get("articulation_travel")
+    return None if travel is None else math.degrees(abs(travel))
 
 
 def door_deg(record: dict) -> float | None:
@@ -81,10 +79,6 @@ def main(argv: list[str] | None = None) -> int:
         except BadInput as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
-        sweeps = {}
-        for r in res.records:
-            if r["group"] == "open-fridge" and r.get("model"):
-                sweeps[r["id"]] = demonstrated_sweep_deg(Path(r["model"]) if Path(r["model"]).is_absolute() else out / r["model"])
 
     figures: dict[str, float] = {}
     print(f"one shot: synth seeds {args.seeds} → encode → run on scene S+1…S+{args.trials}; mount {args.mount}, variation {args.variation}")
@@ -110,8 +104,9 @@ def main(argv: list[str] | None = None) -> int:
         print("\nopen-fridge: demonstrated sweep → door at the end")
         print(f"{'synth seed':>10}{'scene':>7}{'shown °':>9}{'door °':>8}  outcome")
         wide = wide_ok = 0
+        shown_by_seed = {s: shown_door_deg(s) for s in {r["demo_seed"] for r in fridge}}
         for r in sorted(fridge, key=lambda r: (r.get("demo_seed") or 0, r["trial"])):
-            shown, end = sweeps.get(r["id"]), door_deg(r)
+            shown, end = shown_by_seed[r["demo_seed"]], door_deg(r)
             if shown is not None and shown >= 90.0:
                 wide += 1
                 wide_ok += end is not None and end >= 85.0

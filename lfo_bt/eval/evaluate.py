@@ -240,7 +240,7 @@ def evaluate(cfg: EvalConfig, stream: TextIO | None = None, live: bool | None = 
                     flush()
                     return []
                 path = out.write_model(f"{demo.operation}-d{demo.demo:02d}", result["model_text"])
-                sweep = (truth.get("skills") or {}).get("angle") if "RV-RV" in truth["sequence"] else None
+                sweep = ((truth.get("skills") or {}).get("RV-RV") or {}).get("angle")  # the person's RV-RV, as RV-RV's postcondition reads it
                 crit = infer_criterion(truth["sequence"], truth["object"], truth["release_location"], kinds, sweep)
                 specs = one_shot_trials(demo, path, result["model_text"], crit, cfg.trials, cfg.seed, cfg.max_time_s)
                 return [Item("trial", s) for s in specs if s.id not in records]

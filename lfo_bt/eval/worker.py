@@ -176,7 +176,8 @@ class TrialRunner:
         t0 = time.perf_counter()
         env = load_environment(demo.scene)
         syn = synthesize(demo.operation, env, seed=demo.demo_seed)
-        truth = {k: syn.truth.get(k) for k in ("operation", "sequence", "object", "hand", "grasp_location", "release_location", "instruction")}
+        truth = {k: syn.truth.get(k) for k in ("operation", "sequence", "object", "hand", "grasp_location", "release_location", "instruction",
+                                               "skills", "articulation_travel")}
         with tempfile.TemporaryDirectory(prefix="lfo-eval-") as tmp:
             path = Path(tmp) / f"{demo.operation}-d{demo.demo:02d}.json"
             path.write_text(json.dumps(syn.recording, separators=(",", ":")))

@@ -91,6 +91,9 @@ class DemoPlan:
     grasp_type: str
     lean: float = 0.0
     grip_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  #: object centre − palm centre [m]
+    #: how far the person moved the articulation, whole operation [rad or m]: what a benchmark
+    #: compares the robot's result with (the encoded RV-RV/PR-PR share excludes the first pull)
+    travel: float | None = None
 
 
 @dataclass
@@ -259,7 +262,7 @@ def _revolute(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray,
         instruction=f"{word} the fridge.", hand=side_for(start, base, yaw), target=art.name,
         target_is_articulation=True, start=start, moves=[Move(0.0, dur, path)], sequence=seq,
         boundaries=[dur * (0.3 if opening else 0.7)], skills=truth, grasp_location=art.handle_area,
-        release_location=art.handle_area, attributes={}, grasp_type="power",
+        release_location=art.handle_area, attributes={}, grasp_type="power", travel=swing,
     )
 
 
@@ -296,7 +299,7 @@ def _prismatic(env: EnvironmentModel, rng: np.random.Generator, base: np.ndarray
         instruction=f"{word} the drawer.", hand=side_for(start, base, yaw), target=art.name,
         target_is_articulation=True, start=start, moves=[Move(0.0, dur, path)], sequence=seq,
         boundaries=[dur * (0.3 if opening else 0.7)], skills=truth, grasp_location=art.handle_area,
-        release_location=art.handle_area, attributes={}, grasp_type="hook", lean=0.15,
+        release_location=art.handle_area, attributes={}, grasp_type="hook", lean=0.15, travel=travel,
     )
 
 
@@ -596,7 +599,7 @@ def synthesize(operation: str, env: EnvironmentModel, seed: int = 0, noise: str 
         "grasp_pause_frames": [grasp_f0, int(round(T2 / dt))], "release_pause_frames": [int(round(T3 / dt)), release_f0],
         "grasp_location": plan.grasp_location, "release_location": plan.release_location,
         "task_frames": manip_f, "skills": skills, "stature_m": body.height, "reach_error_m": reach_error, "tracker_events": events,
-        "postures": postures,
+        "postures": postures, "articulation_travel": plan.travel,
     }
     return Synthesis(recording=recording, truth=truth, clean_joints=joints)
 
