@@ -20,6 +20,8 @@ from lfo_bt.decoder.behaviour import TaskBehaviour
 from lfo_bt.decoder.bridge import LockStep
 from lfo_bt.errors import TaskFailure
 from lfo_bt.motion.primitives import rotation_about
+from lfo_bt.motion.ik_posture import posture_directions
+from lfo_bt.motion.posture_stance import ArmGeometry, PosturePoint, arm_geometry, posture_mismatch_m, posture_point, posture_stance
 from lfo_bt.motion.stance import GraspZone, choose_stance, walk_plan
 from lfo_bt.skills.grasping import HAND_TURN, HANDLE_APPROACH_M, grasp_plan, grasp_point
 
@@ -113,17 +115,23 @@ def articulation_poses(ctx: Any, side: str, name: str, tasks: Any) -> list[np.nd
     operation's door or drawer tasks carry it as demonstrated (within the joint's range) —
     the door's arc every 10°, the hand turned with it as :func:`turn_handle` turns it, or the
     drawer's end."""
+    return [T for T, _, _ in articulation_poses_tagged(ctx, side, name, tasks)]
+
+
+def articulation_poses_tagged(ctx: Any, side: str, name: str, tasks: Any) -> list[tuple[np.ndarray, Any, float]]:
+    """:func:`articulation_poses`, each with the task whose motion reaches it (None: the
+    approach and the grasp) and the share of that task's demonstrated motion done there (0..1)."""
     art = ctx.environment.articulation(name)
     a, o = np.asarray(art.axis, float), np.asarray(art.anchor, float)
     value = ctx.world().articulations[name].value
     plan = grasp_plan(ctx, side, name)
     T0 = plan.T_goal
     lo, hi = art.range
-    # the approach's pre-pose too: a stance that reached the bar but not the pose 16 cm back
-    # from it along the fingers failed "to pre-pose" (the drawer, kitchen variation seeds 9, 16)
     T_pre = T0.copy()
     T_pre[:3, 3] -= HANDLE_APPROACH_M * np.asarray(plan.approach, float)
-    out: list[np.ndarray] = [T_pre, T0]
+    # the approach's pre-pose too: a stance that reached the bar but not the pose 16 cm back
+    # from it along the fingers failed "to pre-pose" (the drawer, kitchen variation seeds 9, 16)
+    out: list[tuple[np.ndarray, Any, float]] = [(T_pre, None, 0.9), (T0, None, 1.0)]
     v = value
     for t in tasks:
         sk = t.skill
@@ -137,15 +145,64 @@ def articulation_poses(ctx: Any, side: str, name: str, tasks: Any) -> list[np.nd
                 T = T0.copy()
                 T[:3, 3] = o + rotation_about(a, d) @ (T0[:3, 3] - o)
                 T[:3, :3] = rotation_about(a, HAND_TURN * d) @ T0[:3, :3]
-                out.append(T)
+                out.append((T, t, (abs(v1 - v) * k / n) / max(abs(float(sk.angle)), 1e-9)))
             v = v1
         elif art.kind == "prismatic" and hasattr(sk, "distance") and hasattr(sk, "axis"):
             sign = 1.0 if float(np.asarray(sk.axis, float) @ a) >= 0 else -1.0
             v1 = float(np.clip(v + sign * float(sk.distance), lo, hi))
             T = T0.copy()
             T[:3, 3] += a * (v1 - value)
-            out.append(T)
+            out.append((T, t, 1.0))
             v = v1
+    return out
+
+
+def _directions(task: Any, side: str, share: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """The demonstrated (upper arm, forearm) unit directions of ``task`` at ``share`` of its
+    segment, smoothed on the sphere as the IK's targets are; None without a posture."""
+    posture = getattr(task, "posture", None)
+    if posture is None or not posture.frames:
+        return None
+    t0 = task.t_start if task.t_start is not None else posture.frames[0].t
+    t1 = task.t_end if task.t_end is not None else posture.frames[-1].t
+    t = [t0 + min(max(share, 0.0), 1.0) * (t1 - t0)]
+    return (posture_directions(posture, f"{side}_upper_arm", t)[0], posture_directions(posture, f"{side}_forearm", t)[0])
+
+
+def operation_posture_points(ctx: Any, op: Any, side: str, tool: Any, geo: ArmGeometry) -> list[PosturePoint]:
+    """The operation's key tool points, each with the posture the person showed there (issue
+    14): the grasp with the grasp task's posture at its end; a door's arc or a drawer's pull
+    with its task's posture at the share of the motion done; a free object's waypoints and
+    stroke points with their task's at the share of its path; the release area with the
+    release's at its end.  Points of tasks without a posture are left out."""
+    grasp, *middle, release = op.tasks
+    obj = grasp.skill.object
+    tagged: list[tuple[np.ndarray, Any, float]] = []
+    if ctx.is_articulation(obj):
+        tagged = [(T, grasp if t is None else t, share) for T, t, share in articulation_poses_tagged(ctx, side, obj, middle)]
+    else:
+        tagged.append((np.asarray(ctx.world().objects[obj].position, float), grasp, 1.0))
+        for t in middle:
+            sk = t.skill
+            if getattr(sk, "frame", "world") != "world":
+                continue
+            wps = [np.asarray(p, float) for p in getattr(sk, "waypoints", [])]
+            tagged += [(p, t, (i + 1) / len(wps)) for i, p in enumerate(wps)]
+            origin = getattr(sk, "origin", None)
+            if origin is not None and getattr(sk, "plane_axes", None) is not None:
+                u, v = (np.asarray(a, float) for a in sk.plane_axes)
+                tr = list(sk.trajectory)
+                tagged += [(np.asarray(origin, float) + a * u + b * v, t, (i + 1) / len(tr)) for i, (a, b) in enumerate(tr)]
+        if release.skill.location != grasp.skill.location:
+            area = ctx.environment.area(release.skill.location)
+            c = np.asarray(area.center, float)
+            c[2] = area.center[2] - area.size[2] / 2 + 0.05
+            tagged.append((c, release, 1.0))
+    out = []
+    for p, task, share in tagged:
+        d = _directions(task, side, share)
+        if d is not None:
+            out.append(posture_point(geo, p, tool, *d))
     return out
 
 
@@ -173,12 +230,24 @@ class StanceBehaviour(TaskBehaviour):
         side, pts, tool = operation_points(ctx, self.task)
         self.progress(f"choosing a stance for {len(pts)} points")
         free_object = not ctx.is_articulation(self.task.tasks[0].skill.object)
+        # issue 14: the stance follows the posture — where the demonstrated arm directions put
+        # the torso relative to the operation's key points is tried first (at weight 0: not at all)
+        geo = arm_geometry(ik.kin, side)
+        ppts = operation_posture_points(ctx, self.task, side, tool, geo) if ctx.posture_weight > 0 else []
+        fit = posture_stance(ik.kin, side, ppts, geo)
+        taught = taught_stances(ctx, self.index, ik.kin)
         choice = choose_stance(ik.kin, side, pts, tool, keep_out=furniture_footprints(ctx.environment, ik.kin),
                                zone=GRASP_ZONE[side] if free_object else None,
-                               taught=taught_stances(ctx, self.index, ik.kin))
+                               taught=taught, preferred=fit.base_q if fit is not None else None)
         b0 = ik.kin.base_q()
         note = {"operation": self.index, "from": b0.round(3).tolist(), "to": choice.base_q.round(3).tolist(),
                 "source": choice.source, "candidates": choice.candidates_tried}
+        if fit is not None:  # how far each stance is from letting the arm take the posture [m]
+            default = np.asarray(taught[0], float) if len(taught) else b0
+            note["posture"] = {"stance": fit.base_q.round(3).tolist(), "points": len(ppts), "misfit_m": round(fit.xy_misfit_m, 3),
+                               "height_mismatch_m": round(fit.z_mismatch_m, 3),
+                               "mismatch_default_m": round(posture_mismatch_m(ik.kin, side, ppts, default, geo), 3),
+                               "mismatch_chosen_m": round(posture_mismatch_m(ik.kin, side, ppts, choice.base_q, geo), 3)}
         ctx.notes.setdefault("stances", []).append(note)
         if not choice.feasible:
             raise TaskFailure(f"no stance reaches the whole operation (tried {choice.candidates_tried}; closest misses by "

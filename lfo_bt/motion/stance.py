@@ -138,6 +138,7 @@ def choose_stance(
     keep_out: Sequence[np.ndarray] = (),
     zone: GraspZone | None = None,
     taught: Sequence[np.ndarray] = (),
+    preferred: np.ndarray | None = None,
 ) -> StanceChoice:
     """The cheapest base pose from which ``side``'s tool point reaches every point (with the
     reach margin), starting from the model's current base and arm configuration.  A point is
@@ -149,6 +150,10 @@ def choose_stance(
     point should lie in the robot's frame; candidates that put it there are preferred (and
     one that walks it there is tried first), the others only if none does.  ``taught``: base
     poses (mount frame) to try before any other — where the model was taught to stand.
+    ``preferred``: a base pose whose nearness counts before the walk's cost (issue 14: where
+    the demonstrated posture puts the torso, :func:`lfo_bt.motion.posture_stance.posture_stance`):
+    it and the poses part of the way from it toward the first of ``taught`` (or where the robot
+    stands) are tried first, nearest to it first, among those that reach everything.
     Leaves the model at its starting configuration."""
     if not kin.base_joints:
         raise ValueError("choose_stance needs a mobile-mount model")
@@ -180,7 +185,7 @@ def choose_stance(
 
     r: list[float] = [float("inf")]
     here_ok = free(b0) or not keep_out
-    if in_zone(b0) and here_ok and not len(taught):  # where it was taught to stand comes first
+    if in_zone(b0) and here_ok and not len(taught) and preferred is None:  # where it was taught to stand comes first
         good, r = ok(b0)
         if good:
             return done(b0, "here", r)
@@ -215,10 +220,11 @@ def choose_stance(
             for turn in RING_TURNS_RAD:
                 ring.append(b0 + np.array([step * d[0], step * d[1], turn]))
     ring.sort(key=lambda b: walk_cost(b0, b))
-    groups = [("taught", [np.asarray(b, float) for b in taught]), *([("here", [b0])] if len(taught) else []), ("zone", zoned), ("ik", candidates[:-1] if ik_bases else []), ("mean", candidates[-1:] if ik_bases else []), ("ring", ring)]
+    posture_group = _toward(preferred, np.asarray(taught[0], float) if len(taught) else b0, zone, first_m) if preferred is not None else []
+    groups = [("posture", posture_group), ("taught", [np.asarray(b, float) for b in taught]), *([("here", [b0])] if len(taught) or preferred is not None else []), ("zone", zoned), ("ik", candidates[:-1] if ik_bases else []), ("mean", candidates[-1:] if ik_bases else []), ("ring", ring)]
     # first only stances that put the first point in the zone, then (none did) any that reaches
     for need_zone in ((True, False) if zone is not None else (False,)):
-        for label, group in ([("here", [b0])] if need_zone is False and zone is not None and not len(taught) else []) + groups:
+        for label, group in ([("here", [b0])] if need_zone is False and zone is not None and not len(taught) and preferred is None else []) + groups:
             for b in group:
                 if len(tried) >= max_candidates:
                     break
@@ -228,6 +234,30 @@ def choose_stance(
                 if good:
                     return done(b, label if need_zone or zone is None else f"{label}, outside the grasp zone", r)
     return done(b0, "none", r)
+
+
+#: How far from the posture's stance toward the default one the candidates are tried: the
+#: posture's own first; a stance the arm reaches but cannot take the posture from last.
+POSTURE_BLEND = (0.0, 0.25, 0.5, 0.75)
+
+
+def _toward(preferred: np.ndarray, fallback: np.ndarray, zone: GraspZone | None, first_m: np.ndarray) -> list[np.ndarray]:
+    """``preferred`` and poses part of the way from it to ``fallback`` (yaw on the short way
+    round); with a grasp zone each is also moved, at its heading, so the first point lies in
+    the zone (its nearest place there)."""
+    out = []
+    p = np.asarray(preferred, float)
+    d = np.asarray(fallback, float) - p
+    d[2] = (d[2] + math.pi) % (2 * math.pi) - math.pi
+    for a in POSTURE_BLEND:
+        b = p + a * d
+        if zone is not None:
+            rel = _rot2(-float(b[2])) @ (first_m - b[:2])
+            c, h = np.asarray(zone.center), np.asarray(zone.half)
+            clipped = np.clip(rel, c - 0.9 * h, c + 0.9 * h)
+            b = np.array([*(first_m - _rot2(float(b[2])) @ clipped), b[2]])
+        out.append(b)
+    return out
 
 
 def walk_plan(base_now: np.ndarray, base_goal: np.ndarray, joint_names: Sequence[str], velocity_scale: float = 1.0) -> JerkLimitedTrajectory:
