@@ -93,6 +93,8 @@ __all__ = [
     "WholeBodyIK",
     "base_q_from_world",
     "rotation_angle",
+    "posture_misfit",
+    "POSTURE_MISFIT_M",
 ]
 
 log = logging.getLogger("lfo_bt.motion")
@@ -120,6 +122,22 @@ AT_LIMIT_SLACK_RAD = 1e-3
 #: solved again from the previous waypoint with the posture weights × these (issue 14: the
 #: waypoint yields, the path keeps the posture); ``WholeBodyIK.posture_yielded`` lists them.
 POSTURE_YIELD_SCALES = (1.0, 0.25, 0.0)
+#: A path waypoint whose solution does not show the demonstrated codes, and where those codes,
+#: laid along the robot's own segments from its shoulder, put the wrist this far [m] from where
+#: the solution has it, is listed in ``WholeBodyIK.posture_misfit`` (issue 14: the posture
+#: could not be followed because of the robot's proportions or where it stands — the G1's
+#: shoulder is 1.08 m high, a 1.58–1.88 m person's 1.29–1.54 m; a fridge handle at 1.13 m is
+#: below the person's shoulder and above the robot's).
+POSTURE_MISFIT_M = 0.08
+
+
+def posture_misfit(kin: RobotKinematics, target: PostureTarget, pole_offset_deg: float) -> np.ndarray:
+    """Where ``target``'s directions, laid along the robot's upper arm and forearm from its
+    shoulder, put the wrist, minus where the wrist is now (body frame, x fwd, y left, z up) [m]."""
+    sh, el, wr = (kin.T_world_frame(f)[:3, 3] for f in kin.segment_point_frames[target.side])
+    R = kin.T_world_frame(kin.body_frame)[:3, :3]
+    implied = float(np.linalg.norm(el - sh)) * target.direction_body(0, pole_offset_deg) + float(np.linalg.norm(wr - el)) * target.direction_body(1, pole_offset_deg)
+    return implied - R.T @ (wr - sh)
 
 
 @dataclass
@@ -573,6 +591,10 @@ class WholeBodyIK:
         self.base_source = base_source if self.kin.base_joints else None
         #: the last path's waypoints that could not follow the posture: (index, weight scale kept, why)
         self.posture_yielded: list[tuple[int, float, str]] = []
+        #: the last path's waypoints whose solution missed the demonstrated codes where the posture
+        #: itself does not fit the hand's target on the robot's body (:data:`POSTURE_MISFIT_M`):
+        #: (index, wrist misfit [m, body frame])
+        self.posture_misfit: list[tuple[int, np.ndarray]] = []
 
     @property
     def q(self) -> np.ndarray:
@@ -676,6 +698,7 @@ class WholeBodyIK:
         prev = self.path_q(first)
         names = self.path_joints(first)
         self.posture_yielded = []
+        self.posture_misfit = []
         for i, wp in enumerate(waypoints):
             pst = list(postures[i] if per_wp else postures)  # type: ignore[index,arg-type]
             why = ""
@@ -717,9 +740,24 @@ class WholeBodyIK:
                 break
             if why:
                 return self._prefix(out, prev, i, why, first)
+            self._note_misfit(i, pst, first)
             out.append(q)
             prev = q
         return np.array(out).reshape(len(out), len(names)), None
+
+    def _note_misfit(self, i: int, pst: Sequence[PostureTarget], options: IKOptions) -> None:
+        """Record waypoint ``i`` in :attr:`posture_misfit` when its solution shows other codes
+        than the (first) demonstrated posture and that posture does not fit the robot's arm there."""
+        if not pst:
+            return
+        p = pst[0]
+        achieved = self.kin.posture_codes(p.side)
+        wanted = [c if c is not None else digitize(p.direction_body(k, options.pole_offset_deg)) for k, c in enumerate(p.codes())]
+        if list(achieved) == wanted:
+            return
+        d = posture_misfit(self.kin, p, options.pole_offset_deg)
+        if float(np.linalg.norm(d)) > POSTURE_MISFIT_M:
+            self.posture_misfit.append((i, d))
 
     def _restore(self, prev: np.ndarray, options: IKOptions) -> None:
         """Put the model back at a path configuration ``prev`` (controlled joints, then the base's if it moves)."""
