@@ -273,6 +273,15 @@ class DecoderContext:
             self.notes.setdefault("posture_infeasible", []).append(entry)
             if self.running is not None:
                 self.posture_infeasible.setdefault(self.running.name, []).append(entry)
+        if ik.posture_misfit:  # issue 14: ... and those where the posture does not fit the robot's body there
+            d = np.array([v for _, v in ik.posture_misfit])
+            entry = {"what": what, "waypoints": [i for i, _ in ik.posture_misfit], "of": len(poses),
+                     "why": f"proportions or stance: laid along the robot's arm from its shoulder, the demonstrated codes put "
+                            f"the wrist a median {np.median(np.linalg.norm(d, axis=1)) * 100:.0f} cm from the hand's target "
+                            f"(height {np.median(d[:, 2]) * 100:+.0f} cm, across {np.median(np.linalg.norm(d[:, :2], axis=1)) * 100:.0f} cm)"}
+            self.notes.setdefault("posture_infeasible", []).append(entry)
+            if self.running is not None:
+                self.posture_infeasible.setdefault(self.running.name, []).append(entry)
         return np.vstack([q0, Q]), stop
 
     def path_joints(self, Q: np.ndarray) -> tuple[str, ...]:
@@ -307,7 +316,7 @@ class DecoderContext:
         """The joint path of straight segments from the current tool pose through ``poses``
         (samples ``step`` [m] apart), for a behaviour that reworks it before :meth:`execute`.
         With ``task=``, the task's demonstrated posture is a soft target along the path
-        (:meth:`posture_targets`); ``posture=`` gives one explicitly; if no path honours it, the path is planned without it
+        (:meth:`posture_path`); ``posture=`` gives one explicitly; if no path honours it, the path is planned without it
         and ``notes["posture_dropped"]`` says so."""
         from lfo_bt.motion.primitives import waypoint_poses
 
@@ -317,7 +326,10 @@ class DecoderContext:
         if posture:
             postures = [posture] * len(path)
         else:
-            postures = self.posture_targets(task.posture, side, len(path), task.t_end) if task is not None else []
+            # issue 14: the demonstrated sequence, time-mapped along the path and entered from the
+            # arm's shape (was the end-of-task code for every sample: the carry's arm took the
+            # place code half a carry early, 69 % / 34 % agreement)
+            postures = self.posture_path(task, side, len(path)) if task is not None else []
         try:
             Q = self.plan(side, path, p_palm_tool, postures, what=what, **plan_kw)
             if postures and self.running is not None and self.posture_weight > 0:
