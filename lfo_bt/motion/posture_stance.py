@@ -13,7 +13,9 @@ into account (:func:`posture_stance`, used by :func:`lfo_bt.motion.stance.choose
 The model here is the robot with its waist upright (the body frame is then the pelvis frame,
 turned by the base's yaw) — the stance leaves the waist its range for the motion.  The pelvis
 height is fixed on the G1's planar base: a demonstrated reach whose height the robot's
-shorter arm cannot match is a mismatch of proportions, reported as ``z_mismatch_m``.
+shorter arm cannot match is a mismatch of proportions, reported as ``z_mismatch_m``.  The
+shoulder point is held where it is at the zero pose (it moves ~1 cm as the shoulder pitches),
+so a stance is placed to within about 2 cm (``tests/test_posture_stance.py``).
 """
 
 from __future__ import annotations
