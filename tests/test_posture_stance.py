@@ -12,10 +12,10 @@ import math
 
 import numpy as np
 
-from lfo_bt.motion.ik import GRASP_POINT_CUP, HandTarget, PostureTarget, WholeBodyIK, posture_misfit
+from lfo_bt.motion.ik import HandTarget, PostureTarget, WholeBodyIK, posture_misfit
 from lfo_bt.motion.kinematics import load_kinematics, pose_matrix
 from lfo_bt.motion.posture_stance import arm_geometry, posture_mismatch_m, posture_point, posture_stance
-from lfo_bt.motion.stance import choose_stance
+from lfo_bt.motion.stance import PostureCheck, choose_stance, follow_posture, posture_agreement
 
 #: three arm shapes (shoulder pitch, roll, yaw, elbow; wrist straight) a person might show
 _ARMS = [(-0.6, -0.3, 0.0, 0.6), (-0.9, -0.1, 0.2, 0.3), (-0.3, -0.5, -0.2, 1.0)]
@@ -65,15 +65,24 @@ def test_the_posture_stance_is_where_the_shown_arm_stood():
     assert posture_stance(load_kinematics(mount="fixed", with_collisions=False), "right", pts) is None  # a stand cannot walk
 
 
-def test_the_stance_chooser_tries_the_posture_first_among_stances_that_reach():
+def test_the_stance_follows_the_posture_where_the_arm_takes_more_of_it():
     kin = _mobile()
-    point = [[0.30, -0.20, 0.85]]
-    near = np.array([-0.03, 0.04, 0.1])
-    chosen = choose_stance(kin, "right", point, GRASP_POINT_CUP["right"], preferred=near)
-    assert chosen.source == "posture" and np.allclose(chosen.base_q, near)
-    # a posture stance from which the point is out of reach is not taken: the ordinary search decides
-    far = choose_stance(kin, "right", point, GRASP_POINT_CUP["right"], preferred=np.array([-1.2, 0.0, 0.0]))
-    assert far.feasible and max(far.residuals_m) <= 0.01 and far.base_q[0] > -0.9
+    true = np.array([0.0, 0.10, 0.0])  # the person's arm, shown from 10 cm to the robot's left
+    T, u, f = _shown(kin, true)[0]
+    geo = arm_geometry(kin, "right")
+    fit = posture_stance(kin, "right", [posture_point(geo, T, (0.0, 0.0, 0.0), u, f)], geo)
+    checks = [PostureCheck(T, PostureTarget("right", tuple(u), tuple(f), weight=0.1))]
+    ordinary = choose_stance(kin, "right", [T], (0.0, 0.0, 0.0))
+    assert ordinary.source == "here"  # the point is within reach where the robot stands
+    here = posture_agreement(kin, "right", checks, (0.0, 0.0, 0.0), ordinary.base_q, kin.q())
+    chosen, scores = follow_posture(kin, "right", [T], (0.0, 0.0, 0.0), ordinary, fit.base_q, checks)
+    assert chosen.source.startswith("posture") and scores[chosen.source] >= here + 0.15
+    assert scores[chosen.source] == 1.0 and np.linalg.norm(chosen.base_q[:2] - true[:2]) < 0.05
+    # a posture stance from which the point is out of reach is not taken
+    far, _ = follow_posture(kin, "right", [T], (0.0, 0.0, 0.0), ordinary, np.array([-1.2, 0.0, 0.0]), checks)
+    assert far is ordinary or far.source.startswith("posture ")
+    assert max(far.residuals_m) <= 0.01
+    assert np.allclose(kin.base_q(), 0.0)  # the model is left where it was
 
 
 def test_a_path_whose_posture_does_not_fit_the_robots_arm_says_so():

@@ -31,6 +31,10 @@ from lfo_bt.tasks import Check
 
 __all__ = ["DecoderContext"]
 
+#: A move whose path cannot be planned under the demonstrated posture is tried again with the
+#: posture's weight × this before it is planned without it (issue 14)
+LIGHT_POSTURE_SCALE = 0.3
+
 
 class DecoderContext:
     """Shared state of one run on one backend.
@@ -337,9 +341,19 @@ class DecoderContext:
         except PlanningError as exc:
             if not postures:
                 raise
-            # the posture is a preference, the hand target is the task: plan without it
-            self.notes.setdefault("posture_dropped", []).append({"what": what, "why": str(exc)[:200]})
-            Q = self.plan(side, path, p_palm_tool, (), what=what, **plan_kw)
+            # the posture is a preference, the hand target is the task: lighter (issue 14: a
+            # carry whose wrist could not stay on one branch under the full weight, cup seeds
+            # 1000-1002 on the mobile mount), then without it
+            why = str(exc)[:200]
+            light = [[dataclasses.replace(p, weight=p.weight * LIGHT_POSTURE_SCALE) for p in ps] for ps in postures] if len(path) == len(postures) else []
+            try:
+                if not light:
+                    raise exc
+                Q = self.plan(side, path, p_palm_tool, light, what=what, **plan_kw)
+                self.notes.setdefault("posture_dropped", []).append({"what": what, "weight_kept": LIGHT_POSTURE_SCALE, "why": why})
+            except PlanningError:
+                self.notes.setdefault("posture_dropped", []).append({"what": what, "weight_kept": 0.0, "why": why})
+                Q = self.plan(side, path, p_palm_tool, (), what=what, **plan_kw)
         return Q
 
     def posture_path(self, task: Any, side: str, n: int, share: tuple[float, float] = (0.0, 1.0), ramp: bool = True) -> list[list[PostureTarget]]:

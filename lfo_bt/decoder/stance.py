@@ -21,8 +21,9 @@ from lfo_bt.decoder.bridge import LockStep
 from lfo_bt.errors import TaskFailure
 from lfo_bt.motion.primitives import rotation_about
 from lfo_bt.motion.ik_posture import posture_directions
-from lfo_bt.motion.posture_stance import ArmGeometry, PosturePoint, arm_geometry, posture_mismatch_m, posture_point, posture_stance
-from lfo_bt.motion.stance import GraspZone, choose_stance, walk_plan
+from lfo_bt.motion.ik import PostureTarget
+from lfo_bt.motion.posture_stance import arm_geometry, posture_mismatch_m, posture_point, posture_stance
+from lfo_bt.motion.stance import GraspZone, PostureCheck, choose_stance, follow_posture, walk_plan
 from lfo_bt.skills.grasping import HAND_TURN, HANDLE_APPROACH_M, grasp_plan, grasp_point
 
 __all__ = ["StanceBehaviour", "operation_points"]
@@ -169,7 +170,7 @@ def _directions(task: Any, side: str, share: float) -> tuple[np.ndarray, np.ndar
     return (posture_directions(posture, f"{side}_upper_arm", t)[0], posture_directions(posture, f"{side}_forearm", t)[0])
 
 
-def operation_posture_points(ctx: Any, op: Any, side: str, tool: Any, geo: ArmGeometry) -> list[PosturePoint]:
+def operation_posture_points(ctx: Any, op: Any, side: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """The operation's key tool points, each with the posture the person showed there (issue
     14): the grasp with the grasp task's posture at its end; a door's arc or a drawer's pull
     with its task's posture at the share of the motion done; a free object's waypoints and
@@ -202,7 +203,7 @@ def operation_posture_points(ctx: Any, op: Any, side: str, tool: Any, geo: ArmGe
     for p, task, share in tagged:
         d = _directions(task, side, share)
         if d is not None:
-            out.append(posture_point(geo, p, tool, *d))
+            out.append((p, d[0], d[1]))
     return out
 
 
@@ -230,23 +231,29 @@ class StanceBehaviour(TaskBehaviour):
         side, pts, tool = operation_points(ctx, self.task)
         self.progress(f"choosing a stance for {len(pts)} points")
         free_object = not ctx.is_articulation(self.task.tasks[0].skill.object)
-        # issue 14: the stance follows the posture — where the demonstrated arm directions put
-        # the torso relative to the operation's key points is tried first (at weight 0: not at all)
-        geo = arm_geometry(ik.kin, side)
-        ppts = operation_posture_points(ctx, self.task, side, tool, geo) if ctx.posture_weight > 0 else []
-        fit = posture_stance(ik.kin, side, ppts, geo)
         taught = taught_stances(ctx, self.index, ik.kin)
-        choice = choose_stance(ik.kin, side, pts, tool, keep_out=furniture_footprints(ctx.environment, ik.kin),
-                               zone=GRASP_ZONE[side] if free_object else None,
-                               taught=taught, preferred=fit.base_q if fit is not None else None)
+        keep_out = furniture_footprints(ctx.environment, ik.kin)
+        zone = GRASP_ZONE[side] if free_object else None
+        choice = choose_stance(ik.kin, side, pts, tool, keep_out=keep_out, zone=zone, taught=taught)
         b0 = ik.kin.base_q()
         note = {"operation": self.index, "from": b0.round(3).tolist(), "to": choice.base_q.round(3).tolist(),
                 "source": choice.source, "candidates": choice.candidates_tried}
-        if fit is not None:  # how far each stance is from letting the arm take the posture [m]
-            default = np.asarray(taught[0], float) if len(taught) else b0
+        # issue 14: the stance follows the posture — where the demonstrated codes put the torso
+        # relative to the operation's key points, when the arm takes clearly more of them there
+        # (at weight 0: not looked at)
+        shown = operation_posture_points(ctx, self.task, side) if ctx.posture_weight > 0 else []
+        geo = arm_geometry(ik.kin, side)
+        ppts = [posture_point(geo, p, tool, u, f) for p, u, f in shown]
+        fit = posture_stance(ik.kin, side, ppts, geo)
+        if fit is not None:
+            checks = [PostureCheck(p, PostureTarget(side, tuple(u), tuple(f), weight=ctx.posture_weight)) for p, u, f in shown]
+            ordinary = choice
+            choice, scores = follow_posture(ik.kin, side, pts, tool, ordinary, fit.base_q, checks, keep_out=keep_out, zone=zone,
+                                            posture_weight=ik.options.posture_weight)
+            note.update(to=choice.base_q.round(3).tolist(), source=choice.source)
             note["posture"] = {"stance": fit.base_q.round(3).tolist(), "points": len(ppts), "misfit_m": round(fit.xy_misfit_m, 3),
-                               "height_mismatch_m": round(fit.z_mismatch_m, 3),
-                               "mismatch_default_m": round(posture_mismatch_m(ik.kin, side, ppts, default, geo), 3),
+                               "height_mismatch_m": round(fit.z_mismatch_m, 3), "agreement": scores,
+                               "mismatch_ordinary_m": round(posture_mismatch_m(ik.kin, side, ppts, ordinary.base_q, geo), 3),
                                "mismatch_chosen_m": round(posture_mismatch_m(ik.kin, side, ppts, choice.base_q, geo), 3)}
         ctx.notes.setdefault("stances", []).append(note)
         if not choice.feasible:

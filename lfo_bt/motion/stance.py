@@ -25,11 +25,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from lfo_bt.model.floorplan import disc_touches
-from lfo_bt.motion.ik import HandTarget, IKOptions, solve_ik
+from lfo_bt.model.posture import digitize
+from lfo_bt.motion.ik import HandTarget, IKOptions, PostureTarget, solve_ik
 from lfo_bt.motion.kinematics import RobotKinematics
 from lfo_bt.motion.online import JerkLimitedTrajectory, plan_point_to_point
 
-__all__ = ["REACH_MARGIN_M", "BODY_RADIUS_M", "GraspZone", "StanceChoice", "choose_stance", "walk_plan", "walk_cost"]
+__all__ = ["REACH_MARGIN_M", "BODY_RADIUS_M", "GraspZone", "StanceChoice", "PostureCheck", "choose_stance", "follow_posture",
+           "posture_agreement", "walk_plan", "walk_cost"]
 
 #: A required point must be reachable this much further out [m] (room for the grasp's
 #: orientation and the approach).
@@ -138,7 +140,6 @@ def choose_stance(
     keep_out: Sequence[np.ndarray] = (),
     zone: GraspZone | None = None,
     taught: Sequence[np.ndarray] = (),
-    preferred: np.ndarray | None = None,
 ) -> StanceChoice:
     """The cheapest base pose from which ``side``'s tool point reaches every point (with the
     reach margin), starting from the model's current base and arm configuration.  A point is
@@ -150,10 +151,6 @@ def choose_stance(
     point should lie in the robot's frame; candidates that put it there are preferred (and
     one that walks it there is tried first), the others only if none does.  ``taught``: base
     poses (mount frame) to try before any other — where the model was taught to stand.
-    ``preferred``: a base pose whose nearness counts before the walk's cost (issue 14: where
-    the demonstrated posture puts the torso, :func:`lfo_bt.motion.posture_stance.posture_stance`):
-    it and the poses part of the way from it toward the first of ``taught`` (or where the robot
-    stands) are tried first, nearest to it first, among those that reach everything.
     Leaves the model at its starting configuration."""
     if not kin.base_joints:
         raise ValueError("choose_stance needs a mobile-mount model")
@@ -185,7 +182,7 @@ def choose_stance(
 
     r: list[float] = [float("inf")]
     here_ok = free(b0) or not keep_out
-    if in_zone(b0) and here_ok and not len(taught) and preferred is None:  # where it was taught to stand comes first
+    if in_zone(b0) and here_ok and not len(taught):  # where it was taught to stand comes first
         good, r = ok(b0)
         if good:
             return done(b0, "here", r)
@@ -220,11 +217,10 @@ def choose_stance(
             for turn in RING_TURNS_RAD:
                 ring.append(b0 + np.array([step * d[0], step * d[1], turn]))
     ring.sort(key=lambda b: walk_cost(b0, b))
-    posture_group = _toward(preferred, np.asarray(taught[0], float) if len(taught) else b0, zone, first_m) if preferred is not None else []
-    groups = [("posture", posture_group), ("taught", [np.asarray(b, float) for b in taught]), *([("here", [b0])] if len(taught) or preferred is not None else []), ("zone", zoned), ("ik", candidates[:-1] if ik_bases else []), ("mean", candidates[-1:] if ik_bases else []), ("ring", ring)]
+    groups = [("taught", [np.asarray(b, float) for b in taught]), *([("here", [b0])] if len(taught) else []), ("zone", zoned), ("ik", candidates[:-1] if ik_bases else []), ("mean", candidates[-1:] if ik_bases else []), ("ring", ring)]
     # first only stances that put the first point in the zone, then (none did) any that reaches
     for need_zone in ((True, False) if zone is not None else (False,)):
-        for label, group in ([("here", [b0])] if need_zone is False and zone is not None and not len(taught) and preferred is None else []) + groups:
+        for label, group in ([("here", [b0])] if need_zone is False and zone is not None and not len(taught) else []) + groups:
             for b in group:
                 if len(tried) >= max_candidates:
                     break
@@ -236,28 +232,100 @@ def choose_stance(
     return done(b0, "none", r)
 
 
-#: How far from the posture's stance toward the default one the candidates are tried: the
-#: posture's own first; a stance the arm reaches but cannot take the posture from last.
+# --- the stance follows the posture (issue 14) -----------------------------------------------
+
+#: How far from the posture's stance toward the ordinary one the candidates lie (0: the
+#: posture's own stance).
 POSTURE_BLEND = (0.0, 0.25, 0.5, 0.75)
+#: A posture stance is taken only when it lets the arm take this much more of the demonstrated
+#: codes at the operation's key points than the ordinary stance (share of segment codes, 0..1):
+#: a stance is also the arm's reach for the whole motion (a door's arc stepped from a stance
+#: chosen for a posture the robot's height cannot take stopped at 55° of 60°).
+POSTURE_GAIN_MIN = 0.15
 
 
-def _toward(preferred: np.ndarray, fallback: np.ndarray, zone: GraspZone | None, first_m: np.ndarray) -> list[np.ndarray]:
-    """``preferred`` and poses part of the way from it to ``fallback`` (yaw on the short way
-    round); with a grasp zone each is also moved, at its heading, so the first point lies in
-    the zone (its nearest place there)."""
-    out = []
-    p = np.asarray(preferred, float)
-    d = np.asarray(fallback, float) - p
-    d[2] = (d[2] + math.pi) % (2 * math.pi) - math.pi
-    for a in POSTURE_BLEND:
-        b = p + a * d
-        if zone is not None:
-            rel = _rot2(-float(b[2])) @ (first_m - b[:2])
-            c, h = np.asarray(zone.center), np.asarray(zone.half)
-            clipped = np.clip(rel, c - 0.9 * h, c + 0.9 * h)
-            b = np.array([*(first_m - _rot2(float(b[2])) @ clipped), b[2]])
-        out.append(b)
-    return out
+@dataclass(frozen=True)
+class PostureCheck:
+    """A key point of the operation (3-vector, or a held bar's 4×4 tool pose) with the posture
+    the person showed there (a :class:`PostureTarget` of the manipulating arm)."""
+
+    point: np.ndarray
+    posture: PostureTarget
+
+
+def posture_agreement(kin: RobotKinematics, side: str, checks: Sequence[PostureCheck], p_palm_tool: Sequence[float], base_q: np.ndarray,
+                      q_arm: np.ndarray, posture_weight: float = 5e-3) -> float:
+    """The share of segment codes (upper arm and forearm at every check) the arm shows when the
+    IK reaches each check's point from base pose ``base_q`` with its posture as the soft target
+    the run gives it (``posture_weight`` × the target's weight), the base still and the waist
+    in the stance's share of its range.  Leaves the model at ``q_arm`` and ``base_q``."""
+    opts = dataclasses.replace(_CHECK, posture_seed_iterations=15, posture_weight=posture_weight)
+    hits = 0
+    for c in checks:
+        kin.set_base_q(np.asarray(base_q, float))
+        kin.set_q(q_arm)
+        p = np.asarray(c.point, float)
+        hand = HandTarget.bar(side, p, tuple(p_palm_tool)) if p.shape == (4, 4) else HandTarget(side, p.reshape(3), "none", p_palm_tool=tuple(p_palm_tool))
+        res = solve_ik(kin, [hand], postures=[c.posture], options=opts)
+        want = [cd if cd is not None else digitize(c.posture.direction_body(k, opts.pole_offset_deg)) for k, cd in enumerate(c.posture.codes())]
+        hits += sum(a == w for a, w in zip(res.postures[side], want))
+    kin.set_q(q_arm)
+    return hits / (2 * len(checks)) if checks else 0.0
+
+
+def follow_posture(
+    kin: RobotKinematics,
+    side: str,
+    points_world: Sequence[Sequence[float]],
+    p_palm_tool: Sequence[float],
+    ordinary: StanceChoice,
+    preferred: np.ndarray,
+    checks: Sequence[PostureCheck],
+    keep_out: Sequence[np.ndarray] = (),
+    zone: GraspZone | None = None,
+    posture_weight: float = 5e-3,
+) -> tuple[StanceChoice, dict[str, float]]:
+    """The stance follows the posture: among ``preferred`` (where the demonstrated codes put the
+    torso, :func:`lfo_bt.motion.posture_stance.posture_stance`) and the poses part of the way
+    from it to the ``ordinary`` choice (:data:`POSTURE_BLEND`) that reach every point as
+    :func:`choose_stance` requires, the one at which the arm takes most of the demonstrated
+    codes (:func:`posture_agreement`) — when it beats the ordinary stance by
+    :data:`POSTURE_GAIN_MIN`; else the ordinary one.  Returns the choice and the agreement
+    scores (``"ordinary"``, and per blend tried).  Leaves the model where it was."""
+    b0, q0 = kin.base_q(), kin.q()
+    R, origin = kin.T_world_base[:3, :3], kin.T_world_base[:3, 3]
+    pts = [np.asarray(p, float) if np.shape(p) == (4, 4) else np.asarray(p, float).reshape(3) for p in points_world]
+    first_m = (R.T @ (_point_xyz(pts[0]) - origin))[:2]
+    scores: dict[str, float] = {}
+    try:
+        if not ordinary.feasible or not checks:
+            return ordinary, scores
+        best = (posture_agreement(kin, side, checks, p_palm_tool, ordinary.base_q, q0, posture_weight), ordinary)
+        scores["ordinary"] = round(best[0], 3)
+        d = np.asarray(ordinary.base_q, float) - np.asarray(preferred, float)
+        d[2] = (d[2] + math.pi) % (2 * math.pi) - math.pi
+        for a in POSTURE_BLEND:
+            b = np.asarray(preferred, float) + a * d
+            if zone is not None:  # at its heading, moved so the first point lies in the zone
+                rel = np.clip(_rot2(-float(b[2])) @ (first_m - b[:2]), np.asarray(zone.center) - 0.9 * np.asarray(zone.half),
+                              np.asarray(zone.center) + 0.9 * np.asarray(zone.half))
+                b = np.array([*(first_m - _rot2(float(b[2])) @ rel), b[2]])
+            pelvis = origin[:2] + R[:2, :2] @ b[:2]
+            if any(disc_touches(pelvis, BODY_RADIUS_M, poly) for poly in keep_out):
+                continue
+            kin.set_base_q(b)
+            r = _residuals(kin, side, pts, p_palm_tool, q0)
+            if len(r) < len(pts) or max(r) > REACH_TOLERANCE_M:
+                continue
+            label = "posture" if a == 0.0 else f"posture {int(round((1 - a) * 100))} %"
+            s = posture_agreement(kin, side, checks, p_palm_tool, b, q0, posture_weight)
+            scores[label] = round(s, 3)
+            if s >= best[0] + (POSTURE_GAIN_MIN if best[1] is ordinary else 1e-9):
+                best = (s, StanceChoice(b, label, tuple(r), ordinary.candidates_tried + len(scores) - 1))
+        return best[1], scores
+    finally:
+        kin.set_base_q(b0)
+        kin.set_q(q0)
 
 
 def walk_plan(base_now: np.ndarray, base_goal: np.ndarray, joint_names: Sequence[str], velocity_scale: float = 1.0) -> JerkLimitedTrajectory:
