@@ -331,8 +331,9 @@ class DecoderContext:
             postures = [posture] * len(path)
         else:
             # issue 14: the demonstrated sequence, time-mapped along the path and entered from the
-            # arm's shape (was the end-of-task code for every sample: the carry's arm took the
-            # place code half a carry early, 69 % / 34 % agreement)
+            # arm's shape (the carry; a free object's pre-grasp).  It was the end-of-task code for
+            # every sample: the carry's arm took the place code half a carry early (69 % / 34 %
+            # agreement on synth seeds 1000-1004, fixed stand; 86 % / 82 % with the sequence)
             postures = self.posture_path(task, side, len(path)) if task is not None else []
         try:
             Q = self.plan(side, path, p_palm_tool, postures, what=what, **plan_kw)
