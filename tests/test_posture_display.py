@@ -6,18 +6,16 @@ from __future__ import annotations
 
 import io
 import json
-import math
 import re
 from types import SimpleNamespace
 
-import numpy as np
 import pytest
 
 from lfo_bt.cli import main
 from lfo_bt.decoder import execute
 from lfo_bt.decoder.context import DecoderContext
 from lfo_bt.decoder.display import render_snapshot
-from lfo_bt.model.posture import Direction, direction_vector
+from lfo_bt.model.posture import Direction
 from lfo_bt.model.taskmodel import load_task_model
 from lfo_bt.plugins import get_registry
 
@@ -86,17 +84,9 @@ def test_a_left_handed_demonstration_drives_the_robots_left_arm(run):
                     for op in doc.operations for t in op.tasks if t.posture for f in t.posture.frames} for side in ("left", "right")}
     assert doc.operations[0].tasks[0].skill.hand == "left" and pairs["left"] - pairs["right"]
     coded = [p for p in ex.posture_targets_given if isinstance(p.upper_arm, Direction)]
+    assert coded, "the carry's posture target (codes at its end) was never given to the IK"
     assert {p.side for p in ex.posture_targets_given} == {"left"}
     assert {(p.upper_arm.value, p.forearm.value) for p in coded} <= pairs["left"]
-    # the carry's targets are the demonstrated sequence as directions (time-mapped, smoothed on
-    # the sphere, entered from the arm's shape): where it ends they are the left arm's last codes
-    carry = next(t for t in doc.operations[0].tasks if t.type == "NC-NC")
-    vectors = [p for p in ex.posture_targets_given if not isinstance(p.upper_arm, Direction)]
-    assert vectors, "the carry's posture was never given to the IK"
-    last = carry.posture.frames[-1]
-    for seg, got in (("left_upper_arm", vectors[-1].upper_arm), ("left_forearm", vectors[-1].forearm)):
-        # within the smoothing's reach of the last code (a neighbour code is 45° away)
-        assert float(np.dot(got, direction_vector(last.code(seg)))) > math.cos(math.radians(25.0)), seg
     assert {e["side"] for e in ex.report["posture"].values()} == {"left"}
 
 

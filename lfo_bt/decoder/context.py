@@ -31,10 +31,6 @@ from lfo_bt.tasks import Check
 
 __all__ = ["DecoderContext"]
 
-#: A move whose path cannot be planned under the demonstrated posture is tried again with the
-#: posture's weight × this before it is planned without it (issue 14)
-LIGHT_POSTURE_SCALE = 0.3
-
 
 class DecoderContext:
     """Shared state of one run on one backend.
@@ -320,7 +316,7 @@ class DecoderContext:
         """The joint path of straight segments from the current tool pose through ``poses``
         (samples ``step`` [m] apart), for a behaviour that reworks it before :meth:`execute`.
         With ``task=``, the task's demonstrated posture is a soft target along the path
-        (:meth:`posture_path`); ``posture=`` gives one explicitly; if no path honours it, the path is planned without it
+        (:meth:`posture_targets`); ``posture=`` gives one explicitly; if no path honours it, the path is planned without it
         and ``notes["posture_dropped"]`` says so."""
         from lfo_bt.motion.primitives import waypoint_poses
 
@@ -330,11 +326,12 @@ class DecoderContext:
         if posture:
             postures = [posture] * len(path)
         else:
-            # issue 14: the demonstrated sequence, time-mapped along the path and entered from the
-            # arm's shape (the carry; a free object's pre-grasp).  It was the end-of-task code for
-            # every sample: the carry's arm took the place code half a carry early (69 % / 34 %
-            # agreement on synth seeds 1000-1004, fixed stand; 86 % / 82 % with the sequence)
-            postures = self.posture_path(task, side, len(path)) if task is not None else []
+            # the code at the end of the task's segment.  issue 14: the time-mapped sequence here
+            # (posture_path) took the carry to 86 % / 82 % agreement (69 % / 34 % with the end code,
+            # synth seeds 1000-1004, fixed stand), but the arm re-shaping along the carry doubled its
+            # robot time and the cup example was lost from the hand on 2 more of 10 kitchen-variation
+            # seeds (mobile; docs/posture.md, Partial) — not taken until the carry holds the cup
+            postures = self.posture_targets(task.posture, side, len(path), task.t_end) if task is not None else []
         try:
             Q = self.plan(side, path, p_palm_tool, postures, what=what, **plan_kw)
             if postures and self.running is not None and self.posture_weight > 0:
@@ -342,19 +339,9 @@ class DecoderContext:
         except PlanningError as exc:
             if not postures:
                 raise
-            # the posture is a preference, the hand target is the task: lighter (issue 14: a
-            # carry whose wrist could not stay on one branch under the full weight, cup seeds
-            # 1000-1002 on the mobile mount), then without it
-            why = str(exc)[:200]
-            light = [[dataclasses.replace(p, weight=p.weight * LIGHT_POSTURE_SCALE) for p in ps] for ps in postures] if len(path) == len(postures) else []
-            try:
-                if not light:
-                    raise exc
-                Q = self.plan(side, path, p_palm_tool, light, what=what, **plan_kw)
-                self.notes.setdefault("posture_dropped", []).append({"what": what, "weight_kept": LIGHT_POSTURE_SCALE, "why": why})
-            except PlanningError:
-                self.notes.setdefault("posture_dropped", []).append({"what": what, "weight_kept": 0.0, "why": why})
-                Q = self.plan(side, path, p_palm_tool, (), what=what, **plan_kw)
+            # the posture is a preference, the hand target is the task: plan without it
+            self.notes.setdefault("posture_dropped", []).append({"what": what, "why": str(exc)[:200]})
+            Q = self.plan(side, path, p_palm_tool, (), what=what, **plan_kw)
         return Q
 
     def posture_path(self, task: Any, side: str, n: int, share: tuple[float, float] = (0.0, 1.0), ramp: bool = True) -> list[list[PostureTarget]]:

@@ -21,9 +21,8 @@ from lfo_bt.decoder.bridge import LockStep
 from lfo_bt.errors import TaskFailure
 from lfo_bt.motion.primitives import rotation_about
 from lfo_bt.motion.ik_posture import posture_directions
-from lfo_bt.motion.ik import PostureTarget
 from lfo_bt.motion.posture_stance import arm_geometry, posture_mismatch_m, posture_point, posture_stance
-from lfo_bt.motion.stance import GraspZone, PostureCheck, choose_stance, follow_posture, walk_plan
+from lfo_bt.motion.stance import GraspZone, choose_stance, walk_plan
 from lfo_bt.skills.grasping import HAND_TURN, HANDLE_APPROACH_M, grasp_plan, grasp_point
 
 __all__ = ["StanceBehaviour", "operation_points"]
@@ -238,22 +237,18 @@ class StanceBehaviour(TaskBehaviour):
         b0 = ik.kin.base_q()
         note = {"operation": self.index, "from": b0.round(3).tolist(), "to": choice.base_q.round(3).tolist(),
                 "source": choice.source, "candidates": choice.candidates_tried}
-        # issue 14: the stance follows the posture — where the demonstrated codes put the torso
-        # relative to the operation's key points, when the arm takes clearly more of them there
-        # (at weight 0: not looked at)
+        # issue 14: where the demonstrated codes put the torso relative to the operation's key
+        # points, and how far the chosen stance is from it — reported, not walked to: taking it
+        # (stance.follow_posture, when the arm takes >= 15 points more of the codes there) broke
+        # 4 of 10 drawer grasps on the kitchen variation ("drawer not pinched", bench_run seeds
+        # 1-10) and one fridge release; see docs/posture.md
         shown = operation_posture_points(ctx, self.task, side) if ctx.posture_weight > 0 else []
         geo = arm_geometry(ik.kin, side)
         ppts = [posture_point(geo, p, tool, u, f) for p, u, f in shown]
         fit = posture_stance(ik.kin, side, ppts, geo)
         if fit is not None:
-            checks = [PostureCheck(p, PostureTarget(side, tuple(u), tuple(f), weight=ctx.posture_weight)) for p, u, f in shown]
-            ordinary = choice
-            choice, scores = follow_posture(ik.kin, side, pts, tool, ordinary, fit.base_q, checks, keep_out=keep_out, zone=zone,
-                                            posture_weight=ik.options.posture_weight)
-            note.update(to=choice.base_q.round(3).tolist(), source=choice.source)
             note["posture"] = {"stance": fit.base_q.round(3).tolist(), "points": len(ppts), "misfit_m": round(fit.xy_misfit_m, 3),
-                               "height_mismatch_m": round(fit.z_mismatch_m, 3), "agreement": scores,
-                               "mismatch_ordinary_m": round(posture_mismatch_m(ik.kin, side, ppts, ordinary.base_q, geo), 3),
+                               "height_mismatch_m": round(fit.z_mismatch_m, 3),
                                "mismatch_chosen_m": round(posture_mismatch_m(ik.kin, side, ppts, choice.base_q, geo), 3)}
         ctx.notes.setdefault("stances", []).append(note)
         if not choice.feasible:
