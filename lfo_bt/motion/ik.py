@@ -748,6 +748,7 @@ class WholeBodyIK:
     def _note_misfit(self, i: int, pst: Sequence[PostureTarget], options: IKOptions) -> None:
         """Record waypoint ``i`` in :attr:`posture_misfit` when its solution shows other codes
         than the (first) demonstrated posture and that posture does not fit the robot's arm there."""
+        pst = [p for p in pst if p.weight * options.posture_weight > 0]  # a weight-0 target asks nothing
         if not pst:
             return
         p = pst[0]
