@@ -95,6 +95,8 @@ def test_a_path_whose_posture_does_not_fit_the_robots_arm_says_so():
     hanging = [PostureTarget("right", "place-low", "place-low")]
     ik.solve_path_prefix(path, hanging)
     assert [i for i, _ in ik.posture_misfit] == [0, 1, 2, 3]
+    ik.solve_path_prefix(path, [PostureTarget("right", "place-low", "place-low", weight=0.0)])
+    assert ik.posture_misfit == []  # a posture at weight 0 asks nothing, so nothing failed to follow it
     d = posture_misfit(kin, hanging[0], ik.options.pole_offset_deg)
     assert d[2] < -0.15  # the codes put the wrist far below the target: proportions, not the solver
     # the robot's own shape at the target fits: nothing reported
