@@ -59,7 +59,7 @@ def test_drawer_opens_with_the_cabinet_8_cm_further_away(tmp_path):
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
     drawer = r["world"]["articulations"]["drawer"]
     assert drawer["fraction_open"] >= 0.6
-    assert r["notes"]["stances"][0]["source"] in ("here", "ik", "mean", "ring", "posture")  # a stance was chosen before the grasp
+    assert r["notes"]["stances"][0]["source"] in ("here", "ik", "mean", "ring")  # a stance was chosen before the grasp
 
 
 @pytest.mark.sim
