@@ -273,6 +273,15 @@ class DecoderContext:
             self.notes.setdefault("posture_infeasible", []).append(entry)
             if self.running is not None:
                 self.posture_infeasible.setdefault(self.running.name, []).append(entry)
+        if ik.posture_misfit:  # issue 14: ... and those where the posture does not fit the robot's body there
+            d = np.array([v for _, v in ik.posture_misfit])
+            entry = {"what": what, "waypoints": [i for i, _ in ik.posture_misfit], "of": len(poses),
+                     "why": f"proportions or stance: laid along the robot's arm from its shoulder, the demonstrated codes put "
+                            f"the wrist a median {np.median(np.linalg.norm(d, axis=1)) * 100:.0f} cm from the hand's target "
+                            f"(height {np.median(d[:, 2]) * 100:+.0f} cm, across {np.median(np.linalg.norm(d[:, :2], axis=1)) * 100:.0f} cm)"}
+            self.notes.setdefault("posture_infeasible", []).append(entry)
+            if self.running is not None:
+                self.posture_infeasible.setdefault(self.running.name, []).append(entry)
         return np.vstack([q0, Q]), stop
 
     def path_joints(self, Q: np.ndarray) -> tuple[str, ...]:
@@ -317,6 +326,11 @@ class DecoderContext:
         if posture:
             postures = [posture] * len(path)
         else:
+            # the code at the end of the task's segment.  issue 14: the time-mapped sequence here
+            # (posture_path) took the carry to 86 % / 82 % agreement (69 % / 34 % with the end code,
+            # synth seeds 1000-1004, fixed stand), but the arm re-shaping along the carry doubled its
+            # robot time and the cup example was lost from the hand on 2 more of 10 kitchen-variation
+            # seeds (mobile; docs/posture.md, Partial) — not taken until the carry holds the cup
             postures = self.posture_targets(task.posture, side, len(path), task.t_end) if task is not None else []
         try:
             Q = self.plan(side, path, p_palm_tool, postures, what=what, **plan_kw)
