@@ -207,6 +207,7 @@ class DecoderContext:
         orientation: str = "full",
         tolerance: float = 0.002,
         move_base: bool = True,
+        lock_waist: bool = False,
     ) -> np.ndarray:
         """Joint path (N × CONTROLLED_JOINTS, then the base joints when it moves the base)
         [rad, m] putting the tool on each of ``poses``.
@@ -221,10 +222,13 @@ class DecoderContext:
         ``tolerance`` [m]: the IK's position tolerance per sample, millimetres at contact,
         looser in free space.  On a mobile mount the planar base is in the IK (heavily
         weighted: it moves only when the arm alone cannot reach), unless ``move_base`` is
-        False (a force-regulated slide streams its own arm-only path).  Raises
-        :class:`PlanningError` (a TaskFailure).
+        False (a force-regulated slide streams its own arm-only path).  ``lock_waist``: the
+        waist stays where it is commanded, too (a release's retreat beside an open door: a
+        turning waist carries the idle arm into the panel).  Raises :class:`PlanningError`
+        (a TaskFailure).
         """
-        Q, stop = self.plan_reachable(side, poses, p_palm_tool, postures, what, orientation, tolerance, move_base)
+        Q, stop = self.plan_reachable(side, poses, p_palm_tool, postures, what, orientation, tolerance, move_base,
+                                      lock_waist=lock_waist)
         if stop is not None:
             raise PlanningError(f"{what}: no motion: {stop[1]}")
         return Q
@@ -242,6 +246,7 @@ class DecoderContext:
         base_weight: float | None = None,
         base_goals: Any = None,
         posture_waist_weight: float | None = None,
+        lock_waist: bool = False,
     ) -> tuple[np.ndarray, tuple[int, str] | None]:
         """Like :meth:`plan`, but a path that cannot be followed to its end gives the part that
         can: (joint path from the start through the last reachable pose, (index of the first
@@ -258,6 +263,8 @@ class DecoderContext:
             opts = dataclasses.replace(opts, base_regularization=base_weight)
         if posture_waist_weight is not None:
             opts = dataclasses.replace(opts, posture_waist_regularization=posture_waist_weight)
+        if lock_waist:  # see plan(): only a caller that asks changes the options
+            opts = dataclasses.replace(opts, lock_waist=True)
         ik.set_q(dict(zip(CONTROLLED_JOINTS, self._q_cmd)))
         q0 = ik.path_q(opts)  # with the measured base when plans move it
         if orientation == "upright":

@@ -732,19 +732,41 @@ RAIL_ADMITTANCE_M_PER_NS = 0.012
 RAIL_GIVE_MAX_M = 0.03
 #: [m/s] how fast the opening hand backs off a drawer's bar
 RAIL_OFF_SPEED_M_S = 0.05
+#: [N] the hand pulling a drawer's bar this hard along its way off the bar is hooked on it
+#: (the thumb behind the bar): the fingers then open faster than the travel says.  Measured
+#: (open-drawer, fixed stand, scene seed 520908893, elbow-out arm of ``lfo-bt synth
+#: open-drawer --seed 1``): at rest the squeeze's imbalance reads 2 N; hooked, the pull rose to
+#: 18 N while the palm moved 1 of the 2.4 cm commanded, the thumb stayed at 74 % closure, and
+#: the opening left for after it kicked the drawer 5.4 mm shut
+RAIL_HOOK_N = 4.0
+#: share of its closure a hand keeps while it backs sideways off a drawer's bar (the rest
+#: opens as it moves away from the front, :func:`_open_off_rail`): the fingers struck the front
+#: at about 23 % (measured, open-drawer on the fixed stand)
+RAIL_SIDE_OPEN = 0.4
+#: [m] how far a hand opening off a drawer's bar moves away from the front, along the rail
+RAIL_OUT_M = 0.03
 
 
 def _open_off_rail(ctx: DecoderContext, side: str, obj: str, back: np.ndarray, c0: float) -> None:
-    """Open the hand on a drawer's bar while it backs :data:`OPEN_BACK_M` off along ``back``
-    (unit, world), the closure tied to the measured travel, and give way along the rail to
+    """Open the hand on a drawer's bar in two legs, giving way along the rail throughout to
     whatever the hand pushes or pulls the drawer with (an admittance on the felt force along
-    the rail, :func:`lfo_bt.skills.force.hand_force_along`).
+    the rail, :func:`lfo_bt.skills.force.hand_force_along`):
+
+    1. off the bar: back :data:`OPEN_BACK_M` along ``back`` (unit, world; sideways), the
+       fingers opening to :data:`RAIL_SIDE_OPEN` of their closure ``c0`` in step with the
+       measured travel, and faster while the hand is hooked on the bar (:data:`RAIL_HOOK_N`);
+    2. away from the front: :data:`RAIL_OUT_M` along the rail's opening direction while the
+       rest of the opening follows.
 
     Why: uncurling fingertips sit between the bar and the drawer's front.  On one-shot models,
     whose wrist stands a little differently on the bar than the example's, a fingertip
     swung into the front as the hand opened and kicked the drawer 10–13 mm shut
     (``lfo-bt eval --one-shot open-drawer``); the thumb, before it let go, dragged it 2 mm
-    open.  A hand that follows the rail's force lets go of a drawer it no longer moves."""
+    open.  A hand that follows the rail's force lets go of a drawer it no longer moves.
+    Opened fully beside the bar (one leg, the last quarter in place), the index and middle
+    fingers, straightening toward the front, still struck it at about 23 % closure and
+    kicked it 1.2–4.6 mm shut (open-drawer, person-derived postures, fixed stand); moved
+    diagonally off and out at once, a finger caught the bar's post instead."""
     from lfo_bt.skills.force import FORCE_FILTER, hand_force_along, joint_direction  # force imports this module
 
     body = ctx.body_of(obj)
@@ -755,16 +777,30 @@ def _open_off_rail(ctx: DecoderContext, side: str, obj: str, back: np.ndarray, c
     D_rail = joint_direction(ctx, side, point, T0, rail)
     q0 = np.array([ctx.world().joint_targets[n] for n in CONTROLLED_JOINTS])
     start = np.asarray(ctx.world().palms[side][:3, 3], float)
-    n = max(1, int(round(OPEN_BACK_M / RAIL_OFF_SPEED_M_S / ctx.dt)))
+    n_side = max(1, int(round(OPEN_BACK_M / RAIL_OFF_SPEED_M_S / ctx.dt)))
+    n_out = max(1, int(round(RAIL_OUT_M / RAIL_OFF_SPEED_M_S / ctx.dt)))
     give, f_filt = 0.0, hand_force_along(ctx.world(), side, rail, [body])
-    for k in range(1, n + 1):
+    c, c_side = c0, RAIL_SIDE_OPEN * c0
+    for k in range(1, n_side + n_out + 1):
         w = ctx.world()
         f_filt += FORCE_FILTER * (hand_force_along(w, side, rail, [body]) - f_filt)
         # pulling it open (f > 0): give way inward; pushing it shut: outward
         give = float(np.clip(give - RAIL_ADMITTANCE_M_PER_NS * f_filt * ctx.dt, -RAIL_GIVE_MAX_M, RAIL_GIVE_MAX_M))
-        travel = float((np.asarray(w.palms[side][:3, 3]) - start) @ back)
-        ctx.command_hand(side, c0 * float(np.clip(1.0 - travel / OPEN_BACK_M, 0.0, 1.0)))
-        ctx.command_joints(dict(zip(CONTROLLED_JOINTS, (q0 + D_back * (OPEN_BACK_M * k / n) + D_rail * give).tolist())))
+        if k <= n_side:  # leg 1: off the bar, sideways
+            travel = float((np.asarray(w.palms[side][:3, 3]) - start) @ back)
+            c_next = c0 - (c0 - c_side) * float(np.clip(travel / OPEN_BACK_M, 0.0, 1.0))
+            # a thumb hooked behind the bar holds the hand back (the pull along the way out
+            # grows while the travel stalls): open faster than the travel says
+            if hand_force_along(w, side, back, [body]) > RAIL_HOOK_N:
+                c_next = max(c_side, c - RELEASE_DRAG_OPEN_PER_S * c0 * ctx.dt)
+            out = 0.0
+        else:  # leg 2: away from the front along the rail, the rest of the opening with it
+            share = (k - n_side) / n_out
+            c_next, out = c_side * (1.0 - share), RAIL_OUT_M * share
+        c = max(0.0, min(c, c_next))  # opened, it never closes again
+        ctx.command_hand(side, c)
+        q = q0 + D_back * (OPEN_BACK_M * min(k, n_side) / n_side) + D_rail * (out + give)
+        ctx.command_joints(dict(zip(CONTROLLED_JOINTS, q.tolist())))
         ctx.robot.step()
     for _ in range(max(1, int(round(0.1 / ctx.dt)))):  # settle, as a streamed motion's end does
         ctx.robot.step()
@@ -815,6 +851,45 @@ def opening_direction(ctx: DecoderContext, articulation: str) -> np.ndarray:
     return t / np.linalg.norm(t)
 
 
+#: [m] a retreat off a door's handle may not bring the idle arm or the trunk closer to the
+#: panel than this, or than they already are when closer (:func:`_panel_keeper`); the same
+#: clearance the swing keeps (:data:`lfo_bt.motion.retarget.PANEL_CLEARANCE_M`)
+RETREAT_PANEL_SLACK_M = 0.005  #: [m] ... less this much, for the planner's numerical noise
+
+
+def _panel_keeper(ctx: DecoderContext, side: str, obj: str) -> Callable[[np.ndarray], str | None] | None:
+    """For a door: a check of a planned retreat (joint path ``Q``) that says why it is refused
+    (None: accepted) — it brings the robot's trunk or idle arm (the other hand's palm, wrist,
+    elbow, fingertips: :func:`lfo_bt.motion.retarget.body_points`) within
+    ``PANEL_CLEARANCE_M`` of the panel where it stands now (hinge to handle, at the current
+    angle), or, when they are already nearer, nearer than they are.  None for a drawer (its
+    front is below the idle arm's reach, and the hand backs off along the rail)."""
+    from lfo_bt.motion.retarget import PANEL_CLEARANCE_M, body_points, panel_distance
+
+    art = ctx.environment.articulation(obj)
+    if art.kind != "revolute":
+        return None
+    idle = "left" if side == "right" else "right"
+    kin = ctx.primitives.ik.kin
+    hinge, axis, edge = np.asarray(art.anchor, float), np.asarray(art.axis, float), handle_point(ctx, obj)
+
+    def distance(row: np.ndarray, names: tuple[str, ...]) -> float:
+        kin.set_q(dict(zip(names, row)))
+        return panel_distance(body_points(kin, idle), hinge, edge, axis)
+
+    def check(Q: np.ndarray) -> str | None:
+        names = ctx.path_joints(Q)
+        d0 = distance(Q[0], names)
+        need = min(PANEL_CLEARANCE_M, d0) - RETREAT_PANEL_SLACK_M
+        worst = min(distance(row, names) for row in Q[1:]) if len(Q) > 1 else d0
+        if worst < need:
+            return (f"the {idle} arm or the trunk would come within {worst * 100:.1f} cm of the {obj} panel "
+                    f"(from {d0 * 100:.1f} cm; kept: {PANEL_CLEARANCE_M * 100:.0f} cm)")
+        return None
+
+    return check
+
+
 def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, progress: Progress) -> None:
     body = ctx.body_of(obj)
     progress(f"letting go of {obj}")
@@ -847,13 +922,25 @@ def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, 
         straight[:3, 3] -= HANDLE_STRAIGHT_BACK_M * T[:3, 0]
         near = T.copy()  # the last way out: fine samples, and only as far off the bar as it goes
         near[:3, 3] += FINE_RETREAT_SHARE * RELEASE_OFF_M * off
-        for path, step in (([away, back], 0.01), ([away], 0.01), ([straight], 0.01), ([away], FINE_RETREAT_STEP_M), ([near], FINE_RETREAT_STEP_M)):
-            try:
-                # the arm alone: a stepping base beside a wide-open door knocks it with the idle arm
-                ctx.move(side, path, (0.0, 0.0, 0.0), "retreat", speed=RETREAT_SPEED, tolerance=0.012, move_base=False, step=step)
-                return
-            except TaskFailure as exc:
-                ctx.notes.setdefault("retreat_failed", []).append(str(exc)[:200])
+        ways = (([away, back], 0.01), ([away], 0.01), ([straight], 0.01), ([away], FINE_RETREAT_STEP_M), ([near], FINE_RETREAT_STEP_M))
+        clear = _panel_keeper(ctx, side, obj)
+        # each way out with the waist free, then with it held: beside an open door, a waist that
+        # turns while the arm backs off carries the idle arm into the panel (measured: the fixed
+        # stand's fridge at 70°, scene seed 7, person-derived postures: the waist yawed 0.38 rad
+        # in the retreat and the idle hand's fingers came to rest on the door)
+        for lock_waist in (False, True):
+            for path, step in ways:
+                try:
+                    # the arm alone: a stepping base beside a wide-open door knocks it with the idle arm
+                    Q = ctx.plan_move(side, path, (0.0, 0.0, 0.0), "retreat", tolerance=0.012, move_base=False, step=step,
+                                      lock_waist=lock_waist)
+                    why = clear(Q) if clear is not None else None
+                    if why is not None:
+                        raise PlanningError(f"retreat: {why}")
+                    ctx.execute(Q, "retreat", speed=RETREAT_SPEED)
+                    return
+                except TaskFailure as exc:
+                    ctx.notes.setdefault("retreat_failed", []).append(str(exc)[:200])
         if body in ctx.world().hands[side].bodies:
             raise TaskFailure(f"cannot take the {side} hand off {obj}: {ctx.notes['retreat_failed'][-1]}")
         return
