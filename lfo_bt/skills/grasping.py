@@ -890,6 +890,37 @@ def _panel_keeper(ctx: DecoderContext, side: str, obj: str) -> Callable[[np.ndar
     return check
 
 
+#: [m] how far the idle hand steps away from a door's panel when no way of the released hand
+#: off the handle keeps the idle arm clear of it (:func:`_idle_arm_aside`)
+IDLE_ASIDE_M = 0.12
+
+
+def _idle_arm_aside(ctx: DecoderContext, side: str, obj: str) -> bool:
+    """Move the idle hand :data:`IDLE_ASIDE_M` away from the door ``obj``'s panel (normal to
+    it, toward the side the hand is on; half as far if that is out of reach), the idle arm
+    alone.  True when it moved; the reason it could not is in ``notes["retreat_failed"]``."""
+    art = ctx.environment.articulation(obj)
+    idle = "left" if side == "right" else "right"
+    hinge, axis = np.asarray(art.anchor, float), np.asarray(art.axis, float)
+    e = handle_point(ctx, obj) - hinge
+    n = np.cross(axis, e)
+    n /= np.linalg.norm(n)
+    T = ctx.tool_pose(idle, (0.0, 0.0, 0.0))
+    if float((T[:3, 3] - hinge) @ n) < 0.0:
+        n = -n
+    for share in (1.0, 0.5):
+        aside = T.copy()
+        aside[:3, 3] += share * IDLE_ASIDE_M * n
+        try:
+            ctx.move(idle, [aside], (0.0, 0.0, 0.0), "idle arm aside", speed=RETREAT_SPEED, tolerance=0.02, move_base=False,
+                     lock_waist=True)
+            ctx.notes.setdefault("idle_aside", []).append({"object": obj, "moved_m": round(share * IDLE_ASIDE_M, 3)})
+            return True
+        except TaskFailure as exc:
+            ctx.notes.setdefault("retreat_failed", []).append(str(exc)[:200])
+    return False
+
+
 def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, progress: Progress) -> None:
     body = ctx.body_of(obj)
     progress(f"letting go of {obj}")
@@ -924,23 +955,35 @@ def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, 
         near[:3, 3] += FINE_RETREAT_SHARE * RELEASE_OFF_M * off
         ways = (([away, back], 0.01), ([away], 0.01), ([straight], 0.01), ([away], FINE_RETREAT_STEP_M), ([near], FINE_RETREAT_STEP_M))
         clear = _panel_keeper(ctx, side, obj)
-        # each way out with the waist free, then with it held: beside an open door, a waist that
-        # turns while the arm backs off carries the idle arm into the panel (measured: the fixed
-        # stand's fridge at 70°, scene seed 7, person-derived postures: the waist yawed 0.38 rad
-        # in the retreat and the idle hand's fingers came to rest on the door)
-        for lock_waist in (False, True):
+
+        def attempt(lock_waist: bool, move_base: bool) -> bool:
             for path, step in ways:
                 try:
-                    # the arm alone: a stepping base beside a wide-open door knocks it with the idle arm
-                    Q = ctx.plan_move(side, path, (0.0, 0.0, 0.0), "retreat", tolerance=0.012, move_base=False, step=step,
+                    Q = ctx.plan_move(side, path, (0.0, 0.0, 0.0), "retreat", tolerance=0.012, move_base=move_base, step=step,
                                       lock_waist=lock_waist)
                     why = clear(Q) if clear is not None else None
                     if why is not None:
                         raise PlanningError(f"retreat: {why}")
                     ctx.execute(Q, "retreat", speed=RETREAT_SPEED)
-                    return
+                    return True
                 except TaskFailure as exc:
                     ctx.notes.setdefault("retreat_failed", []).append(str(exc)[:200])
+            return False
+
+        # Each way out with the arm alone, the waist free, then held: a stepping base beside a
+        # wide-open door knocked it with the idle arm, and a waist that turns while the arm backs
+        # off carries the idle arm into the panel (measured: the fixed stand's fridge at 70°,
+        # scene seed 7, person-derived postures: the waist yawed 0.38 rad in the retreat and the
+        # idle hand's fingers came to rest on the door).  Past 90° the waist stands at its limits
+        # and every way out of the arm turns it further: the idle arm then first steps aside,
+        # away from the panel, and the ways are tried again; last, on a walking robot, the base
+        # may step too (the panel check keeps the idle arm clear of the door either way)
+        if attempt(False, False) or attempt(True, False):
+            return
+        if clear is not None and _idle_arm_aside(ctx, side, obj) and attempt(False, False):
+            return
+        if ctx.primitives.ik.moves_base() and attempt(False, True):
+            return
         if body in ctx.world().hands[side].bodies:
             raise TaskFailure(f"cannot take the {side} hand off {obj}: {ctx.notes['retreat_failed'][-1]}")
         return

@@ -1,0 +1,94 @@
+"""Letting go of a door with the other arm near its panel (issue 13/14: a person's elbow-out
+arm), on the fake backend's kinematics: the retreat's panel check and the idle arm's step aside.
+
+The MuJoCo runs these protect (the fixed stand's fridge, a door opened past 90° on the walking
+robot) are in ``tests/test_release_sim.py``."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from py_trees.common import Status
+
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS
+from lfo_bt.motion.retarget import PANEL_CLEARANCE_M, body_points, panel_distance
+from lfo_bt.decoder.behaviour import TaskBehaviour
+from lfo_bt.skills import grasping
+from lfo_bt.testing import fake_context, make_task, tick
+
+DOOR = "fridge-door"
+
+
+def _door_open(deg: float):
+    return fake_context("kitchen", articulation_values={DOOR: math.radians(deg)})
+
+
+def _idle_panel_distance(ctx, q: np.ndarray) -> float:
+    art = ctx.environment.articulation(DOOR)
+    kin = ctx.primitives.ik.kin
+    kin.set_q(dict(zip(CONTROLLED_JOINTS, q)))
+    return panel_distance(body_points(kin, "left"), np.asarray(art.anchor, float), grasping.handle_point(ctx, DOOR), np.asarray(art.axis, float))
+
+
+def _waist_yawed(q0: np.ndarray, *yaws: float) -> np.ndarray:
+    i = CONTROLLED_JOINTS.index("waist_yaw_joint")
+    rows = [q0]
+    for y in yaws:
+        q = q0.copy()
+        q[i] = y
+        rows.append(q)
+    return np.array(rows)
+
+
+def test_a_retreat_that_turns_the_idle_arm_into_an_open_door_is_refused():
+    _, ctx = _door_open(90)
+    check = grasping._panel_keeper(ctx, "right", DOOR)
+    q0 = ctx.commanded_q()
+    toward, away = _waist_yawed(q0, -0.25, -0.5), _waist_yawed(q0, 0.25)
+    # the scene's geometry the test relies on: turning right sweeps the left arm into the panel
+    assert _idle_panel_distance(ctx, toward[-1]) < PANEL_CLEARANCE_M < _idle_panel_distance(ctx, q0)
+    why = check(toward)
+    assert why is not None and "left arm" in why and DOOR in why
+    assert check(away) is None
+    assert check(q0[None, :]) is None  # staying put is always allowed
+
+
+def test_an_idle_arm_already_near_the_panel_may_stay_but_not_come_nearer():
+    _, ctx = _door_open(90)
+    q_near = _waist_yawed(ctx.commanded_q(), -0.45)[-1]  # starts within the clearance
+    d0 = _idle_panel_distance(ctx, q_near)
+    assert d0 < PANEL_CLEARANCE_M
+    check = grasping._panel_keeper(ctx, "right", DOOR)
+    assert check(np.array([q_near, q_near])) is None
+    nearer = _waist_yawed(q_near, -0.5, -0.55)
+    assert _idle_panel_distance(ctx, nearer[-1]) < d0 - grasping.RETREAT_PANEL_SLACK_M
+    assert check(nearer) is not None
+
+
+def test_a_drawer_needs_no_panel_check():
+    _, ctx = fake_context("kitchen")
+    assert grasping._panel_keeper(ctx, "right", "drawer") is None
+
+
+def test_the_idle_arm_steps_away_from_the_panel_with_the_waist_held():
+    backend, ctx = _door_open(95)
+    q0 = ctx.commanded_q()
+    waist = [CONTROLLED_JOINTS.index(n) for n in ("waist_yaw_joint", "waist_roll_joint", "waist_pitch_joint")]
+    right = [i for i, n in enumerate(CONTROLLED_JOINTS) if n.startswith("right_")]
+    d0 = _idle_panel_distance(ctx, q0)
+    moved = []
+
+    class Aside(TaskBehaviour):  # a script steps the robot only inside a running behaviour
+        def run(self) -> None:
+            moved.append(grasping._idle_arm_aside(ctx, "right", DOOR))
+
+    node = Aside(make_task("release", location="fridge-door-handle"), ctx, name="aside")
+    node.setup_with_descendants()
+    assert tick(node, ctx).runs_then(Status.SUCCESS)
+    assert moved == [True]
+    q1 = ctx.commanded_q()
+    assert _idle_panel_distance(ctx, q1) > d0 + 0.5 * grasping.IDLE_ASIDE_M
+    np.testing.assert_allclose(q1[waist], q0[waist], atol=1e-6)  # the waist held
+    np.testing.assert_allclose(q1[right], q0[right], atol=1e-6)  # the released arm untouched
+    assert ctx.notes["idle_aside"][-1]["object"] == DOOR
