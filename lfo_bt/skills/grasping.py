@@ -965,7 +965,10 @@ def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, 
                     if why is not None:
                         raise PlanningError(f"retreat: {why}")
                     ctx.execute(Q, "retreat", speed=RETREAT_SPEED)
-                    return True
+                    if body not in ctx.world().hands[side].bodies:
+                        return True
+                    # a short way out (the last ones) can leave a fingertip on the bar: go on
+                    ctx.notes.setdefault("retreat_failed", []).append(f"retreat: the {side} hand still touches {obj} after it")
                 except TaskFailure as exc:
                     ctx.notes.setdefault("retreat_failed", []).append(str(exc)[:200])
             return False
