@@ -745,6 +745,12 @@ RAIL_HOOK_N = 4.0
 RAIL_SIDE_OPEN = 0.4
 #: [m] how far a hand opening off a drawer's bar moves away from the front, along the rail
 RAIL_OUT_M = 0.03
+#: [m/s] moving away from the front, a drawer coming out this fast with the hand is caught on
+#: a finger or the thumb: the hand holds there and opens (the joint's velocity, which the
+#: perception model passes through exact)
+RAIL_DRAG_M_S = 0.005
+#: the move away from the front may take this many times its planned duration (held while caught)
+RAIL_OUT_PATIENCE = 3
 
 
 def _open_off_rail(ctx: DecoderContext, side: str, obj: str, back: np.ndarray, c0: float) -> None:
@@ -756,7 +762,8 @@ def _open_off_rail(ctx: DecoderContext, side: str, obj: str, back: np.ndarray, c
        fingers opening to :data:`RAIL_SIDE_OPEN` of their closure ``c0`` in step with the
        measured travel, and faster while the hand is hooked on the bar (:data:`RAIL_HOOK_N`);
     2. away from the front: :data:`RAIL_OUT_M` along the rail's opening direction while the
-       rest of the opening follows.
+       rest of the opening follows; while the drawer comes out with the hand (a thumb still
+       caught on the bar, :data:`RAIL_DRAG_M_S`) the hand holds and opens instead.
 
     Why: uncurling fingertips sit between the bar and the drawer's front.  On one-shot models,
     whose wrist stands a little differently on the bar than the example's, a fingertip
@@ -780,10 +787,12 @@ def _open_off_rail(ctx: DecoderContext, side: str, obj: str, back: np.ndarray, c
     n_side = max(1, int(round(OPEN_BACK_M / RAIL_OFF_SPEED_M_S / ctx.dt)))
     n_out = max(1, int(round(RAIL_OUT_M / RAIL_OFF_SPEED_M_S / ctx.dt)))
     give, f_filt = 0.0, hand_force_along(ctx.world(), side, rail, [body])
-    c, c_side = c0, RAIL_SIDE_OPEN * c0
-    for k in range(1, n_side + n_out + 1):
+    c, c_side, out = c0, RAIL_SIDE_OPEN * c0, 0.0
+    for k in range(1, n_side + RAIL_OUT_PATIENCE * n_out + 1):
         w = ctx.world()
-        f_filt += FORCE_FILTER * (hand_force_along(w, side, rail, [body]) - f_filt)
+        f_rail = hand_force_along(w, side, rail, [body])
+        f_back = hand_force_along(w, side, back, [body])
+        f_filt += FORCE_FILTER * (f_rail - f_filt)
         # pulling it open (f > 0): give way inward; pushing it shut: outward
         give = float(np.clip(give - RAIL_ADMITTANCE_M_PER_NS * f_filt * ctx.dt, -RAIL_GIVE_MAX_M, RAIL_GIVE_MAX_M))
         if k <= n_side:  # leg 1: off the bar, sideways
@@ -791,17 +800,23 @@ def _open_off_rail(ctx: DecoderContext, side: str, obj: str, back: np.ndarray, c
             c_next = c0 - (c0 - c_side) * float(np.clip(travel / OPEN_BACK_M, 0.0, 1.0))
             # a thumb hooked behind the bar holds the hand back (the pull along the way out
             # grows while the travel stalls): open faster than the travel says
-            if hand_force_along(w, side, back, [body]) > RAIL_HOOK_N:
+            if f_back > RAIL_HOOK_N:
                 c_next = max(c_side, c - RELEASE_DRAG_OPEN_PER_S * c0 * ctx.dt)
-            out = 0.0
+        elif w.articulations[obj].velocity > RAIL_DRAG_M_S:
+            # leg 2, the drawer coming out with the hand: a thumb the first leg's opening did not
+            # free drags it (9 mm, a closed drawer, close-drawer on the fixed stand): hold, and
+            # open.  Only then — opened in place near the front, the fingers kick it shut
+            c_next = c - RELEASE_DRAG_OPEN_PER_S * c0 * ctx.dt
         else:  # leg 2: away from the front along the rail, the rest of the opening with it
-            share = (k - n_side) / n_out
-            c_next, out = c_side * (1.0 - share), RAIL_OUT_M * share
+            out = min(RAIL_OUT_M, out + RAIL_OUT_M / n_out)
+            c_next = c_side * (1.0 - out / RAIL_OUT_M)
         c = max(0.0, min(c, c_next))  # opened, it never closes again
         ctx.command_hand(side, c)
         q = q0 + D_back * (OPEN_BACK_M * min(k, n_side) / n_side) + D_rail * (out + give)
         ctx.command_joints(dict(zip(CONTROLLED_JOINTS, q.tolist())))
         ctx.robot.step()
+        if k > n_side and out >= RAIL_OUT_M:
+            break
     for _ in range(max(1, int(round(0.1 / ctx.dt)))):  # settle, as a streamed motion's end does
         ctx.robot.step()
 
