@@ -43,9 +43,7 @@ def test_wipe_holds_the_force_along_the_stroke(force):
     assert np.median(felt[len(felt) // 3:]) == pytest.approx(target, rel=0.2)  # what the table felt, not what was asked
     path = np.asarray(path)
     assert np.ptp(path[:, 1]) > 0.04  # the sponge went along the stroke ...
-    # ... on the table, never lifted off it (1 µm: the person-derived example's grasp leaves the
-    # fake's sponge 2e-8 m above its rest before the stroke presses it back down)
-    assert np.all(np.abs(path[:, 2] - start[2]) < 1e-6)
+    assert np.all(np.abs(path[:, 2] - start[2]) < 1e-9)  # ... on the table, never lifted off it
     assert backend.world().hands["left"].thumb_and_finger("sponge")
 
 
