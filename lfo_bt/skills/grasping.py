@@ -732,19 +732,48 @@ RAIL_ADMITTANCE_M_PER_NS = 0.012
 RAIL_GIVE_MAX_M = 0.03
 #: [m/s] how fast the opening hand backs off a drawer's bar
 RAIL_OFF_SPEED_M_S = 0.05
+#: [N] the hand pulling a drawer's bar this hard along its way off the bar is hooked on it
+#: (the thumb behind the bar): the fingers then open faster than the travel says.  Measured
+#: (open-drawer, fixed stand, scene seed 520908893, elbow-out arm of ``lfo-bt synth
+#: open-drawer --seed 1``): at rest the squeeze's imbalance reads 2 N; hooked, the pull rose to
+#: 18 N while the palm moved 1 of the 2.4 cm commanded, the thumb stayed at 74 % closure, and
+#: the opening left for after it kicked the drawer 5.4 mm shut
+RAIL_HOOK_N = 4.0
+#: share of its closure a hand keeps while it backs sideways off a drawer's bar (the rest
+#: opens as it moves away from the front, :func:`_open_off_rail`): the fingers struck the front
+#: at about 23 % (measured, open-drawer on the fixed stand)
+RAIL_SIDE_OPEN = 0.4
+#: [m] how far a hand opening off a drawer's bar moves away from the front, along the rail
+RAIL_OUT_M = 0.03
+#: [m/s] moving away from the front, a drawer coming out this fast with the hand is caught on
+#: a finger or the thumb: the hand holds there and opens (the joint's velocity, which the
+#: perception model passes through exact)
+RAIL_DRAG_M_S = 0.005
+#: the move away from the front may take this many times its planned duration (held while caught)
+RAIL_OUT_PATIENCE = 3
 
 
 def _open_off_rail(ctx: DecoderContext, side: str, obj: str, back: np.ndarray, c0: float) -> None:
-    """Open the hand on a drawer's bar while it backs :data:`OPEN_BACK_M` off along ``back``
-    (unit, world), the closure tied to the measured travel, and give way along the rail to
+    """Open the hand on a drawer's bar in two legs, giving way along the rail throughout to
     whatever the hand pushes or pulls the drawer with (an admittance on the felt force along
-    the rail, :func:`lfo_bt.skills.force.hand_force_along`).
+    the rail, :func:`lfo_bt.skills.force.hand_force_along`):
+
+    1. off the bar: back :data:`OPEN_BACK_M` along ``back`` (unit, world; sideways), the
+       fingers opening to :data:`RAIL_SIDE_OPEN` of their closure ``c0`` in step with the
+       measured travel, and faster while the hand is hooked on the bar (:data:`RAIL_HOOK_N`);
+    2. away from the front: :data:`RAIL_OUT_M` along the rail's opening direction while the
+       rest of the opening follows; while the drawer comes out with the hand (a thumb still
+       caught on the bar, :data:`RAIL_DRAG_M_S`) the hand holds and opens instead.
 
     Why: uncurling fingertips sit between the bar and the drawer's front.  On one-shot models,
     whose wrist stands a little differently on the bar than the example's, a fingertip
     swung into the front as the hand opened and kicked the drawer 10–13 mm shut
     (``lfo-bt eval --one-shot open-drawer``); the thumb, before it let go, dragged it 2 mm
-    open.  A hand that follows the rail's force lets go of a drawer it no longer moves."""
+    open.  A hand that follows the rail's force lets go of a drawer it no longer moves.
+    Opened fully beside the bar (one leg, the last quarter in place), the index and middle
+    fingers, straightening toward the front, still struck it at about 23 % closure and
+    kicked it 1.2–4.6 mm shut (open-drawer, person-derived postures, fixed stand); moved
+    diagonally off and out at once, a finger caught the bar's post instead."""
     from lfo_bt.skills.force import FORCE_FILTER, hand_force_along, joint_direction  # force imports this module
 
     body = ctx.body_of(obj)
@@ -755,17 +784,39 @@ def _open_off_rail(ctx: DecoderContext, side: str, obj: str, back: np.ndarray, c
     D_rail = joint_direction(ctx, side, point, T0, rail)
     q0 = np.array([ctx.world().joint_targets[n] for n in CONTROLLED_JOINTS])
     start = np.asarray(ctx.world().palms[side][:3, 3], float)
-    n = max(1, int(round(OPEN_BACK_M / RAIL_OFF_SPEED_M_S / ctx.dt)))
+    n_side = max(1, int(round(OPEN_BACK_M / RAIL_OFF_SPEED_M_S / ctx.dt)))
+    n_out = max(1, int(round(RAIL_OUT_M / RAIL_OFF_SPEED_M_S / ctx.dt)))
     give, f_filt = 0.0, hand_force_along(ctx.world(), side, rail, [body])
-    for k in range(1, n + 1):
+    c, c_side, out = c0, RAIL_SIDE_OPEN * c0, 0.0
+    for k in range(1, n_side + RAIL_OUT_PATIENCE * n_out + 1):
         w = ctx.world()
-        f_filt += FORCE_FILTER * (hand_force_along(w, side, rail, [body]) - f_filt)
+        f_rail = hand_force_along(w, side, rail, [body])
+        f_back = hand_force_along(w, side, back, [body])
+        f_filt += FORCE_FILTER * (f_rail - f_filt)
         # pulling it open (f > 0): give way inward; pushing it shut: outward
         give = float(np.clip(give - RAIL_ADMITTANCE_M_PER_NS * f_filt * ctx.dt, -RAIL_GIVE_MAX_M, RAIL_GIVE_MAX_M))
-        travel = float((np.asarray(w.palms[side][:3, 3]) - start) @ back)
-        ctx.command_hand(side, c0 * float(np.clip(1.0 - travel / OPEN_BACK_M, 0.0, 1.0)))
-        ctx.command_joints(dict(zip(CONTROLLED_JOINTS, (q0 + D_back * (OPEN_BACK_M * k / n) + D_rail * give).tolist())))
+        if k <= n_side:  # leg 1: off the bar, sideways
+            travel = float((np.asarray(w.palms[side][:3, 3]) - start) @ back)
+            c_next = c0 - (c0 - c_side) * float(np.clip(travel / OPEN_BACK_M, 0.0, 1.0))
+            # a thumb hooked behind the bar holds the hand back (the pull along the way out
+            # grows while the travel stalls): open faster than the travel says
+            if f_back > RAIL_HOOK_N:
+                c_next = max(c_side, c - RELEASE_DRAG_OPEN_PER_S * c0 * ctx.dt)
+        elif w.articulations[obj].velocity > RAIL_DRAG_M_S:
+            # leg 2, the drawer coming out with the hand: a thumb the first leg's opening did not
+            # free drags it (9 mm, a closed drawer, close-drawer on the fixed stand): hold, and
+            # open.  Only then — opened in place near the front, the fingers kick it shut
+            c_next = c - RELEASE_DRAG_OPEN_PER_S * c0 * ctx.dt
+        else:  # leg 2: away from the front along the rail, the rest of the opening with it
+            out = min(RAIL_OUT_M, out + RAIL_OUT_M / n_out)
+            c_next = c_side * (1.0 - out / RAIL_OUT_M)
+        c = max(0.0, min(c, c_next))  # opened, it never closes again
+        ctx.command_hand(side, c)
+        q = q0 + D_back * (OPEN_BACK_M * min(k, n_side) / n_side) + D_rail * (out + give)
+        ctx.command_joints(dict(zip(CONTROLLED_JOINTS, q.tolist())))
         ctx.robot.step()
+        if k > n_side and out >= RAIL_OUT_M:
+            break
     for _ in range(max(1, int(round(0.1 / ctx.dt)))):  # settle, as a streamed motion's end does
         ctx.robot.step()
 
@@ -815,6 +866,76 @@ def opening_direction(ctx: DecoderContext, articulation: str) -> np.ndarray:
     return t / np.linalg.norm(t)
 
 
+#: [m] a retreat off a door's handle may not bring the idle arm or the trunk closer to the
+#: panel than this, or than they already are when closer (:func:`_panel_keeper`); the same
+#: clearance the swing keeps (:data:`lfo_bt.motion.retarget.PANEL_CLEARANCE_M`)
+RETREAT_PANEL_SLACK_M = 0.005  #: [m] ... less this much, for the planner's numerical noise
+
+
+def _panel_keeper(ctx: DecoderContext, side: str, obj: str) -> Callable[[np.ndarray], str | None] | None:
+    """For a door: a check of a planned retreat (joint path ``Q``) that says why it is refused
+    (None: accepted) — it brings the robot's trunk or idle arm (the other hand's palm, wrist,
+    elbow, fingertips: :func:`lfo_bt.motion.retarget.body_points`) within
+    ``PANEL_CLEARANCE_M`` of the panel where it stands now (hinge to handle, at the current
+    angle), or, when they are already nearer, nearer than they are.  None for a drawer (its
+    front is below the idle arm's reach, and the hand backs off along the rail)."""
+    from lfo_bt.motion.retarget import PANEL_CLEARANCE_M, body_points, panel_distance
+
+    art = ctx.environment.articulation(obj)
+    if art.kind != "revolute":
+        return None
+    idle = "left" if side == "right" else "right"
+    kin = ctx.primitives.ik.kin
+    hinge, axis, edge = np.asarray(art.anchor, float), np.asarray(art.axis, float), handle_point(ctx, obj)
+
+    def distance(row: np.ndarray, names: tuple[str, ...]) -> float:
+        kin.set_q(dict(zip(names, row)))
+        return panel_distance(body_points(kin, idle), hinge, edge, axis)
+
+    def check(Q: np.ndarray) -> str | None:
+        names = ctx.path_joints(Q)
+        d0 = distance(Q[0], names)
+        need = min(PANEL_CLEARANCE_M, d0) - RETREAT_PANEL_SLACK_M
+        worst = min(distance(row, names) for row in Q[1:]) if len(Q) > 1 else d0
+        if worst < need:
+            return (f"the {idle} arm or the trunk would come within {worst * 100:.1f} cm of the {obj} panel "
+                    f"(from {d0 * 100:.1f} cm; kept: {PANEL_CLEARANCE_M * 100:.0f} cm)")
+        return None
+
+    return check
+
+
+#: [m] how far the idle hand steps away from a door's panel when no way of the released hand
+#: off the handle keeps the idle arm clear of it (:func:`_idle_arm_aside`)
+IDLE_ASIDE_M = 0.12
+
+
+def _idle_arm_aside(ctx: DecoderContext, side: str, obj: str) -> bool:
+    """Move the idle hand :data:`IDLE_ASIDE_M` away from the door ``obj``'s panel (normal to
+    it, toward the side the hand is on; half as far if that is out of reach), the idle arm
+    alone.  True when it moved; the reason it could not is in ``notes["retreat_failed"]``."""
+    art = ctx.environment.articulation(obj)
+    idle = "left" if side == "right" else "right"
+    hinge, axis = np.asarray(art.anchor, float), np.asarray(art.axis, float)
+    e = handle_point(ctx, obj) - hinge
+    n = np.cross(axis, e)
+    n /= np.linalg.norm(n)
+    T = ctx.tool_pose(idle, (0.0, 0.0, 0.0))
+    if float((T[:3, 3] - hinge) @ n) < 0.0:
+        n = -n
+    for share in (1.0, 0.5):
+        aside = T.copy()
+        aside[:3, 3] += share * IDLE_ASIDE_M * n
+        try:
+            ctx.move(idle, [aside], (0.0, 0.0, 0.0), "idle arm aside", speed=RETREAT_SPEED, tolerance=0.02, move_base=False,
+                     lock_waist=True)
+            ctx.notes.setdefault("idle_aside", []).append({"object": obj, "moved_m": round(share * IDLE_ASIDE_M, 3)})
+            return True
+        except TaskFailure as exc:
+            ctx.notes.setdefault("retreat_failed", []).append(str(exc)[:200])
+    return False
+
+
 def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, progress: Progress) -> None:
     body = ctx.body_of(obj)
     progress(f"letting go of {obj}")
@@ -847,13 +968,40 @@ def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, 
         straight[:3, 3] -= HANDLE_STRAIGHT_BACK_M * T[:3, 0]
         near = T.copy()  # the last way out: fine samples, and only as far off the bar as it goes
         near[:3, 3] += FINE_RETREAT_SHARE * RELEASE_OFF_M * off
-        for path, step in (([away, back], 0.01), ([away], 0.01), ([straight], 0.01), ([away], FINE_RETREAT_STEP_M), ([near], FINE_RETREAT_STEP_M)):
-            try:
-                # the arm alone: a stepping base beside a wide-open door knocks it with the idle arm
-                ctx.move(side, path, (0.0, 0.0, 0.0), "retreat", speed=RETREAT_SPEED, tolerance=0.012, move_base=False, step=step)
-                return
-            except TaskFailure as exc:
-                ctx.notes.setdefault("retreat_failed", []).append(str(exc)[:200])
+        ways = (([away, back], 0.01), ([away], 0.01), ([straight], 0.01), ([away], FINE_RETREAT_STEP_M), ([near], FINE_RETREAT_STEP_M))
+        clear = _panel_keeper(ctx, side, obj)
+
+        def attempt(lock_waist: bool, move_base: bool) -> bool:
+            for path, step in ways:
+                try:
+                    Q = ctx.plan_move(side, path, (0.0, 0.0, 0.0), "retreat", tolerance=0.012, move_base=move_base, step=step,
+                                      lock_waist=lock_waist)
+                    why = clear(Q) if clear is not None else None
+                    if why is not None:
+                        raise PlanningError(f"retreat: {why}")
+                    ctx.execute(Q, "retreat", speed=RETREAT_SPEED)
+                    if body not in ctx.world().hands[side].bodies:
+                        return True
+                    # a short way out (the last ones) can leave a fingertip on the bar: go on
+                    ctx.notes.setdefault("retreat_failed", []).append(f"retreat: the {side} hand still touches {obj} after it")
+                except TaskFailure as exc:
+                    ctx.notes.setdefault("retreat_failed", []).append(str(exc)[:200])
+            return False
+
+        # Each way out with the arm alone, the waist free, then held: a stepping base beside a
+        # wide-open door knocked it with the idle arm, and a waist that turns while the arm backs
+        # off carries the idle arm into the panel (measured: the fixed stand's fridge at 70°,
+        # scene seed 7, person-derived postures: the waist yawed 0.38 rad in the retreat and the
+        # idle hand's fingers came to rest on the door).  Past 90° the waist stands at its limits
+        # and every way out of the arm turns it further: the idle arm then first steps aside,
+        # away from the panel, and the ways are tried again; last, on a walking robot, the base
+        # may step too (the panel check keeps the idle arm clear of the door either way)
+        if attempt(False, False) or attempt(True, False):
+            return
+        if clear is not None and _idle_arm_aside(ctx, side, obj) and attempt(False, False):
+            return
+        if ctx.primitives.ik.moves_base() and attempt(False, True):
+            return
         if body in ctx.world().hands[side].bodies:
             raise TaskFailure(f"cannot take the {side} hand off {obj}: {ctx.notes['retreat_failed'][-1]}")
         return
