@@ -171,3 +171,31 @@ def test_stop_from_arbitrary_state():
         assert np.max(np.abs(end.dq)) < 1e-9 and np.max(np.abs(end.ddq)) < 1e-9
         acc = np.array([traj.sample_full(t).ddq for t in np.linspace(0, traj.duration, 200)])
         assert np.all(np.abs(acc) <= LIM["acceleration"] + 1e-9)
+
+
+def test_toppra_is_imported_without_pyplot_and_pyplot_still_plots():
+    """toppra's module-level ``import matplotlib.pyplot`` is deferred (timing._defer_pyplot):
+    pyplot is not loaded by timing a path, and every way of importing it afterwards gets the
+    real module (a fresh interpreter: this one may have imported matplotlib already)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "import numpy as np\n"
+        "from lfo_bt.motion.timing import time_parameterize\n"
+        "from lfo_bt.motion.kinematics import CONTROLLED_JOINTS\n"
+        "Q = np.zeros((3, len(CONTROLLED_JOINTS))); Q[1, 0] = 0.2; Q[2, 0] = 0.4\n"
+        "time_parameterize(Q)\n"
+        "print('deferred', type(sys.modules['matplotlib.pyplot']).__name__ == '_DeferredPyplot')\n"
+        "import matplotlib; matplotlib.use('Agg')\n"
+        "import matplotlib.pyplot\n"
+        "fig = matplotlib.pyplot.figure(); matplotlib.pyplot.close(fig)\n"
+        "import toppra.algorithm.algorithm as al\n"
+        "from matplotlib import pyplot as p3\n"
+        "print('same', al.plt.figure is p3.figure, type(sys.modules['matplotlib.pyplot']).__name__)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "deferred True" in out.stdout  # timing a path did not load pyplot
+    assert "same True module" in out.stdout  # toppra's plt and ours are the real pyplot now

@@ -151,6 +151,9 @@ def _defer_pyplot() -> None:
     stand_in = _DeferredPyplot(spec.name)
     stand_in.__spec__ = spec
     sys.modules[spec.name] = stand_in
+    parent = sys.modules.get("matplotlib")  # imported by find_spec; `import matplotlib.pyplot` reads the attribute
+    if parent is not None:
+        parent.pyplot = stand_in
 
 
 def _toppra():
