@@ -6,6 +6,14 @@ demonstrated origin when that is near the object (it is first slid there under t
 force) and re-anchored at the object otherwise.  The force loop is the public
 :func:`lfo_bt.skills.regulated_slide`; this plugin judges what it measured.
 
+**Clear of what stands beside the patch** (:func:`clear_stroke`): the stroke's patch is the
+person's, moved onto this table; the shelf stands on the same table wherever the kitchen put
+it.  The hand, the wrist and the forearm along the planned stroke are checked against the
+environment model's furniture and the other objects (:func:`lfo_bt.skills.clearance.obstacles`),
+and the whole patch is shifted, in its plane, the least that clears them, at most
+:data:`MAX_CLEAR_SHIFT_M`; ``report.notes.wipe.cleared`` says how far and from what.  The
+coverage is then judged on the shifted patch (the path that was wiped; the person's shape).
+
 **The force** (``skill.force``, or ``lfo-bt run --force``) is the object's normal contact
 force on the surface, its own weight included (unlike NC-PC's press, which excludes it; the
 sponge weighs 0.3 N); ``report.tasks[i].force`` gives its median over the
@@ -18,17 +26,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS
+from lfo_bt.motion.primitives import waypoint_poses
 from lfo_bt.skills import (
+    PALM_NORMAL,
     Check,
     DecoderContext,
     ForceRecord,
     Task,
     TaskBehaviour,
+    TaskFailure,
     WorldState,
     grasp_point,
     record_force,
     regulated_slide,
 )
+from lfo_bt.skills.clearance import arm_points, clearing_shift, densify, hand_parts, obstacles, penetration
+from lfo_bt.skills.force import PATH_STEP_M, PATH_TOLERANCE_M
 
 #: Share of the stroke that must be pressed within ±50 % of the modelled force.
 IN_BAND = 0.8
@@ -40,6 +54,10 @@ MIN_TRANSFER_M = 0.005  #: [m] a nearer start is not slid to first
 BACK_MIN_M = 0.01  #: [m] a stroke ending nearer its start line than this is not slid back
 BACK_SPEED = 0.5  #: share of the planner's limits sliding back to the start line
 DENSIFY_STEP_M = 0.005  #: [m] spacing of the demonstrated path's samples when judging coverage
+#: [m] farthest the stroke's patch is shifted to clear what stands beside it (a wipe patch
+#: half a hand's length away is still the patch the person showed, on a crowded table)
+MAX_CLEAR_SHIFT_M = 0.08
+CLEAR_ROUNDS = 3  #: plans of the stroke checked against the obstacles at most
 
 
 @dataclass(frozen=True)
@@ -78,7 +96,14 @@ class WipeBehaviour(TaskBehaviour):
         if np.linalg.norm(shift) > MAX_TRANSFER_M:  # a far origin (another table): re-anchor at the object
             shift = np.zeros(3)
         start = here + shift
-        stroke = np.array([start + (p[0] - traj2[0, 0]) * u + (p[1] - traj2[0, 1]) * v for p in traj2])
+        shapes = {"as shown": traj2, "mirrored": np.column_stack([traj2[:, 0], 2 * traj2[0, 1] - traj2[:, 1]])}
+        strokes = {k: np.array([start + (p[0] - t[0, 0]) * u + (p[1] - t[0, 1]) * v for p in t]) for k, t in shapes.items()}
+        stroke = strokes["as shown"]
+        cleared = clear_stroke(ctx, side, obj, point, T0, strokes, u, v)
+        if cleared is not None:
+            shape, d, what = cleared
+            start, stroke = start + d, strokes[shape] + d
+            ctx.notes.setdefault("wipe_cleared", []).append({"stroke": shape, "shift_m": [round(float(x), 4) for x in d], "from": what})
         demo_obj_path = stroke - here + obj0
         poses = []
         for p in ([start] if np.linalg.norm(shift) > MIN_TRANSFER_M else []) + list(stroke):
@@ -107,6 +132,78 @@ class WipeBehaviour(TaskBehaviour):
                              "stroke_s": self.outcome.stroke_s}
 
 
+def _in_plane(d2: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    d = np.array([d2[0], d2[1], 0.0])
+    return float(d @ u) * u + float(d @ v) * v
+
+
+def clear_stroke(ctx: DecoderContext, side: str, obj: str, point, T0: np.ndarray, strokes: dict[str, np.ndarray], u: np.ndarray,
+                 v: np.ndarray) -> tuple[str, np.ndarray, str] | None:
+    """Which of ``strokes`` (name → tool points [m, world], the hand held at ``T0``'s
+    orientation: the stroke as shown first, then its mirror image across the start line, the
+    way a person wipes the free side of a crowded spot) to make, and the shift [m, world, in
+    the plane of ``u`` and ``v``] that keeps the hand, the wrist and the forearm clear of what
+    stands beside it, and what it clears; None when nothing is in the way of the stroke as
+    shown, or no shift within :data:`MAX_CLEAR_SHIFT_M` clears any (made as shown)."""
+    w = ctx.world()
+    info = next((o for o in ctx.environment.objects if o.name == obj and o.size is not None), None)
+    bottom = float(w.objects[obj].position[2]) - (info.size[2] / 2 if info is not None else 0.0)
+    obs = obstacles(ctx.environment, w.objects, exclude=(obj,), surface_z=bottom)
+    if not obs:
+        return None
+    hand = np.array([d for d, _ in hand_parts(w.palms[side], ctx.measured_tool_pose(side, point)[:3, 3], PALM_NORMAL[side][1])])
+
+    def parts(stroke: np.ndarray) -> np.ndarray:
+        return (densify(np.asarray(stroke, float))[:, None, :] + hand[None, :, :]).reshape(-1, 3)
+
+    shown = next(iter(strokes))
+    if penetration(parts(strokes[shown]), np.zeros(len(parts(strokes[shown]))), obs)[1] is None:
+        pick = (shown, np.zeros(3))  # the hand is clear: the forearm is checked below
+    else:  # the shape whose hand needs the least shift
+        options = []
+        for k, st in strokes.items():
+            P0 = parts(st)
+            d2 = clearing_shift(P0, np.zeros(len(P0)), obs, max_shift_m=MAX_CLEAR_SHIFT_M)
+            if d2 is not None:
+                options.append((float(np.linalg.norm(d2)), k, _in_plane(d2, u, v)))
+        if not options:
+            return None
+        _, k, d = min(options, key=lambda o: o[0])
+        pick = (k, d)
+    shape, shift = pick
+    stroke = strokes[shape]
+    pts = parts(stroke)
+    first = None if shape == shown and not np.any(shift) else penetration(parts(strokes[shown]), np.zeros(len(pts)), obs)[1]
+    kin = ctx.primitives.ik.kin
+    for _ in range(CLEAR_ROUNDS):
+        poses = []
+        for p in stroke + shift:
+            T = T0.copy()
+            T[:3, 3] = p
+            poses.append(T)
+        try:
+            Q = ctx.plan(side, waypoint_poses([T0, *poses], step=PATH_STEP_M)[1:], point, what="wiping (clearance check)",
+                         tolerance=PATH_TOLERANCE_M, move_base=False)
+        except TaskFailure:
+            break
+        ctx.primitives.ik.sync_base()
+        arm, arm_r = arm_points(kin, Q, ctx.path_joints(Q), side)
+        kin.set_q(ctx.commanded_q(), names=CONTROLLED_JOINTS)
+        P = np.vstack([pts + shift, arm])
+        R = np.concatenate([np.zeros(len(pts)), arm_r])
+        depth, name = penetration(P, R, obs)
+        if name is None:
+            break
+        first = first or name
+        more = clearing_shift(P, R, obs, max_shift_m=MAX_CLEAR_SHIFT_M)
+        if more is None:
+            break  # the forearm cannot be cleared as well: keep the hand's shift
+        shift = shift + _in_plane(more, u, v)
+        if float(np.linalg.norm(shift)) > MAX_CLEAR_SHIFT_M:
+            return None
+    return (shape, shift, first) if first is not None else None
+
+
 def behaviour(task: Task, context: DecoderContext) -> WipeBehaviour:
     return WipeBehaviour(task, context)
 
@@ -118,3 +215,4 @@ def postcondition(task: Task, world: WorldState, context: DecoderContext, outcom
     ok = outcome.force_in_band >= IN_BAND and outcome.coverage >= COVERED
     return Check(ok, f"force within ±50 % of {outcome.target_N:.1f} N for {outcome.force_in_band:.0%} of the stroke, "
                      f"path covered {outcome.coverage:.0%}")
+
