@@ -33,7 +33,7 @@ import numpy as np
 from lfo_bt.model.environment import EnvironmentModel
 
 __all__ = ["CLEARANCE_M", "RAMP_SLOPE", "SIDE_CLEARANCE_M", "Obstacle", "clear_surfaces", "clearing_shift", "densify", "hand_parts",
-           "obstacles", "penetration", "arm_points", "ARM_SPHERES"]
+           "obstacles", "penetration", "depths", "arm_points", "ARM_SPHERES"]
 
 CLEARANCE_M = 0.03  #: [m] the object's bottom above a surface it passes over
 RAMP_SLOPE = 1.0  #: [m/m] steepest rise toward a surface ahead (45°)
@@ -180,43 +180,62 @@ def obstacles(env: EnvironmentModel, objects: Mapping[str, object] | None = None
     return out
 
 
-def penetration(points: np.ndarray, radii: Sequence[float], obs: Sequence[Obstacle], margin: float = SIDE_CLEARANCE_M) -> tuple[float, str | None]:
+def penetration(points: np.ndarray, radii: Sequence[float], obs: Sequence[Obstacle], margin: float = SIDE_CLEARANCE_M,
+                allow: Mapping[str, float] | None = None) -> tuple[float, str | None]:
     """The deepest any of ``points`` (N × 3 [m, world], each of its radius) reaches into an
-    obstacle grown by ``margin``, and that obstacle's name (≤ 0, None: all clear)."""
+    obstacle grown by ``margin``, beyond that obstacle's ``allow`` [m] (how deep the parts
+    already are where the motion starts: a path may stay as near as it starts, not come
+    nearer), and that obstacle's name (≤ 0, None: all clear)."""
+    allow = allow or {}
     worst, name = 0.0, None
     for b in obs:
+        a = max(0.0, float(allow.get(b.name, 0.0)))
         for p, r in zip(points, radii):
-            d = b.depth(p, float(r), margin)
-            if d > worst:
+            d = b.depth(p, float(r), margin) - a
+            if d > 1e-6 and d > worst:
                 worst, name = d, b.name
     return worst, name
 
 
+def depths(points: np.ndarray, radii: Sequence[float], obs: Sequence[Obstacle], margin: float = SIDE_CLEARANCE_M) -> dict[str, float]:
+    """Per obstacle, the deepest any of ``points`` reaches into it grown by ``margin`` [m] (>
+    0 only): what :func:`penetration` is told to ``allow`` where a motion starts."""
+    out = {}
+    for b in obs:
+        d = max((b.depth(p, float(r), margin) for p, r in zip(points, radii)), default=-math.inf)
+        if d > 0:
+            out[b.name] = d
+    return out
+
+
 def clearing_shift(points: np.ndarray, radii: Sequence[float], obs: Sequence[Obstacle], margin: float = SIDE_CLEARANCE_M,
-                   max_shift_m: float = 0.10, rounds: int = 8) -> np.ndarray | None:
+                   max_shift_m: float = 0.10, rounds: int = 8, allow: Mapping[str, float] | None = None) -> np.ndarray | None:
     """The shortest horizontal shift [m, world xy] found that moves every one of ``points`` (a
     path's carried parts, each of its radius) ``margin`` clear of every obstacle beside it:
     each round takes the deepest obstacle and moves all the points out of it along whichever
-    of its four sides needs the least.  None when no shift within ``max_shift_m`` clears them."""
+    of its four sides needs the least (``allow``: as :func:`penetration`).  None when no shift
+    within ``max_shift_m`` clears them."""
+    allow = allow or {}
     P = np.asarray(points, float)
     r = np.asarray(radii, float)
     shift = np.zeros(2)
     for _ in range(rounds):
         Q = P.copy()
         Q[:, :2] += shift
-        depth, name = penetration(Q, r, obs, margin)
+        depth, name = penetration(Q, r, obs, margin, allow)
         if name is None:
             return shift
         b = next(o for o in obs if o.name == name)
+        a = max(0.0, float(allow.get(name, 0.0)))
         best = None
         for k, axis in enumerate(b.axes()):
             for sign in (1.0, -1.0):
                 need = 0.0
                 for p, rad in zip(Q, r):
-                    if b.depth(p, float(rad), margin) <= 0.0:
+                    if b.depth(p, float(rad), margin) <= a:
                         continue
                     q = b.local_xy(p)
-                    half = b.half_xy[k] + rad + margin
+                    half = b.half_xy[k] + rad + margin - a
                     need = max(need, half - sign * q[k] + 1e-4)
                 if best is None or need < best[0]:
                     best = (need, sign * axis)
@@ -225,7 +244,7 @@ def clearing_shift(points: np.ndarray, radii: Sequence[float], obs: Sequence[Obs
             return None
     Q = P.copy()
     Q[:, :2] += shift
-    return shift if penetration(Q, r, obs, margin)[1] is None else None
+    return shift if penetration(Q, r, obs, margin, allow)[1] is None else None
 
 
 #: Spheres standing for the forearm's links (link, centre in the link frame [m], radius [m]),

@@ -41,7 +41,7 @@ from lfo_bt.skills import (
     record_force,
     regulated_slide,
 )
-from lfo_bt.skills.clearance import arm_points, clearing_shift, densify, hand_parts, obstacles, penetration
+from lfo_bt.skills.clearance import arm_points, clearing_shift, densify, depths, hand_parts, obstacles, penetration
 from lfo_bt.skills.force import PATH_STEP_M, PATH_TOLERANCE_M
 
 #: Share of the stroke that must be pressed within ±50 % of the modelled force.
@@ -58,6 +58,11 @@ DENSIFY_STEP_M = 0.005  #: [m] spacing of the demonstrated path's samples when j
 #: half a hand's length away is still the patch the person showed, on a crowded table)
 MAX_CLEAR_SHIFT_M = 0.08
 CLEAR_ROUNDS = 3  #: plans of the stroke checked against the obstacles at most
+#: the stroke's width along its second axis, as shown and then narrower, tried in this order
+#: when nothing clears it (a crowded patch is wiped as wide as it leaves room for; the report's
+#: ``notes.wipe_cleared`` says which)
+NARROWER = (1.0, 0.7, 0.4)
+PATCH_INSET_M = 0.01  #: [m] the object starts and ends the stroke this far inside its patch
 
 
 @dataclass(frozen=True)
@@ -95,18 +100,29 @@ class WipeBehaviour(TaskBehaviour):
         shift = float(to_origin @ u) * u + float(to_origin @ v) * v
         if np.linalg.norm(shift) > MAX_TRANSFER_M:  # a far origin (another table): re-anchor at the object
             shift = np.zeros(3)
-        start = here + shift
-        shapes = {"as shown": traj2, "mirrored": np.column_stack([traj2[:, 0], 2 * traj2[0, 1] - traj2[:, 1]])}
-        strokes = {k: np.array([start + (p[0] - t[0, 0]) * u + (p[1] - t[0, 1]) * v for p in t]) for k, t in shapes.items()}
+        shapes = {}
+        for f in NARROWER:  # as shown and mirrored across the start line, then narrower along v
+            t = traj2.copy()
+            t[:, 1] = traj2[0, 1] + f * (traj2[:, 1] - traj2[0, 1])
+            shapes[f"as shown ×{f:g}" if f < 1 else "as shown"] = t
+            m = t.copy()
+            m[:, 1] = 2 * traj2[0, 1] - t[:, 1]
+            shapes[f"mirrored ×{f:g}" if f < 1 else "mirrored"] = m
+        # each shape from the demonstrated origin, then from where the object lies (the slide to
+        # the origin may itself run the hand into what stands beside the object)
+        anchors = {"": here + shift, ", from the object": here} if np.linalg.norm(shift) > MIN_TRANSFER_M else {"": here}
+        strokes = {k + a: np.array([s0 + (p[0] - t[0, 0]) * u + (p[1] - t[0, 1]) * v for p in t])
+                   for k, t in shapes.items() for a, s0 in anchors.items()}
         stroke = strokes["as shown"]
-        cleared = clear_stroke(ctx, side, obj, point, T0, strokes, u, v)
+        cleared = clear_stroke(ctx, side, obj, point, T0, strokes, u, v, obj0 - here)
         if cleared is not None:
             shape, d, what = cleared
-            start, stroke = start + d, strokes[shape] + d
+            stroke = strokes[shape] + d
             ctx.notes.setdefault("wipe_cleared", []).append({"stroke": shape, "shift_m": [round(float(x), 4) for x in d], "from": what})
+        start = stroke[0]
         demo_obj_path = stroke - here + obj0
         poses = []
-        for p in ([start] if np.linalg.norm(shift) > MIN_TRANSFER_M else []) + list(stroke):
+        for p in ([start] if np.linalg.norm(start - here) > MIN_TRANSFER_M else []) + list(stroke):
             T = T0.copy()
             T[:3, 3] = p
             poses.append(T)
@@ -138,43 +154,67 @@ def _in_plane(d2: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def clear_stroke(ctx: DecoderContext, side: str, obj: str, point, T0: np.ndarray, strokes: dict[str, np.ndarray], u: np.ndarray,
-                 v: np.ndarray) -> tuple[str, np.ndarray, str] | None:
+                 v: np.ndarray, obj_of_tool: np.ndarray) -> tuple[str, np.ndarray, str] | None:
     """Which of ``strokes`` (name → tool points [m, world], the hand held at ``T0``'s
     orientation: the stroke as shown first, then its mirror image across the start line, the
-    way a person wipes the free side of a crowded spot) to make, and the shift [m, world, in
-    the plane of ``u`` and ``v``] that keeps the hand, the wrist and the forearm clear of what
-    stands beside it, and what it clears; None when nothing is in the way of the stroke as
-    shown, or no shift within :data:`MAX_CLEAR_SHIFT_M` clears any (made as shown)."""
+    way a person wipes the free side of a crowded spot, then both narrowed along ``v``) to make,
+    and the shift [m, world, in the plane of ``u`` and ``v``] that keeps the hand, the wrist and
+    the forearm clear of what stands beside it, and what it clears.  The object
+    (``obj_of_tool``: its offset from the tool point [m]) starts and ends the stroke inside the
+    patch it lies on (the release's area).  None when nothing is in the way of the stroke as
+    shown, or nothing clears it within :data:`MAX_CLEAR_SHIFT_M` (made as shown)."""
     w = ctx.world()
     info = next((o for o in ctx.environment.objects if o.name == obj and o.size is not None), None)
-    bottom = float(w.objects[obj].position[2]) - (info.size[2] / 2 if info is not None else 0.0)
+    o0 = np.asarray(w.objects[obj].position, float)
+    bottom = float(o0[2]) - (info.size[2] / 2 if info is not None else 0.0)
     obs = obstacles(ctx.environment, w.objects, exclude=(obj,), surface_z=bottom)
     if not obs:
         return None
+    handles = {a.handle_area for a in ctx.environment.articulations}
+    on = [a for a in ctx.environment.areas if a.name not in handles and a.contains(o0, margin=0.02)]
+    patch = min(on, key=lambda a: float(np.prod(a.size))) if on else None
+    here = ctx.tool_pose(side, point)[:3, 3]
     hand = np.array([d for d, _ in hand_parts(w.palms[side], ctx.measured_tool_pose(side, point)[:3, 3], PALM_NORMAL[side][1])])
+    # as near as the hand and the forearm already are (the object lies where it lies) they may
+    # stay; the stroke must not take them nearer
+    kin = ctx.primitives.ik.kin
+    ctx.primitives.ik.sync_base()
+    q_now = ctx.commanded_q()[None, :]
+    arm0, arm0_r = arm_points(kin, q_now, CONTROLLED_JOINTS, side)
+    kin.set_q(ctx.commanded_q(), names=CONTROLLED_JOINTS)
+    allow = depths(np.vstack([here + hand, arm0]), np.concatenate([np.zeros(len(hand)), arm0_r]), obs)
 
     def parts(stroke: np.ndarray) -> np.ndarray:
         return (densify(np.asarray(stroke, float))[:, None, :] + hand[None, :, :]).reshape(-1, 3)
 
+    def stays(stroke: np.ndarray, d: np.ndarray) -> bool:
+        """The object starts and ends (back on the start line) inside the patch."""
+        if patch is None:
+            return True
+        end = stroke[-1] - float((stroke[-1] - stroke[0]) @ v) * v
+        for p in (stroke[0] + d + obj_of_tool, end + d + obj_of_tool):
+            q = patch.local(p)
+            if abs(q[0]) > patch.size[0] / 2 - PATCH_INSET_M or abs(q[1]) > patch.size[1] / 2 - PATCH_INSET_M:
+                return False
+        return True
+
     shown = next(iter(strokes))
-    if penetration(parts(strokes[shown]), np.zeros(len(parts(strokes[shown]))), obs)[1] is None:
-        pick = (shown, np.zeros(3))  # the hand is clear: the forearm is checked below
-    else:  # the shape whose hand needs the least shift
+    hit = penetration(parts(strokes[shown]), np.zeros(len(parts(strokes[shown]))), obs, allow=allow)[1]
+    if hit is None:
+        shape, shift = shown, np.zeros(3)  # the hand is clear: the forearm is checked below
+    else:  # the first shape (as shown, mirrored, narrower) whose hand clears with the least shift
         options = []
         for k, st in strokes.items():
             P0 = parts(st)
-            d2 = clearing_shift(P0, np.zeros(len(P0)), obs, max_shift_m=MAX_CLEAR_SHIFT_M)
-            if d2 is not None:
-                options.append((float(np.linalg.norm(d2)), k, _in_plane(d2, u, v)))
+            d2 = clearing_shift(P0, np.zeros(len(P0)), obs, max_shift_m=MAX_CLEAR_SHIFT_M, allow=allow)
+            if d2 is not None and stays(st, _in_plane(d2, u, v)):
+                narrowed = "×" in k  # the full width first, then the narrower
+                options.append((float(k.split("×")[1].split(",")[0]) * -1 if narrowed else -1.0, float(np.linalg.norm(d2)), k, _in_plane(d2, u, v)))
         if not options:
             return None
-        _, k, d = min(options, key=lambda o: o[0])
-        pick = (k, d)
-    shape, shift = pick
+        _, _, shape, shift = min(options, key=lambda o: (o[0], o[1]))
     stroke = strokes[shape]
     pts = parts(stroke)
-    first = None if shape == shown and not np.any(shift) else penetration(parts(strokes[shown]), np.zeros(len(pts)), obs)[1]
-    kin = ctx.primitives.ik.kin
     for _ in range(CLEAR_ROUNDS):
         poses = []
         for p in stroke + shift:
@@ -191,17 +231,18 @@ def clear_stroke(ctx: DecoderContext, side: str, obj: str, point, T0: np.ndarray
         kin.set_q(ctx.commanded_q(), names=CONTROLLED_JOINTS)
         P = np.vstack([pts + shift, arm])
         R = np.concatenate([np.zeros(len(pts)), arm_r])
-        depth, name = penetration(P, R, obs)
+        name = penetration(P, R, obs, allow=allow)[1]
         if name is None:
             break
-        first = first or name
-        more = clearing_shift(P, R, obs, max_shift_m=MAX_CLEAR_SHIFT_M)
+        hit = hit or name
+        more = clearing_shift(P, R, obs, max_shift_m=MAX_CLEAR_SHIFT_M, allow=allow)
         if more is None:
             break  # the forearm cannot be cleared as well: keep the hand's shift
-        shift = shift + _in_plane(more, u, v)
-        if float(np.linalg.norm(shift)) > MAX_CLEAR_SHIFT_M:
-            return None
-    return (shape, shift, first) if first is not None else None
+        nxt = shift + _in_plane(more, u, v)
+        if float(np.linalg.norm(nxt)) > MAX_CLEAR_SHIFT_M or not stays(stroke, nxt):
+            break
+        shift = nxt
+    return (shape, shift, hit) if hit is not None else None
 
 
 def behaviour(task: Task, context: DecoderContext) -> WipeBehaviour:
