@@ -1,7 +1,15 @@
-"""NC-NC (carry): the demonstrated waypoints, re-anchored to where the object really is."""
+"""NC-NC (carry): the demonstrated waypoints, re-anchored to where the object really is.
+
+**Upright while carried.**  A held object that starts upright (tilt under
+:data:`CARRY_TILT_MAX_DEG`, the release's rule for "upright") is watched every control period
+of the carry: turning past it in the hand stops the carry there, and the failure says how far
+it had turned, where, and how far along the path (a cup that turned 35° in the hand was
+otherwise reported only by the release, as "not on the shelf").
+"""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +31,9 @@ CARRY_STEP_M = 0.01  #: [m] spacing of the carry path's samples
 #: the index finger's reach to its rim: the cup turned 10° in the hand, the place pressed it
 #: on its edge and the release moved it 18 mm (issue 12).
 CARRY_JOINT_STEP_RAD = 0.05
+#: [deg] a held object that started upright may tilt this far while carried (the release's
+#: upright rule, task_library/release UPRIGHT_DEG); beyond it the carry stops and says where
+CARRY_TILT_MAX_DEG = 15.0
 
 
 @dataclass(frozen=True)
@@ -69,7 +80,35 @@ class CarryBehaviour(TaskBehaviour):
         self.progress(f"carry {obj} ({len(poses)} waypoints)")
         what = f"carry {obj}"
         Q = ctx.plan_move(side, poses, point, what, step=CARRY_STEP_M, orientation="upright", tolerance=CARRY_TOLERANCE_M, task=self.task)
-        ctx.execute(split_leaps(Q, CARRY_JOINT_STEP_RAD), what, speed=CARRY_SPEED)
+        ctx.execute(split_leaps(Q, CARRY_JOINT_STEP_RAD), what, guard=upright_guard(ctx, obj, W), speed=CARRY_SPEED)
+
+
+def upright_guard(ctx: DecoderContext, obj: str, W: np.ndarray):
+    """A guard for the carry of ``obj`` along the path ``W`` [m, world]: the reason, once an
+    object that started upright tilts past :data:`CARRY_TILT_MAX_DEG` (None for one that did not
+    start upright: nothing to keep)."""
+    w0 = ctx.world()
+    if obj not in w0.objects or math.degrees(w0.objects[obj].tilt) >= CARRY_TILT_MAX_DEG:
+        return None
+    seg = np.linalg.norm(np.diff(W, axis=0), axis=1)
+    total = float(seg.sum())
+    start = np.asarray(w0.objects[obj].position, float)
+
+    def guard(w: WorldState) -> str | None:
+        pose = w.objects.get(obj)
+        if pose is None:
+            return None
+        tilt = math.degrees(pose.tilt)
+        if tilt <= CARRY_TILT_MAX_DEG:
+            return None
+        p = np.asarray(pose.position, float)
+        along = float(np.linalg.norm(p[:2] - start[:2]))
+        ctx.notes.setdefault("carry_tilt", []).append({"object": obj, "tilt_deg": round(tilt, 1), "at": [round(float(x), 3) for x in p],
+                                                       "t": round(float(w.time), 3)})
+        return (f"{obj} turned {tilt:.0f}° in the hand during the carry (> {CARRY_TILT_MAX_DEG:.0f}°), at "
+                f"({p[0]:.2f}, {p[1]:.2f}, {p[2]:.2f}) m, {along * 100:.0f} of {total * 100:.0f} cm along")
+
+    return guard
 
 
 def split_leaps(Q: np.ndarray, max_step_rad: float) -> np.ndarray:
