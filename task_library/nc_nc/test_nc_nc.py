@@ -48,3 +48,29 @@ def test_a_waypoint_out_of_reach_fails_with_no_motion():
     run = run_task(ctx, far)
     assert run.log.final == Status.FAILURE and "carry cup: no motion" in run.reason
     assert not run.check.ok
+
+
+def test_a_cup_turning_in_the_hand_stops_the_carry_where_it_turns():
+    """The tilt guard: a held cup that turns past 15° stops the carry there, and the reason
+    says so (not the release, later, as "not on the shelf")."""
+    import dataclasses
+
+    from lfo_bt.testing.fake_backend import _rotation_about
+
+    backend, ctx, carry = _lifted()
+    side = ctx.active_hand
+
+    def turn(i, c):
+        g = backend._grip[side]
+        if i == 40 and g is not None:  # the cup slips round the pinch, 25° at once
+            R = np.eye(4)
+            R[:3, :3] = _rotation_about(np.array([1.0, 0.0, 0.0]), np.radians(25.0))  # about the fingers: a tilt
+            backend._grip[side] = dataclasses.replace(g, T_palm_object=R @ g.T_palm_object)
+
+    run = run_task(ctx, carry, on_tick=turn)
+    assert run.log.final == Status.FAILURE
+    assert "turned" in run.reason and "in the hand during the carry" in run.reason, run.reason
+    cup = backend.world().objects["cup"]
+    assert np.degrees(cup.tilt) > 15
+    assert np.linalg.norm(cup.position - np.asarray(carry.skill.waypoints[-1])) > 0.05  # stopped on the way
+    assert ctx.notes["carry_tilt"][0]["tilt_deg"] > 15
