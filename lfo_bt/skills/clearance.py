@@ -49,6 +49,8 @@ HAND_BOX_M = ((0.0, 0.10), (-0.02, 0.05), (-0.044, 0.044))
 #: began with the wrist, not the hand, under the shelf's edge (175 N, the carry stalled 26 cm
 #: short): a hand box without it cleared the shelf on paper.
 WRIST_BOX_M = ((-0.06, 0.0), (-0.027, 0.027), (-0.03, 0.03))
+#: A cylinder's footprint as a square of its disc's area: half edge = radius × √π / 2
+CYLINDER_HALF = math.sqrt(math.pi) / 2
 #: [m] what stands beside a path is kept this far from the carried parts (sideways)
 SIDE_CLEARANCE_M = 0.02
 #: [m] an obstacle must rise this far above the surface the work is on to count (the surface
@@ -174,7 +176,10 @@ def obstacles(env: EnvironmentModel, objects: Mapping[str, object] | None = None
         R = np.asarray(pose.rotation, float)
         yaw = math.atan2(R[1, 0], R[0, 0])
         h = float(o.size[2]) / 2
-        out.append(Obstacle(o.name, (float(p[0]), float(p[1])), (float(o.size[0]) / 2, float(o.size[1]) / 2), yaw, float(p[2]) - h, float(p[2]) + h))
+        half = (float(o.size[0]) / 2, float(o.size[1]) / 2)
+        if o.attributes.get("shape") == "cylinder":  # the square of the disc's area, not its bounding square (41 % out at the corners)
+            half = (half[0] * CYLINDER_HALF, half[1] * CYLINDER_HALF)
+        out.append(Obstacle(o.name, (float(p[0]), float(p[1])), half, yaw, float(p[2]) - h, float(p[2]) + h))
     if surface_z is not None:
         out = [b for b in out if b.z_hi > surface_z + ABOVE_SURFACE_M]
     return out

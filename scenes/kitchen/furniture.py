@@ -179,13 +179,6 @@ def _add_free_objects(spec: mujoco.MjSpec, L: KitchenLayout) -> None:
     fj.name = "cup_free"
     g = _geom(cup, "cup", mujoco.mjtGeom.mjGEOM_CYLINDER, (L.cup_radius, L.cup_height / 2), (0, 0, 0), RED, mass=L.cup_mass)
     g.friction = [1.0, 0.005, 0.0001]
-    # the sponge's harder contacts (below, and why) for the cup too: held by the closed hand at
-    # 40-60 N the smallest cup of the kitchen variation (23.8 mm radius) crept 2 cm down the
-    # fingers and turned 32° in a 4 s carry (slower, it crept further: the creep is MuJoCo's soft
-    # friction, not the carry's accelerations), and fell when let go.  A rigid cup in a hand
-    # does not creep.
-    g.solimp = [0.9, 0.99, 0.001, 0.5, 2.0]
-    g.solmix = 1000.0
     # a stripe so the cup's rotation shows in videos
     stripe = cup.add_geom()
     stripe.name = "cup_stripe"

@@ -8,11 +8,18 @@ force) and re-anchored at the object otherwise.  The force loop is the public
 
 **Clear of what stands beside the patch** (:func:`clear_stroke`): the stroke's patch is the
 person's, moved onto this table; the shelf stands on the same table wherever the kitchen put
-it.  The hand, the wrist and the forearm along the planned stroke are checked against the
-environment model's furniture and the other objects (:func:`lfo_bt.skills.clearance.obstacles`),
-and the whole patch is shifted, in its plane, the least that clears them, at most
-:data:`MAX_CLEAR_SHIFT_M`; ``report.notes.wipe.cleared`` says how far and from what.  The
-coverage is then judged on the shifted patch (the path that was wiped; the person's shape).
+it, and the cup wherever it was set down.  The hand and the wrist along the stroke, and the
+forearm along its planned joint path, are checked against the environment model's furniture
+and the other objects (:func:`lfo_bt.skills.clearance.obstacles`, 2 cm clear; as near as they
+already are at the start they may stay, not come nearer).  When the stroke as shown runs into
+one, the first of these that clears is made, the least shifted (≤ :data:`MAX_CLEAR_SHIFT_M`,
+in the plane, the object starting and ending inside its patch): the stroke as shown or
+mirrored across its start line (a person wipes the free side), from the demonstrated origin
+or from where the object lies, at full width, then narrower (:data:`NARROWER`).
+``report.notes.wipe_cleared`` names the stroke, the shift and what it cleared; the coverage is
+judged on that stroke (a narrower one is a retarget: what the table left room for).  Measured
+on the kitchen variation, seeds 1–20 (before): the back of the hand, the wrist or the elbow
+met the shelf with up to 93 N on seeds 1, 5, 7, 14 and 15, and the stroke stalled against it.
 
 **The force** (``skill.force``, or ``lfo-bt run --force``) is the object's normal contact
 force on the surface, its own weight included (unlike NC-PC's press, which excludes it; the
@@ -188,15 +195,18 @@ def clear_stroke(ctx: DecoderContext, side: str, obj: str, point, T0: np.ndarray
         return (densify(np.asarray(stroke, float))[:, None, :] + hand[None, :, :]).reshape(-1, 3)
 
     def stays(stroke: np.ndarray, d: np.ndarray) -> bool:
-        """The object starts and ends (back on the start line) inside the patch."""
+        """The object's centre stays on the patch all along the stroke, and starts and ends
+        (back on the start line) :data:`PATCH_INSET_M` inside it (the release's area: measured,
+        a stroke from where the sponge lay at the patch's edge, made outward, left it 2 cm
+        outside after the release on 5 of seeds 1–40)."""
         if patch is None:
             return True
+        half = np.asarray(patch.size[:2], float) / 2
         end = stroke[-1] - float((stroke[-1] - stroke[0]) @ v) * v
-        for p in (stroke[0] + d + obj_of_tool, end + d + obj_of_tool):
-            q = patch.local(p)
-            if abs(q[0]) > patch.size[0] / 2 - PATCH_INSET_M or abs(q[1]) > patch.size[1] / 2 - PATCH_INSET_M:
+        for p in densify(np.asarray(stroke, float)):
+            if np.any(np.abs(patch.local(p + d + obj_of_tool)[:2]) > half):
                 return False
-        return True
+        return all(np.all(np.abs(patch.local(p + d + obj_of_tool)[:2]) <= half - PATCH_INSET_M) for p in (stroke[0], end))
 
     shown = next(iter(strokes))
     hit = penetration(parts(strokes[shown]), np.zeros(len(parts(strokes[shown]))), obs, allow=allow)[1]
