@@ -51,8 +51,8 @@ def test_a_waypoint_out_of_reach_fails_with_no_motion():
 
 
 def test_a_cup_turning_in_the_hand_stops_the_carry_where_it_turns():
-    """The tilt guard: a held cup that turns past 15° stops the carry there, and the reason
-    says so (not the release, later, as "not on the shelf")."""
+    """The tilt guard: a held cup that turns past 30° stops the carry there, and the reason
+    says so (not the release, later, as "not on the shelf"); the first tilt past 15° is noted."""
     import dataclasses
 
     from lfo_bt.testing.fake_backend import _rotation_about
@@ -62,15 +62,36 @@ def test_a_cup_turning_in_the_hand_stops_the_carry_where_it_turns():
 
     def turn(i, c):
         g = backend._grip[side]
-        if i == 40 and g is not None:  # the cup slips round the pinch, 25° at once
+        if i == 40 and g is not None:  # the cup slips round the pinch, 35° at once
             R = np.eye(4)
-            R[:3, :3] = _rotation_about(np.array([1.0, 0.0, 0.0]), np.radians(25.0))  # about the fingers: a tilt
+            R[:3, :3] = _rotation_about(np.array([1.0, 0.0, 0.0]), np.radians(35.0))  # about the fingers: a tilt
             backend._grip[side] = dataclasses.replace(g, T_palm_object=R @ g.T_palm_object)
 
     run = run_task(ctx, carry, on_tick=turn)
     assert run.log.final == Status.FAILURE
     assert "turned" in run.reason and "in the hand during the carry" in run.reason, run.reason
     cup = backend.world().objects["cup"]
-    assert np.degrees(cup.tilt) > 15
+    assert np.degrees(cup.tilt) > 30
     assert np.linalg.norm(cup.position - np.asarray(carry.skill.waypoints[-1])) > 0.05  # stopped on the way
-    assert ctx.notes["carry_tilt"][0]["tilt_deg"] > 15
+    assert ctx.notes["carry_tilt"][0]["tilt_deg"] > 30
+
+
+def test_a_cup_tilting_a_little_in_the_hand_is_noted_and_carried_on():
+    import dataclasses
+
+    from lfo_bt.testing.fake_backend import _rotation_about
+
+    backend, ctx, carry = _lifted()
+    side = ctx.active_hand
+
+    def turn(i, c):
+        g = backend._grip[side]
+        if i == 40 and g is not None:  # 20°: past the release's upright rule, short of the stop
+            R = np.eye(4)
+            R[:3, :3] = _rotation_about(np.array([1.0, 0.0, 0.0]), np.radians(20.0))
+            backend._grip[side] = dataclasses.replace(g, T_palm_object=R @ g.T_palm_object)
+
+    run = run_task(ctx, carry, on_tick=turn)
+    assert run.succeeded and run.check.ok, run.reason
+    (note,) = ctx.notes["carry_tilt"]
+    assert 15 < note["tilt_deg"] <= note["max_tilt_deg"] < 30 and 0 <= note["along_m"] < 0.5
