@@ -3,11 +3,12 @@
 **Upright while carried.**  A held object that starts upright is watched every control
 period of the carry.  The first time it tilts past :data:`CARRY_TILT_NOTE_DEG` (the release's
 "upright" rule) ``notes.carry_tilt`` records how far, when, where and how far along the path,
-so a report shows where a cup turned in the hand, not only the release's "not on the shelf";
-past :data:`CARRY_TILT_STOP_DEG` the carry stops there and fails with that reason.  Why not stop
-at 15°: measured on the kitchen variation (seeds 1–40), 8 cups turned 15–30° in the hand while
-carried (MuJoCo's friction creep) and the place pressed them upright again; stopped at 15° all 8
-failed.  The one that fell (seed 20) had turned 35°.
+and the largest tilt of the carry, so a report shows where a cup turned in the hand, not only
+the release's "not on the shelf".  It does not stop the carry: measured on the kitchen
+variation (seeds 1–40), 8 cups turned 15–30° in the hand while carried (MuJoCo's friction
+creep), and the place pressed most of them upright again; stopped at 15° all 8 failed, stopped
+at 30° 5 (2 of them carries that succeed unwatched).  Keeping a small cup upright in the hand is
+not solved here (seed 20: the smallest cup, 35°, fell when let go).
 """
 
 from __future__ import annotations
@@ -35,11 +36,8 @@ CARRY_STEP_M = 0.01  #: [m] spacing of the carry path's samples
 #: on its edge and the release moved it 18 mm (issue 12).
 CARRY_JOINT_STEP_RAD = 0.05
 #: [deg] a held object that started upright and tilts past this while carried is noted (the
-#: release's upright rule, task_library/release UPRIGHT_DEG) ...
+#: release's upright rule, task_library/release UPRIGHT_DEG)
 CARRY_TILT_NOTE_DEG = 15.0
-#: [deg] ... and past this the carry stops there (the place cannot set it upright again: the
-#: kitchen's smallest cup turned 35° in the hand fell off the shelf when let go)
-CARRY_TILT_STOP_DEG = 30.0
 
 
 @dataclass(frozen=True)
@@ -90,9 +88,9 @@ class CarryBehaviour(TaskBehaviour):
 
 
 def upright_guard(ctx: DecoderContext, obj: str, W: np.ndarray):
-    """A guard for the carry of ``obj`` along the path ``W`` [m, world]: notes the first tilt
-    past :data:`CARRY_TILT_NOTE_DEG`, and gives the reason once it passes
-    :data:`CARRY_TILT_STOP_DEG` (None for an object that did not start upright)."""
+    """A watch on the carry of ``obj`` along the path ``W`` [m, world], in the form of a guard
+    that never stops it: notes the first tilt past :data:`CARRY_TILT_NOTE_DEG` and the largest
+    (None for an object that did not start upright)."""
     w0 = ctx.world()
     if obj not in w0.objects or math.degrees(w0.objects[obj].tilt) >= CARRY_TILT_NOTE_DEG:
         return None
@@ -109,13 +107,11 @@ def upright_guard(ctx: DecoderContext, obj: str, W: np.ndarray):
             return None
         p = np.asarray(pose.position, float)
         along = float(np.linalg.norm(p[:2] - start[:2]))
-        where = f"at ({p[0]:.2f}, {p[1]:.2f}, {p[2]:.2f}) m, {along * 100:.0f} of {total * 100:.0f} cm along"
         if not noted:
-            noted.update(object=obj, tilt_deg=round(tilt, 1), at=[round(float(x), 3) for x in p], along_m=round(along, 3), t=round(float(w.time), 3))
+            noted.update(object=obj, tilt_deg=round(tilt, 1), at=[round(float(x), 3) for x in p], along_m=round(along, 3),
+                         path_m=round(total, 3), t=round(float(w.time), 3))
             ctx.notes.setdefault("carry_tilt", []).append(noted)
         noted["max_tilt_deg"] = round(max(tilt, noted.get("max_tilt_deg", 0.0)), 1)
-        if tilt > CARRY_TILT_STOP_DEG:
-            return f"{obj} turned {tilt:.0f}° in the hand during the carry (> {CARRY_TILT_STOP_DEG:.0f}°), {where}"
         return None
 
     return guard

@@ -50,33 +50,10 @@ def test_a_waypoint_out_of_reach_fails_with_no_motion():
     assert not run.check.ok
 
 
-def test_a_cup_turning_in_the_hand_stops_the_carry_where_it_turns():
-    """The tilt guard: a held cup that turns past 30° stops the carry there, and the reason
-    says so (not the release, later, as "not on the shelf"); the first tilt past 15° is noted."""
-    import dataclasses
-
-    from lfo_bt.testing.fake_backend import _rotation_about
-
-    backend, ctx, carry = _lifted()
-    side = ctx.active_hand
-
-    def turn(i, c):
-        g = backend._grip[side]
-        if i == 40 and g is not None:  # the cup slips round the pinch, 35° at once
-            R = np.eye(4)
-            R[:3, :3] = _rotation_about(np.array([1.0, 0.0, 0.0]), np.radians(35.0))  # about the fingers: a tilt
-            backend._grip[side] = dataclasses.replace(g, T_palm_object=R @ g.T_palm_object)
-
-    run = run_task(ctx, carry, on_tick=turn)
-    assert run.log.final == Status.FAILURE
-    assert "turned" in run.reason and "in the hand during the carry" in run.reason, run.reason
-    cup = backend.world().objects["cup"]
-    assert np.degrees(cup.tilt) > 30
-    assert np.linalg.norm(cup.position - np.asarray(carry.skill.waypoints[-1])) > 0.05  # stopped on the way
-    assert ctx.notes["carry_tilt"][0]["tilt_deg"] > 30
-
-
-def test_a_cup_tilting_a_little_in_the_hand_is_noted_and_carried_on():
+def test_a_cup_turning_in_the_hand_is_noted_where_it_turns():
+    """The carry's tilt watch: a held cup that turns past 15° in the hand is noted with where
+    and how far along the path it happened (the release, later, would only say "not on the
+    shelf"); the carry goes on (the place may set it upright again)."""
     import dataclasses
 
     from lfo_bt.testing.fake_backend import _rotation_about
@@ -94,4 +71,8 @@ def test_a_cup_tilting_a_little_in_the_hand_is_noted_and_carried_on():
     run = run_task(ctx, carry, on_tick=turn)
     assert run.succeeded and run.check.ok, run.reason
     (note,) = ctx.notes["carry_tilt"]
-    assert 15 < note["tilt_deg"] <= note["max_tilt_deg"] < 30 and 0 <= note["along_m"] < 0.5
+    assert 15 < note["tilt_deg"] <= note["max_tilt_deg"] < 25 and 0 <= note["along_m"] < note["path_m"]
+    assert note["t"] < backend.world().time  # when it turned, not at the end
+    # a cup that stays upright is not noted
+    backend2, ctx2, carry2 = _lifted()
+    assert run_task(ctx2, carry2).succeeded and "carry_tilt" not in ctx2.notes
