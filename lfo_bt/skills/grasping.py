@@ -287,10 +287,8 @@ def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None
             a = (a - yaw + math.pi / 2) % math.pi - math.pi / 2 + yaw
             # nearly straight ahead: turned toward the midline, the wrist end of the palm
             # swings out toward whatever stands beside the object (the shelf by the sponge).
-            # The range is the robot's (its heading: a walking robot stands turned up to 15°),
-            # and turned further toward the object's long side where the hand and wrist stay
-            # clear of what stands beside it (flat_grasp_yaw)
-            yaw = flat_grasp_yaw(ctx, side, obj, p, a)
+            # The range is the robot's (its heading: a walking robot stands turned up to 15°)
+            yaw = flat_grasp_yaw(ctx, side, a)
     T = np.eye(4)
     T[:3, :3] = rotation_about((0, 0, 1), yaw)
     if ctx.is_articulation(obj):
@@ -308,49 +306,25 @@ def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None
     return GraspPlan(side, body, T, point, approach, centre_below_m=below)
 
 
-#: [rad] a flat object's grasp yaw may turn this much further than :data:`FLAT_YAW_RAD`, toward
-#: the object's long side (the midline for the left hand), where the hand and the wrist stay
-#: clear of what stands beside it.  Why: on the kitchen variation the table turns ±10° and the
-#: sponge ±0.2 rad on it; clipped to FLAT_YAW_RAD the fingers crossed the sponge 19–44° on seeds
-#: 3, 6 and 15 of 1–20, the palm lost it as the stroke pulled (it tilted 37–73° in the hand).
-FLAT_YAW_WIDEN_RAD = 0.35
-FLAT_YAW_STEP_RAD = 0.05  #: [rad] steps from the aligned yaw back toward FLAT_YAW_RAD while the hand is not clear
-
-
 def _heading(ctx: DecoderContext) -> float:
     """The robot's heading [rad, world]: the walking base's yaw (0 on a fixed stand)."""
     b = ctx.world().base
     return float(b.pose[2]) if b is not None else 0.0
 
 
-def flat_grasp_yaw(ctx: DecoderContext, side: str, obj: str, p: np.ndarray, aligned: float) -> float:
-    """The grasp yaw [rad, world] of a flat object at ``p`` whose long side points along
-    ``aligned`` [rad]: ``aligned`` inside the robot's :data:`FLAT_YAW_RAD` (about its heading),
-    or up to :data:`FLAT_YAW_WIDEN_RAD` beyond it toward the object where the closed hand and
-    its wrist at the grasp keep :data:`lfo_bt.skills.clearance.SIDE_CLEARANCE_M` from the
-    environment model's furniture and the other objects."""
-    from lfo_bt.skills.clearance import hand_parts, obstacles, penetration
+def flat_grasp_yaw(ctx: DecoderContext, side: str, aligned: float) -> float:
+    """The grasp yaw [rad, world] of a flat object whose long side points along ``aligned``
+    [rad]: ``aligned`` clipped to :data:`FLAT_YAW_RAD` about the robot's heading.
 
+    Why the heading: a walking robot stands turned up to 15° (the kitchen variation); in the
+    world's frame the range turned the fingers across a sponge that had turned with its table
+    (seeds 3, 6, 15 of 1–20: 19–44° across; the stroke pulled it out of the palm, it tilted
+    37–73° in the hand).  Turning further toward the sponge's long side where the hand and
+    wrist stay clear of the shelf (``lfo_bt.skills.clearance``) was tried and dropped: on the
+    fixed stand it broke the release on seed 9 of 1–10."""
     h = _heading(ctx)
     lo, hi = FLAT_YAW_RAD if side == "left" else (-FLAT_YAW_RAD[1], -FLAT_YAW_RAD[0])
-    lo, hi = lo + h, hi + h
-    inside = float(np.clip(aligned, lo, hi))
-    wide = float(np.clip(aligned, lo - FLAT_YAW_WIDEN_RAD, hi + FLAT_YAW_WIDEN_RAD))
-    if abs(wide - inside) < 1e-9:
-        return inside
-    obs = obstacles(ctx.environment, ctx.world().objects, exclude=(obj,), surface_z=float(p[2]) - FLAT_PALM_HEIGHT_M)
-    point = np.array([FLAT_ALONG_M, math.copysign(FLAT_NORMAL_OFFSET_M, HELD_CUP_POINT[side][1]), 0.0])
-    n = int(math.ceil(abs(wide - inside) / FLAT_YAW_STEP_RAD))
-    for k in range(n + 1):
-        yaw = wide + (inside - wide) * k / n
-        R = rotation_about((0, 0, 1), yaw)
-        T = np.eye(4)
-        T[:3, :3] = R
-        T[:3, 3] = p - R @ point
-        P = np.array([d for d, _ in hand_parts(T, (0.0, 0.0, 0.0), PALM_NORMAL[side][1])])
-        if penetration(P, np.zeros(len(P)), obs)[1] is None:
-            return yaw
-    return inside
+    return float(np.clip(aligned, lo + h, hi + h))
 
 
 #: [m] largest measured-vs-commanded offset of the tool point a flat grasp corrects for

@@ -208,7 +208,32 @@ def clear_stroke(ctx: DecoderContext, side: str, obj: str, point, T0: np.ndarray
                 return False
         return all(np.all(np.abs(patch.local(p + d + obj_of_tool)[:2]) <= half - PATCH_INSET_M) for p in (stroke[0], end))
 
+    def planned_arm(stroke: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        poses = []
+        for p in stroke:
+            T = T0.copy()
+            T[:3, 3] = p
+            poses.append(T)
+        try:
+            Q = ctx.plan(side, waypoint_poses([T0, *poses], step=PATH_STEP_M)[1:], point, what="wiping (clearance check)",
+                         tolerance=PATH_TOLERANCE_M, move_base=False)
+        except TaskFailure:
+            return None
+        ctx.primitives.ik.sync_base()
+        out = arm_points(kin, Q, ctx.path_joints(Q), side)
+        kin.set_q(ctx.commanded_q(), names=CONTROLLED_JOINTS)
+        return out
+
     shown = next(iter(strokes))
+    # only a stroke as shown that would touch something (no margin, nearer than it starts) is
+    # changed: on the nominal kitchen, where the person's stroke wipes clear of the shelf, the
+    # 2 cm margin alone changed every stroke (measured: 10 of 10 on the fixed stand)
+    arm_shown = planned_arm(strokes[shown])
+    P_shown = np.vstack([parts(strokes[shown])] + ([arm_shown[0]] if arm_shown is not None else []))
+    R_shown = np.concatenate([np.zeros(len(parts(strokes[shown])))] + ([arm_shown[1]] if arm_shown is not None else []))
+    touch_allow = depths(np.vstack([here + hand, arm0]), np.concatenate([np.zeros(len(hand)), arm0_r]), obs, margin=0.0)
+    if penetration(P_shown, R_shown, obs, margin=0.0, allow=touch_allow)[1] is None:
+        return None
     hit = penetration(parts(strokes[shown]), np.zeros(len(parts(strokes[shown]))), obs, allow=allow)[1]
     if hit is None:
         shape, shift = shown, np.zeros(3)  # the hand is clear: the forearm is checked below
