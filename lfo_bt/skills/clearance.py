@@ -47,7 +47,8 @@ HAND_BOX_M = ((0.0, 0.10), (-0.02, 0.05), (-0.044, 0.044))
 #: The wrist yaw link, rigid with the palm, in the palm frame [m] (robots/g1/collision.py:
 #: its box, 4.2 cm behind the palm origin).  Why: on the kitchen variation the cup's carry
 #: began with the wrist, not the hand, under the shelf's edge (175 N, the carry stalled 26 cm
-#: short): a hand box without it cleared the shelf on paper.
+#: short): a hand box without it cleared the shelf on paper.  (That seed still fails: the wrist
+#: is at the shelf from the grasp on, and lifting over it does not free it.)
 WRIST_BOX_M = ((-0.06, 0.0), (-0.027, 0.027), (-0.03, 0.03))
 #: A cylinder's footprint as a square of its disc's area: half edge = radius × √π / 2
 CYLINDER_HALF = math.sqrt(math.pi) / 2
