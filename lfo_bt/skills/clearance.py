@@ -11,15 +11,18 @@ surface no steeper than :data:`RAMP_SLOPE` (height per horizontal distance), so 
 segments between samples clear its edge too.  Heights only ever go up.  Surfaces are the
 environment model's areas (each lies on one), handles excepted.
 
-**Beside, not only over** (:class:`Obstacle`, :func:`obstacles`, :func:`clearing_shift`): what
-stands *beside* a path at the height it runs — the shelf beside the wipe patch, the sponge
-beside the cup — is kept clear sideways.  The environment model names areas, not furniture,
-so the solid under each area's floor (its footprint, from the ground up to the floor) stands
-for the furniture carrying it, as the stance does; and every other known object is its own
-box (``ObjectInfo.size``) where it is seen now.  Measured on the kitchen variation (the shelf
-±8 cm and ±10° on the table, independently of the wipe patch): the back of the wiping hand
-and the wrist met the shelf's side with up to 90 N on 5 of 20 seeds, and the stroke stalled
-against it (the sponge 7 cm off its path).
+**Beside, not only over** (:class:`Obstacle`, :func:`obstacles`, :func:`penetration`,
+:func:`depths`, :func:`clearing_shift`, :func:`arm_points`): a model of what stands *beside* a
+path at the height it runs — the solid under each area's floor (its footprint, from the ground
+up to the floor) for the furniture carrying it, as the stance does, and every other known
+object as its box (``ObjectInfo.size``) where it is seen now — and the least sideways shift
+that keeps a path's parts clear, allowed as near as it starts.  Measured on the kitchen
+variation, seeds 1–20: the back of the wiping hand, the wrist or the elbow met the shelf's side
+with up to 93 N on seeds 1, 5, 7, 14 and 15.  **Not used by a behaviour yet**: tried on the
+wipe's stroke (shift, mirror, narrow), it changed the person's stroke on 9 of 10 fixed-stand
+seeds where that stroke succeeds, because these footprints and :data:`HAND_BOX_M` put the hand
+2–3 cm into the shelf where the real hand passes; it needs a tighter model of the shelf (its
+open front, its side boards) before a behaviour may act on it.
 """
 
 from __future__ import annotations
