@@ -42,6 +42,7 @@ __all__ = [
     "where_is",
     "relax_arm",
     "opening_direction",
+    "flat_grasp_yaw",
 ]
 
 Progress = Callable[[str], None]
@@ -285,9 +286,9 @@ def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None
             a = math.atan2(ax[1], ax[0])
             a = (a - yaw + math.pi / 2) % math.pi - math.pi / 2 + yaw
             # nearly straight ahead: turned toward the midline, the wrist end of the palm
-            # swings out toward whatever stands beside the object (the shelf by the sponge)
-            lo, hi = FLAT_YAW_RAD if side == "left" else (-FLAT_YAW_RAD[1], -FLAT_YAW_RAD[0])
-            yaw = float(np.clip(a, lo, hi))
+            # swings out toward whatever stands beside the object (the shelf by the sponge).
+            # The range is the robot's (its heading: a walking robot stands turned up to 15°)
+            yaw = flat_grasp_yaw(ctx, side, a)
     T = np.eye(4)
     T[:3, :3] = rotation_about((0, 0, 1), yaw)
     if ctx.is_articulation(obj):
@@ -303,6 +304,27 @@ def grasp_plan(ctx: DecoderContext, side: str, obj: str, surface_z: float | None
     if flat:  # against the palm, ahead of the thumb, the fingers curling round its far side
         point = (FLAT_ALONG_M, math.copysign(FLAT_NORMAL_OFFSET_M, point[1]), point[2])
     return GraspPlan(side, body, T, point, approach, centre_below_m=below)
+
+
+def _heading(ctx: DecoderContext) -> float:
+    """The robot's heading [rad, world]: the walking base's yaw (0 on a fixed stand)."""
+    b = ctx.world().base
+    return float(b.pose[2]) if b is not None else 0.0
+
+
+def flat_grasp_yaw(ctx: DecoderContext, side: str, aligned: float) -> float:
+    """The grasp yaw [rad, world] of a flat object whose long side points along ``aligned``
+    [rad]: ``aligned`` clipped to :data:`FLAT_YAW_RAD` about the robot's heading.
+
+    Why the heading: a walking robot stands turned up to 15° (the kitchen variation); in the
+    world's frame the range turned the fingers across a sponge that had turned with its table
+    (seeds 3, 6, 15 of 1–20: 19–44° across; the stroke pulled it out of the palm, it tilted
+    37–73° in the hand).  Turning further toward the sponge's long side where the hand and
+    wrist stay clear of the shelf (``lfo_bt.skills.clearance``) was tried and dropped: on the
+    fixed stand it broke the release on seed 9 of 1–10."""
+    h = _heading(ctx)
+    lo, hi = FLAT_YAW_RAD if side == "left" else (-FLAT_YAW_RAD[1], -FLAT_YAW_RAD[0])
+    return float(np.clip(aligned, lo + h, hi + h))
 
 
 #: [m] largest measured-vs-commanded offset of the tool point a flat grasp corrects for

@@ -1,7 +1,19 @@
-"""NC-NC (carry): the demonstrated waypoints, re-anchored to where the object really is."""
+"""NC-NC (carry): the demonstrated waypoints, re-anchored to where the object really is.
+
+**Upright while carried.**  A held object that starts upright is watched every control
+period of the carry.  The first time it tilts past :data:`CARRY_TILT_NOTE_DEG` (the release's
+"upright" rule) ``notes.carry_tilt`` records how far, when, where and how far along the path,
+and the largest tilt of the carry, so a report shows where a cup turned in the hand, not only
+the release's "not on the shelf".  It does not stop the carry: measured on the kitchen
+variation (seeds 1–40), 8 cups turned 15–30° in the hand while carried (MuJoCo's friction
+creep), and the place pressed most of them upright again; stopped at 15° all 8 failed, stopped
+at 30° 5 (2 of them carries that succeed unwatched).  Keeping a small cup upright in the hand is
+not solved here (seed 20: the smallest cup, 35°, fell when let go).
+"""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +35,9 @@ CARRY_STEP_M = 0.01  #: [m] spacing of the carry path's samples
 #: the index finger's reach to its rim: the cup turned 10° in the hand, the place pressed it
 #: on its edge and the release moved it 18 mm (issue 12).
 CARRY_JOINT_STEP_RAD = 0.05
+#: [deg] a held object that started upright and tilts past this while carried is noted (the
+#: release's upright rule, task_library/release UPRIGHT_DEG)
+CARRY_TILT_NOTE_DEG = 15.0
 
 
 @dataclass(frozen=True)
@@ -69,7 +84,37 @@ class CarryBehaviour(TaskBehaviour):
         self.progress(f"carry {obj} ({len(poses)} waypoints)")
         what = f"carry {obj}"
         Q = ctx.plan_move(side, poses, point, what, step=CARRY_STEP_M, orientation="upright", tolerance=CARRY_TOLERANCE_M, task=self.task)
-        ctx.execute(split_leaps(Q, CARRY_JOINT_STEP_RAD), what, speed=CARRY_SPEED)
+        ctx.execute(split_leaps(Q, CARRY_JOINT_STEP_RAD), what, guard=upright_guard(ctx, obj, W), speed=CARRY_SPEED)
+
+
+def upright_guard(ctx: DecoderContext, obj: str, W: np.ndarray):
+    """A watch on the carry of ``obj`` along the path ``W`` [m, world], in the form of a guard
+    that never stops it: notes the first tilt past :data:`CARRY_TILT_NOTE_DEG` and the largest
+    (None for an object that did not start upright)."""
+    w0 = ctx.world()
+    if obj not in w0.objects or math.degrees(w0.objects[obj].tilt) >= CARRY_TILT_NOTE_DEG:
+        return None
+    total = float(np.linalg.norm(np.diff(W, axis=0), axis=1).sum())
+    start = np.asarray(w0.objects[obj].position, float)
+    noted: dict = {}
+
+    def guard(w: WorldState) -> str | None:
+        pose = w.objects.get(obj)
+        if pose is None:
+            return None
+        tilt = math.degrees(pose.tilt)
+        if tilt <= CARRY_TILT_NOTE_DEG:
+            return None
+        p = np.asarray(pose.position, float)
+        along = float(np.linalg.norm(p[:2] - start[:2]))
+        if not noted:
+            noted.update(object=obj, tilt_deg=round(tilt, 1), at=[round(float(x), 3) for x in p], along_m=round(along, 3),
+                         path_m=round(total, 3), t=round(float(w.time), 3))
+            ctx.notes.setdefault("carry_tilt", []).append(noted)
+        noted["max_tilt_deg"] = round(max(tilt, noted.get("max_tilt_deg", 0.0)), 1)
+        return None
+
+    return guard
 
 
 def split_leaps(Q: np.ndarray, max_step_rad: float) -> np.ndarray:
