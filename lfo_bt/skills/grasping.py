@@ -916,9 +916,15 @@ def _panel_keeper(ctx: DecoderContext, side: str, obj: str) -> Callable[[np.ndar
 
     def check(Q: np.ndarray) -> str | None:
         names = ctx.path_joints(Q)
-        d0 = distance(Q[0], names)
-        need = min(PANEL_CLEARANCE_M, d0) - RETREAT_PANEL_SLACK_M
-        worst = min(distance(row, names) for row in Q[1:]) if len(Q) > 1 else d0
+        q_keep, base_keep = kin.q(), kin.base_q()
+        try:
+            d0 = distance(Q[0], names)
+            need = min(PANEL_CLEARANCE_M, d0) - RETREAT_PANEL_SLACK_M
+            worst = min(distance(row, names) for row in Q[1:]) if len(Q) > 1 else d0
+        finally:  # the planner's model is left as it was, not at the path's last row
+            kin.set_q(q_keep)
+            if len(base_keep):
+                kin.set_base_q(base_keep)
         if worst < need:
             return (f"the {idle} arm or the trunk would come within {worst * 100:.1f} cm of the {obj} panel "
                     f"(from {d0 * 100:.1f} cm; kept: {PANEL_CLEARANCE_M * 100:.0f} cm)")
