@@ -30,12 +30,12 @@ from pathlib import Path
 OPS = ("open-fridge", "pick-carry-place-cup", "open-drawer", "wipe-table")
 
 
-def shown_door_deg(seed: int, scene: str = "kitchen") -> float | None:
+def shown_door_deg(seed: int, env) -> float | None:
     """How far the synthetic person opened the door [deg]: the whole swing (its ground truth,
     the same demonstration the evaluator encoded), not only the encoded RV-RV share."""
-    from lfo_bt.eval.core import load_environment, synthesize
+    from lfo_bt.eval.core import synthesize
 
-    travel = synthesize("open-fridge", load_environment(scene), seed=seed).truth.get("articulation_travel")
+    travel = synthesize("open-fridge", env, seed=seed).truth.get("articulation_travel")
     return None if travel is None else math.degrees(abs(travel))
 
 
@@ -104,7 +104,10 @@ def main(argv: list[str] | None = None) -> int:
         print("\nopen-fridge: demonstrated sweep → door at the end")
         print(f"{'synth seed':>10}{'scene':>7}{'shown °':>9}{'door °':>8}  outcome")
         wide = wide_ok = 0
-        shown_by_seed = {s: shown_door_deg(s) for s in {r["demo_seed"] for r in fridge}}
+        from lfo_bt.eval.core import load_environment
+
+        env = load_environment("kitchen")  # the nominal layout the demonstrations were made in
+        shown_by_seed = {s: shown_door_deg(s, env) for s in {r["demo_seed"] for r in fridge}}
         for r in sorted(fridge, key=lambda r: (r.get("demo_seed") or 0, r["trial"])):
             shown, end = shown_by_seed[r["demo_seed"]], door_deg(r)
             if shown is not None and shown >= 90.0:
