@@ -16,7 +16,10 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering on the CPU (Mesa); set before mujoco loads
 
 import copy
+import fcntl
 import json
+import tempfile
+import uuid
 from pathlib import Path
 
 import pytest
@@ -49,6 +52,86 @@ _CONFIG = None
 def pytest_configure(config) -> None:
     global _CONFIG
     _CONFIG = config
+    if not hasattr(config, "workerinput") and getattr(config.option, "numprocesses", None) \
+            and getattr(config.option, "testrunuid", "") is None:
+        config.option.testrunuid = uuid.uuid4().hex  # the workers' run id, known here to clean up
+
+
+#: Test files that share one OS resource and go to one worker: the DDS tests.
+SERIAL_GROUPS = {"dds": ("test_dds_",)}
+#: Tests that run *alone*: while one runs, the other workers wait between their tests.  The
+#: DDS tests each run an emulated robot at 500 Hz beside the client, under a 50-ms watchdog;
+#: with a MuJoCo test on the other core, 2 cores hold 3 busy processes and the robot starves.
+EXCLUSIVE_FILES = ("test_dds_",)
+#: The files that take longest (minutes: MediaPipe over the real clips, Ray start-ups, the
+#: DDS emulator).  They are handed out first, so that two workers finish together rather than
+#: one starting the video tests when the other is done.
+LONGEST_FIRST = ("test_video.py", "test_eval.py", "test_dds_", "test_one_shot.py", "test_posture_articulation.py")
+
+
+def _group(item) -> str:
+    name = item.path.name
+    for group, prefixes in SERIAL_GROUPS.items():
+        if name.startswith(prefixes):
+            return group
+    return name
+
+
+def pytest_collection_modifyitems(config, items) -> None:
+    """With pytest-xdist (``-n``, the default in ``pyproject.toml``), whole files go to one
+    worker (their module fixtures -- a perceived clip, a Ray evaluation -- are computed once),
+    the DDS files share one worker, and the longest files are dealt first.  Without xdist the
+    order is pytest's own."""
+    if not getattr(config.option, "loadgroup", False):  # set on the workers of ``--dist loadgroup``
+        return
+    for item in items:
+        item.add_marker(pytest.mark.xdist_group(_group(item)))
+
+    def rank(item) -> int:
+        name = item.path.name
+        return next((i for i, p in enumerate(LONGEST_FIRST) if name.startswith(p)), len(LONGEST_FIRST))
+
+    items.sort(key=rank)  # stable: pytest's order within a file and among the rest
+
+
+def _lock_files(run_id: str | None = None) -> tuple[Path, Path] | None:
+    """This xdist run's two lock files (in the temp folder, named by the run's id), or None
+    when the tests run in one process."""
+    run_id = run_id or os.environ.get("PYTEST_XDIST_TESTRUNUID")
+    if not run_id:
+        return None
+    base = Path(tempfile.gettempdir()) / f"lfo-bt-pytest-{run_id}"
+    return base.with_suffix(".turnstile"), base.with_suffix(".lock")
+
+
+def pytest_unconfigure(config) -> None:
+    """The xdist controller removes the run's lock files once its workers are gone."""
+    run_id = getattr(config.option, "testrunuid", None)
+    if hasattr(config, "workerinput") or not run_id:
+        return
+    for f in _lock_files(run_id) or ():
+        f.unlink(missing_ok=True)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    """A readers-writer lock across the xdist workers, held over each test's whole protocol
+    (setup, module fixtures included, call and teardown): every test takes it shared, an
+    :data:`EXCLUSIVE_FILES` test takes it exclusive.  The turnstile gives a waiting exclusive
+    test its turn, so a stream of shared tests on the other worker cannot starve it."""
+    files = _lock_files()
+    if files is None:
+        yield
+        return
+    exclusive = item.path.name.startswith(EXCLUSIVE_FILES)
+    with open(files[0], "a+") as turnstile, open(files[1], "a+") as lock:
+        fcntl.flock(turnstile, fcntl.LOCK_EX)
+        fcntl.flock(lock, fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
+        fcntl.flock(turnstile, fcntl.LOCK_UN)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
 
 
 def shared_data(relative: str) -> Path:

@@ -46,8 +46,12 @@ def client_second() -> None:
 
 
 def fresh_domain() -> int:
-    """A DDS domain id for this test run: from the process id, distinct per call (1..230)."""
-    return 1 + (os.getpid() * 13 + next(_next) * 37) % 230
+    """A DDS domain id for this test run: from the process id, distinct per call (1..230).
+    Under pytest-xdist each worker draws from its own residue class, so two workers never
+    share a domain."""
+    workers = max(1, int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")))
+    worker = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0").lstrip("gw") or 0) % workers
+    return 1 + worker + workers * ((os.getpid() * 13 + next(_next) * 37) % (230 // workers))
 
 
 class Emulator:
