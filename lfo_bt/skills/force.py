@@ -22,12 +22,12 @@ the few control periods before the stop (a latched fridge door: ~50 N in 0.08 s)
 
 The sliding press:
 
-An admittance loop on the press depth: every control period the filtered contact force of the
-object on the surface (:func:`lfo_bt.skills.contact.surface_force`) is compared with the target,
-and the commanded depth along the press axis moves :data:`ADMITTANCE_M_PER_NS` per newton of
-error per second.  The depth enters the joint targets through one joint-space direction of
-"pressing deeper" computed at the middle of the path (a wipe patch is small; one direction
-serves it).  What was felt comes back as a :class:`ForceTrace`, so a postcondition judges the
+An admittance loop on the press depth (PI): every control period the filtered contact force of
+the object on the surface (:func:`lfo_bt.skills.contact.surface_force`) is compared with the
+target; the commanded depth along the press axis moves :data:`ADMITTANCE_M_PER_NS` per newton of
+error per second, plus :data:`ADMITTANCE_P_M_PER_N` per newton of the error now.  The depth
+enters the joint targets through one joint-space direction of "pressing deeper" computed at the
+middle of the path (a wipe patch is small; one direction serves it).  What was felt comes back as a :class:`ForceTrace`, so a postcondition judges the
 force that was measured, not the one that was commanded.
 """
 
@@ -67,7 +67,19 @@ __all__ = [
     "PRESS_BAND",
 ]
 
-ADMITTANCE_M_PER_NS = 0.004  #: admittance gain [m/(N s)]: the press depth moves this fast per newton of error
+#: admittance gain [m/(N s)]: the press depth moves this fast per newton of error.  0.004 until
+#: 2026-12-17: the arm's vertical give at the sponge is ~1 mm/N and changes along a stroke (the
+#: depth that gives 5 N went 5 -> 14 mm over one 7 cm pass), so the depth drifted at ~6 mm/s,
+#: which that gain followed only 1.5 N short, and the reversals overshot to 10-15 N (fixed
+#: stand, the person's postures: 73-76 % of the stroke in band; kitchen variation seeds 1, 6, 7)
+ADMITTANCE_M_PER_NS = 0.02
+#: [m/N] proportional share of the admittance: the depth also moves at once by this much per
+#: newton of error (a PI loop: the step of friction reversing at a stroke's end is answered
+#: within a period, not after the integral has wound through it)
+#: [m/N] proportional share of the admittance: the depth also moves at once by this much per
+#: newton of error (a PI loop: the step of friction reversing at a stroke's end is answered
+#: within a period, not after the integral has wound through it)
+ADMITTANCE_P_M_PER_N = 0.001
 MAX_PRESS_M = 0.03  #: [m] deepest the tool is commanded below the path
 MAX_LIFT_M = 0.01  #: [m] highest the tool is commanded above the path (force too high)
 FORCE_FILTER = 0.3  #: low-pass weight of a new force reading per control period
@@ -202,6 +214,8 @@ class ForceTrace:
     forces_N: np.ndarray  #: filtered object–surface normal force [N]
     object_path: np.ndarray  #: (n, 3) object positions [m, world]
     duration_s: float  #: the slide's planned duration [s]
+    raw_N: np.ndarray | None = None  #: unfiltered object–surface normal force per sample [N]
+    depth_m: np.ndarray | None = None  #: the admittance's commanded depth per sample [m]
 
     def share_in_band(self, band: float = 0.5) -> float:
         """Share of the samples with the force within ±``band`` of the target."""
@@ -230,23 +244,29 @@ def regulated_slide(ctx: DecoderContext, side: str, obj: str, poses: Sequence[np
     ctx.planned.append((label, traj.duration, traj.duration + PRESS_FIRST_S))
     depth, f_filt = 0.0, surface_force(ctx.world(), obj)
     forces: list[float] = []
+    raws: list[float] = []
+    depths: list[float] = []
     obj_path: list[np.ndarray] = []
     t = -PRESS_FIRST_S
     while t <= traj.duration:
         w = ctx.world()
-        f_filt += FORCE_FILTER * (surface_force(w, obj) - f_filt)
+        f_raw = surface_force(w, obj)
+        f_filt += FORCE_FILTER * (f_raw - f_filt)
         depth = float(np.clip(depth + ADMITTANCE_M_PER_NS * (force_N - f_filt) * ctx.dt, -MAX_LIFT_M, MAX_PRESS_M))
         q, _ = traj.sample(max(t, 0.0))
         if squeeze:
             ctx.command_hand(side, 1.0)
-        ctx.command_joints(dict(zip(CONTROLLED_JOINTS, (q + D * depth).tolist())))
+        ctx.command_joints(dict(zip(CONTROLLED_JOINTS, (q + D * (depth + ADMITTANCE_P_M_PER_N * (force_N - f_filt))).tolist())))
         if t >= 0.0:
             forces.append(f_filt)
+            raws.append(f_raw)
+            depths.append(depth)
             obj_path.append(np.asarray(w.objects[obj].position, float))
             progress(f"{label}: {f_filt:.1f}/{force_N:.1f} N, {t / max(traj.duration, 1e-9):.0%}")
         ctx.robot.step()
         t += ctx.dt
-    return ForceTrace(force_N, np.asarray(forces), np.asarray(obj_path).reshape(-1, 3), traj.duration)
+    return ForceTrace(force_N, np.asarray(forces), np.asarray(obj_path).reshape(-1, 3), traj.duration,
+                      np.asarray(raws), np.asarray(depths))
 
 
 def joint_direction(ctx: DecoderContext, side: str, point, T: np.ndarray, press: np.ndarray) -> np.ndarray:
