@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from lfo_bt.motion.kinematics import CONTROLLED_JOINTS
+from lfo_bt.motion.kinematics import CONTROLLED_JOINTS, limits_arrays
 from lfo_bt.motion.primitives import waypoint_poses
 from lfo_bt.motion.timing import time_parameterize
 from lfo_bt.backend import WorldState
@@ -243,6 +243,10 @@ def regulated_slide(ctx: DecoderContext, side: str, obj: str, poses: Sequence[np
     traj = time_parameterize(Q, CONTROLLED_JOINTS, p.velocity_scale * SLIDE_SPEED, p.acceleration_scale * SLIDE_SPEED)
     ctx.planned.append((label, traj.duration, traj.duration + PRESS_FIRST_S))
     depth, f_filt = 0.0, surface_force(ctx.world(), obj)
+    # the press's offset stays inside the joint limits: the next plan starts from these targets
+    # (a wrist near its stop was pressed past it, and the move after the stroke could not be timed)
+    lim = limits_arrays(CONTROLLED_JOINTS)
+    lo, hi = lim["lower"], lim["upper"]
     forces: list[float] = []
     raws: list[float] = []
     depths: list[float] = []
@@ -256,7 +260,8 @@ def regulated_slide(ctx: DecoderContext, side: str, obj: str, poses: Sequence[np
         q, _ = traj.sample(max(t, 0.0))
         if squeeze:
             ctx.command_hand(side, 1.0)
-        ctx.command_joints(dict(zip(CONTROLLED_JOINTS, (q + D * (depth + ADMITTANCE_P_M_PER_N * (force_N - f_filt))).tolist())))
+        q_cmd = np.clip(q + D * (depth + ADMITTANCE_P_M_PER_N * (force_N - f_filt)), lo, hi)
+        ctx.command_joints(dict(zip(CONTROLLED_JOINTS, q_cmd.tolist())))
         if t >= 0.0:
             forces.append(f_filt)
             raws.append(f_raw)
