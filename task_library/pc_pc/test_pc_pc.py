@@ -43,7 +43,7 @@ def test_wipe_holds_the_force_along_the_stroke(force):
     assert np.median(felt[len(felt) // 3:]) == pytest.approx(target, rel=0.2)  # what the table felt, not what was asked
     path = np.asarray(path)
     assert np.ptp(path[:, 1]) > 0.04  # the sponge went along the stroke ...
-    assert np.all(np.abs(path[:, 2] - start[2]) < 1e-9)  # ... on the table, never lifted off it
+    assert np.all(np.abs(path[:, 2] - start[2]) < 1e-6)  # ... on the table, never lifted off it (the grasp left it 2e-8 m above)
     assert backend.world().hands["left"].thumb_and_finger("sponge")
 
 
