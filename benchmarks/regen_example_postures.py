@@ -15,10 +15,9 @@ person used the other hand than the example, the arms are swapped and mirrored, 
     python benchmarks/regen_example_postures.py --seed 1          # rewrite task_library/examples/*.json
     python benchmarks/regen_example_postures.py --seed 1 --check  # exit 1 if a file would change
 
-Landed for five files; ``wipe-table.json`` still carries main's robot-derived codes (with the
-person's, the fixed-stand wipe held its force on 7 of 10 seeds; docs/posture.md), so ``--check``
-reports it as changed.  The five alone:
-``--only close-drawer.json close-fridge.json open-drawer.json open-fridge.json pick-carry-place-cup.json``.
+Landed for all six files.  ``wipe-table.json`` was the last: with the person's postures the
+fixed-stand wipe held its force on 7 of 10 seeds until PC-PC's force loop became a PI loop
+(``lfo_bt.skills.force``, 2026-12-17; docs/posture.md); since then 10/10.
 """
 
 from __future__ import annotations
