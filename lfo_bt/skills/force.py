@@ -27,8 +27,8 @@ the object on the surface (:func:`lfo_bt.skills.contact.surface_force`) is compa
 target; the commanded depth along the press axis moves :data:`ADMITTANCE_M_PER_NS` per newton of
 error per second, plus :data:`ADMITTANCE_P_M_PER_N` per newton of the error now.  The depth
 enters the joint targets through one joint-space direction of "pressing deeper" computed at the
-middle of the path (a wipe patch is small; one direction serves it).  What was felt comes back as a :class:`ForceTrace`, so a postcondition judges the
-force that was measured, not the one that was commanded.
+middle of the path (a wipe patch is small; one direction serves it).  What was felt comes back
+as a :class:`ForceTrace`, so a postcondition judges the force that was measured, not the one that was commanded.
 """
 
 from __future__ import annotations
@@ -73,9 +73,6 @@ __all__ = [
 #: which that gain followed only 1.5 N short, and the reversals overshot to 10-15 N (fixed
 #: stand, the person's postures: 73-76 % of the stroke in band; kitchen variation seeds 1, 6, 7)
 ADMITTANCE_M_PER_NS = 0.02
-#: [m/N] proportional share of the admittance: the depth also moves at once by this much per
-#: newton of error (a PI loop: the step of friction reversing at a stroke's end is answered
-#: within a period, not after the integral has wound through it)
 #: [m/N] proportional share of the admittance: the depth also moves at once by this much per
 #: newton of error (a PI loop: the step of friction reversing at a stroke's end is answered
 #: within a period, not after the integral has wound through it)
