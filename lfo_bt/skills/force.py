@@ -28,7 +28,8 @@ target; the commanded depth along the press axis moves :data:`ADMITTANCE_M_PER_N
 error per second, plus :data:`ADMITTANCE_P_M_PER_N` per newton of the error now.  The depth
 enters the joint targets through one joint-space direction of "pressing deeper" computed at the
 middle of the path (a wipe patch is small; one direction serves it).  What was felt comes back
-as a :class:`ForceTrace`, so a postcondition judges the force that was measured, not the one that was commanded.
+as a :class:`ForceTrace`, so a postcondition judges the force that was measured, not the one
+that was commanded.
 """
 
 from __future__ import annotations
