@@ -1,5 +1,7 @@
 """Letting go of a door with the other arm near its panel (issue 13/14: a person's elbow-out
-arm), on the fake backend's kinematics: the retreat's panel check and the idle arm's step aside.
+arm), on the fake backend's kinematics: the retreat's panel check and the idle arm's step aside;
+and off a drawer (the kitchen's variation on the walking robot): the retreat's check of the idle
+arm against the drawer, the sideways way off its bar along the front, the hooked hand's floor.
 
 The MuJoCo runs these protect (the fixed stand's fridge, a door opened past 90° on the walking
 robot) are in ``tests/test_release_sim.py``."""
@@ -9,6 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from py_trees.common import Status
 
 from lfo_bt.motion.kinematics import CONTROLLED_JOINTS
@@ -92,3 +95,57 @@ def test_the_idle_arm_steps_away_from_the_panel_with_the_waist_held():
     np.testing.assert_allclose(q1[waist], q0[waist], atol=1e-6)  # the waist held
     np.testing.assert_allclose(q1[right], q0[right], atol=1e-6)  # the released arm untouched
     assert ctx.notes["idle_aside"][-1]["object"] == DOOR
+
+
+# --- a drawer (rel9): the idle arm kept off it, the hand off its bar along the front --------
+
+DRAWER = "drawer"
+
+
+def _idle_drawer_distances(ctx, q: np.ndarray) -> np.ndarray:
+    """The idle left arm's and the trunk's points' plan distances to the drawer's centre line
+    (the ray from the handle into the cabinet), as the keeper measures them."""
+    kin = ctx.primitives.ik.kin
+    kin.set_q(dict(zip(CONTROLLED_JOINTS, q)))
+    h = grasping.handle_point(ctx, DRAWER)[:2]
+    inward = -grasping.opening_direction(ctx, DRAWER)[:2]
+    P = body_points(kin, "left")[:, :2] - h
+    s = np.clip(P @ inward, 0.0, None)
+    return np.linalg.norm(P - np.outer(s, inward), axis=1)
+
+
+def test_a_retreat_that_turns_the_idle_arm_toward_an_open_drawer_is_refused():
+    _, ctx = fake_context("kitchen", articulation_values={DRAWER: 0.2})
+    check = grasping._drawer_keeper(ctx, "right", DRAWER)
+    q0 = ctx.commanded_q()
+    toward, away = _waist_yawed(q0, -0.1, -0.25), _waist_yawed(q0, 0.25)
+    # the scene's geometry the test relies on: turning right carries the left arm toward the
+    # drawer on the right (0.25 rad: the waist's turn in open-drawer's retreat, scene seed 12)
+    d0 = _idle_drawer_distances(ctx, q0)
+    assert np.max(d0 - _idle_drawer_distances(ctx, toward[-1])) > grasping.RETREAT_DRAWER_SLACK_M
+    assert np.all(_idle_drawer_distances(ctx, away[-1])[2:] > d0[2:])  # the idle arm's points (after torso, pelvis)
+    why = check(toward)
+    assert why is not None and "left arm" in why and DRAWER in why
+    assert check(away) is None
+    assert check(_waist_yawed(q0, -0.01)) is None  # within the slack
+    assert check(q0[None, :]) is None  # staying put is always allowed
+    assert grasping._drawer_keeper(ctx, "right", DOOR) is None  # a door has the panel's check
+
+
+def test_the_hand_backs_off_a_drawer_bar_along_the_front_not_the_rail():
+    rail = np.array([-math.cos(0.17), -math.sin(0.17), 0.0])  # a cabinet turned 10°
+    for off_deg in (0.0, 28.0, -20.0):  # the palm turned that far from the rail's normal
+        a = math.atan2(rail[1], rail[0]) + math.pi / 2 + math.radians(off_deg)
+        normal = np.array([math.cos(a), math.sin(a), 0.0])
+        back = grasping._off_bar_direction(normal, rail)
+        assert abs(float(back @ rail)) < 1e-9
+        assert np.linalg.norm(back) == pytest.approx(1.0)
+        assert math.degrees(math.acos(float(back @ -normal))) == pytest.approx(abs(off_deg), abs=1e-6)
+    facing = -rail  # a palm facing the front: the rail's part is all there is; −normal kept
+    np.testing.assert_allclose(grasping._off_bar_direction(facing, rail), rail)
+
+
+def test_a_shut_drawer_lets_a_hooked_hand_open_fully():
+    for value, floor in ((0.0, 0.0), (0.001, 0.0), (0.2, 0.4), (0.05, 0.4)):
+        _, ctx = fake_context("kitchen", articulation_values={DRAWER: value})
+        assert grasping._rail_hook_floor(ctx, DRAWER, 0.4) == floor

@@ -702,7 +702,8 @@ def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
             # the bar on one (benchmarks/bench_release.py): doors keep the plain release
             return
         # off a drawer's bar straight along −normal: 0.3 mm of drawer travel instead of 7.3 mm
-        back = -(T0[:3, :3] @ np.asarray(PALM_NORMAL[side], float))
+        # (rel9) ... and along the drawer's front, not the rail
+        back = _off_bar_direction(T0[:3, :3] @ np.asarray(PALM_NORMAL[side], float), opening_direction(ctx, obj))
         _open_off_rail(ctx, side, obj, back, c0)
         return
     else:
@@ -747,6 +748,37 @@ def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
     ctx.execute(Q, "open, backing out", guard=opening, speed=OPEN_SPEED, settle=0.1)
 
 
+def _off_bar_direction(palm_normal: np.ndarray, rail: np.ndarray) -> np.ndarray:
+    """The unit direction [world] a hand backs off a drawer's bar in: sideways, −``palm_normal``
+    with its component along the drawer's ``rail`` (unit) taken out, so the hand moves along
+    the drawer's front and neither pulls the drawer out nor pushes it in.  A palm facing the
+    front (−normal within 30° of the rail; never so on a bar) keeps −normal.
+
+    Why: the hand takes the bar turned to it as the robot stands, and the robot and the
+    cabinet each turn (the kitchen's variation).  With the palm 28° off the rail's normal,
+    −normal ran half along the rail (back · rail = 0.48): backing off the bar pulled a closed
+    drawer 7 mm open (close-drawer, walking robot, kitchen variation, scene seed 18)."""
+    back = -np.asarray(palm_normal, float)
+    back = back / np.linalg.norm(back)
+    r = np.asarray(rail, float) / np.linalg.norm(rail)
+    along = back - float(back @ r) * r
+    n = float(np.linalg.norm(along))
+    return along / n if n > 0.5 else back
+
+
+def _rail_hook_floor(ctx: DecoderContext, obj: str, c_side: float) -> float:
+    """The least closure a hand hooked on drawer ``obj``'s bar opens to while it backs off
+    sideways (:func:`_open_off_rail`): ``c_side`` (:data:`RAIL_SIDE_OPEN` of the grasp's),
+    because fingers straightened near an open drawer's front kick it shut; none (0) for a
+    drawer read within :data:`RAIL_AT_STOP_M` of its closed stop, which a finger can only
+    press onto the stop.  Why: held at 40 %, a thumb hooked behind a shut drawer's bar (10 N
+    against the way off, the palm 1.3 of its 3 cm off) still caught the bar as the hand then
+    moved out, and dragged the drawer 4 mm open (close-drawer, walking robot, kitchen
+    variation, scene seed 18)."""
+    art = ctx.environment.articulation(obj)
+    return 0.0 if ctx.world().articulations[obj].value - float(art.range[0]) < RAIL_AT_STOP_M else c_side
+
+
 #: [m/(N·s)] how fast the hand gives way along a drawer's rail per newton it pushes or pulls
 #: the drawer with while its fingers open (:func:`_open_off_rail`)
 RAIL_ADMITTANCE_M_PER_NS = 0.012
@@ -767,6 +799,10 @@ RAIL_HOOK_N = 4.0
 RAIL_SIDE_OPEN = 0.4
 #: [m] how far a hand opening off a drawer's bar moves away from the front, along the rail
 RAIL_OUT_M = 0.03
+#: [m] a drawer read this near its closed stop is shut: a finger straightening toward its
+#: front can only press it onto the stop, so a hand hooked on its bar opens on past
+#: :data:`RAIL_SIDE_OPEN` (:func:`_open_off_rail`)
+RAIL_AT_STOP_M = 0.002
 #: [m/s] moving away from the front, a drawer coming out this fast with the hand is caught on
 #: a finger or the thumb: the hand holds there and opens (the joint's velocity, which the
 #: perception model passes through exact)
@@ -782,7 +818,8 @@ def _open_off_rail(ctx: DecoderContext, side: str, obj: str, back: np.ndarray, c
 
     1. off the bar: back :data:`OPEN_BACK_M` along ``back`` (unit, world; sideways), the
        fingers opening to :data:`RAIL_SIDE_OPEN` of their closure ``c0`` in step with the
-       measured travel, and faster while the hand is hooked on the bar (:data:`RAIL_HOOK_N`);
+       measured travel, and faster while the hand is hooked on the bar (:data:`RAIL_HOOK_N`;
+       past :data:`RAIL_SIDE_OPEN` on a shut drawer, :func:`_rail_hook_floor`);
     2. away from the front: :data:`RAIL_OUT_M` along the rail's opening direction while the
        rest of the opening follows; while the drawer comes out with the hand (a thumb still
        caught on the bar, :data:`RAIL_DRAG_M_S`) the hand holds and opens instead.
@@ -810,6 +847,7 @@ def _open_off_rail(ctx: DecoderContext, side: str, obj: str, back: np.ndarray, c
     n_out = max(1, int(round(RAIL_OUT_M / RAIL_OFF_SPEED_M_S / ctx.dt)))
     give, f_filt = 0.0, hand_force_along(ctx.world(), side, rail, [body])
     c, c_side, out = c0, RAIL_SIDE_OPEN * c0, 0.0
+    hook_floor = _rail_hook_floor(ctx, obj, c_side)  # (rel9: a shut drawer's has none)
     for k in range(1, n_side + RAIL_OUT_PATIENCE * n_out + 1):
         w = ctx.world()
         f_rail = hand_force_along(w, side, rail, [body])
@@ -823,7 +861,7 @@ def _open_off_rail(ctx: DecoderContext, side: str, obj: str, back: np.ndarray, c
             # a thumb hooked behind the bar holds the hand back (the pull along the way out
             # grows while the travel stalls): open faster than the travel says
             if f_back > RAIL_HOOK_N:
-                c_next = max(c_side, c - RELEASE_DRAG_OPEN_PER_S * c0 * ctx.dt)
+                c_next = max(hook_floor, c - RELEASE_DRAG_OPEN_PER_S * c0 * ctx.dt)
         elif w.articulations[obj].velocity > RAIL_DRAG_M_S:
             # leg 2, the drawer coming out with the hand: a thumb the first leg's opening did not
             # free drags it (9 mm, a closed drawer, close-drawer on the fixed stand): hold, and
@@ -933,6 +971,62 @@ def _panel_keeper(ctx: DecoderContext, side: str, obj: str) -> Callable[[np.ndar
     return check
 
 
+#: [m] a retreat off a drawer's handle may bring no point of the idle arm or the trunk nearer
+#: the drawer (in plan: the ray from the handle into the cabinet along the rail) than this
+#: less than it already is (:func:`_drawer_keeper`)
+RETREAT_DRAWER_SLACK_M = 0.01
+
+
+def _drawer_keeper(ctx: DecoderContext, side: str, obj: str) -> Callable[[np.ndarray], str | None] | None:
+    """For a drawer: a check of a planned retreat (joint path ``Q``) that says why it is refused
+    (None: accepted) — it brings a point of the robot's trunk or idle arm
+    (:func:`lfo_bt.motion.retarget.body_points`) more than :data:`RETREAT_DRAWER_SLACK_M` nearer
+    the drawer than it stands at the path's start.  The drawer is taken, in plan, as the ray
+    from its handle into the cabinet along the rail (its front's centre line): the environment
+    model knows the handle and the rail, not the drawer's box.  None for a door
+    (:func:`_panel_keeper`).
+
+    Why: the released arm's retreat is solved over the waist too, and the waist's turn carries
+    the idle arm with it.  Beside a drawer pulled 20 cm out the waist yawed 0.25 rad in the
+    retreat and laid the idle left hand on the drawer's side (16.6 N; it pushed the drawer
+    12.4 mm shut: open-drawer, walking robot, kitchen variation, scene seed 12).  A refused
+    retreat is tried again with the waist held, where the idle arm stays where it is."""
+    from lfo_bt.motion.retarget import body_points
+
+    art = ctx.environment.articulation(obj)
+    if art.kind != "prismatic":
+        return None
+    idle = "left" if side == "right" else "right"
+    kin = ctx.primitives.ik.kin
+    h = handle_point(ctx, obj)[:2]
+    inward = -opening_direction(ctx, obj)[:2]
+    inward /= np.linalg.norm(inward)
+
+    def distances(row: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
+        kin.set_q(dict(zip(names, row)))
+        P = body_points(kin, idle)[:, :2] - h
+        s = np.clip(P @ inward, 0.0, None)  # along the ray, from the handle into the cabinet
+        return np.linalg.norm(P - np.outer(s, inward), axis=1)
+
+    def check(Q: np.ndarray) -> str | None:
+        if len(Q) < 2:
+            return None
+        names = ctx.path_joints(Q)
+        q_keep, base_keep = kin.q(), kin.base_q()
+        try:
+            d0 = distances(Q[0], names)
+            nearer = max(float(np.max(d0 - distances(row, names))) for row in Q[1:])
+        finally:  # the planner's model is left as it was, not at the path's last row
+            kin.set_q(q_keep)
+            if len(base_keep):
+                kin.set_base_q(base_keep)
+        if nearer > RETREAT_DRAWER_SLACK_M:
+            return f"the {idle} arm or the trunk would come {nearer * 100:.1f} cm nearer the {obj}"
+        return None
+
+    return check
+
+
 #: [m] how far the idle hand steps away from a door's panel when no way of the released hand
 #: off the handle keeps the idle arm clear of it (:func:`_idle_arm_aside`)
 IDLE_ASIDE_M = 0.12
@@ -997,7 +1091,8 @@ def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, 
         near = T.copy()  # the last way out: fine samples, and only as far off the bar as it goes
         near[:3, 3] += FINE_RETREAT_SHARE * RELEASE_OFF_M * off
         ways = (([away, back], 0.01), ([away], 0.01), ([straight], 0.01), ([away], FINE_RETREAT_STEP_M), ([near], FINE_RETREAT_STEP_M))
-        clear = _panel_keeper(ctx, side, obj)
+        door_clear = _panel_keeper(ctx, side, obj)
+        clear = door_clear or _drawer_keeper(ctx, side, obj)  # (rel9: a drawer's check)
 
         def attempt(lock_waist: bool, move_base: bool) -> bool:
             for path, step in ways:
@@ -1026,7 +1121,7 @@ def _open_and_retreat(ctx: DecoderContext, side: str, obj: str, retreat: float, 
         # may step too (the panel check keeps the idle arm clear of the door either way)
         if attempt(False, False) or attempt(True, False):
             return
-        if clear is not None and _idle_arm_aside(ctx, side, obj) and attempt(False, False):
+        if door_clear is not None and _idle_arm_aside(ctx, side, obj) and attempt(False, False):
             return
         if ctx.primitives.ik.moves_base() and attempt(False, True):
             return

@@ -14,12 +14,13 @@ class ReleaseTask(TaskPlugin):
     (:func:`lfo_bt.skills.open_and_retreat`): the arm is first servoed to zero tension where
     it is (it stops pressing a sponge or pulling a door's handle); the fingers then open while
     the hand backs out the way that frees them (against its approach off a cup, off a flat
-    object's side, off a drawer's bar sideways then away from its front; a door's bar opens
-    in place); last the hand retreats off the object (off a handle: between off the bar and away
-    from the face that carries it).  Off a door, no way out may bring the robot's trunk or idle
-    arm nearer the panel (as it stands now) than 6 cm, or than they already are; failing every
-    way with the waist free and held, the idle arm steps away from the panel first, and on a
-    walking robot the base may step last.
+    object's side, off a drawer's bar sideways along its front then away from it; a door's bar
+    opens in place); last the hand retreats off the object (off a handle: between off the bar
+    and away from the face that carries it).  Off a door, no way out may bring the robot's trunk
+    or idle arm nearer the panel (as it stands now) than 6 cm, or than they already are; failing
+    every way with the waist free and held, the idle arm steps away from the panel first, and on
+    a walking robot the base may step last.  Off a drawer, no way out may bring them more than
+    1 cm nearer the drawer's centre line (in plan, from the handle into the cabinet).
 
     The postcondition measures the displacement the release caused (before opening vs
     settled after the retreat, ``notes["release"]``; ``moved_m`` at the handle for a door)
