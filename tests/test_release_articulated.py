@@ -143,9 +143,21 @@ def test_the_hand_backs_off_a_drawer_bar_along_the_front_not_the_rail():
         assert math.degrees(math.acos(float(back @ -normal))) == pytest.approx(abs(off_deg), abs=1e-6)
     facing = -rail  # a palm facing the front: the rail's part is all there is; −normal kept
     np.testing.assert_allclose(grasping._off_bar_direction(facing, rail), rail)
+    # against a stop, the part toward it stays (it cannot move the drawer); the other goes
+    a = math.atan2(rail[1], rail[0]) + math.pi / 2 + math.radians(28.0)
+    normal = np.array([math.cos(a), math.sin(a), 0.0])  # −normal has an outward part
+    assert float(-normal @ rail) > 0.4
+    np.testing.assert_allclose(grasping._off_bar_direction(normal, rail, stop=+1), -normal)  # open stop: kept
+    assert abs(float(grasping._off_bar_direction(normal, rail, stop=-1) @ rail)) < 1e-9  # shut: taken out
+    a = math.atan2(rail[1], rail[0]) + math.pi / 2 - math.radians(28.0)
+    normal = np.array([math.cos(a), math.sin(a), 0.0])  # −normal has an inward part
+    assert float(-normal @ rail) < -0.4
+    np.testing.assert_allclose(grasping._off_bar_direction(normal, rail, stop=-1), -normal)  # shut: kept
+    assert abs(float(grasping._off_bar_direction(normal, rail, stop=+1) @ rail)) < 1e-9  # open stop: taken out
 
 
 def test_a_shut_drawer_lets_a_hooked_hand_open_fully():
-    for value, floor in ((0.0, 0.0), (0.001, 0.0), (0.2, 0.4), (0.05, 0.4)):
+    for value, stop, floor in ((0.0, -1, 0.0), (0.001, -1, 0.0), (0.2, 1, 0.4), (0.199, 1, 0.4), (0.05, 0, 0.4)):
         _, ctx = fake_context("kitchen", articulation_values={DRAWER: value})
+        assert grasping._drawer_stop(ctx, DRAWER) == stop
         assert grasping._rail_hook_floor(ctx, DRAWER, 0.4) == floor

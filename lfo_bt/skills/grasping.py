@@ -703,7 +703,8 @@ def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
             return
         # off a drawer's bar straight along −normal: 0.3 mm of drawer travel instead of 7.3 mm
         # (rel9) ... and along the drawer's front, not the rail
-        back = _off_bar_direction(T0[:3, :3] @ np.asarray(PALM_NORMAL[side], float), opening_direction(ctx, obj))
+        back = _off_bar_direction(T0[:3, :3] @ np.asarray(PALM_NORMAL[side], float), opening_direction(ctx, obj),
+                                  _drawer_stop(ctx, obj))
         _open_off_rail(ctx, side, obj, back, c0)
         return
     else:
@@ -748,20 +749,35 @@ def _open_backing_out(ctx: DecoderContext, side: str, obj: str) -> None:
     ctx.execute(Q, "open, backing out", guard=opening, speed=OPEN_SPEED, settle=0.1)
 
 
-def _off_bar_direction(palm_normal: np.ndarray, rail: np.ndarray) -> np.ndarray:
-    """The unit direction [world] a hand backs off a drawer's bar in: sideways, −``palm_normal``
-    with its component along the drawer's ``rail`` (unit) taken out, so the hand moves along
-    the drawer's front and neither pulls the drawer out nor pushes it in.  A palm facing the
-    front (−normal within 30° of the rail; never so on a bar) keeps −normal.
+def _drawer_stop(ctx: DecoderContext, obj: str) -> int:
+    """Which stop drawer ``obj`` rests against, as read now: −1 its closed stop, +1 its open
+    stop, 0 neither (within :data:`RAIL_AT_STOP_M`)."""
+    lo, hi = (float(x) for x in ctx.environment.articulation(obj).range)
+    v = ctx.world().articulations[obj].value
+    return -1 if v - lo < RAIL_AT_STOP_M else 1 if hi - v < RAIL_AT_STOP_M else 0
+
+
+def _off_bar_direction(palm_normal: np.ndarray, rail: np.ndarray, stop: int = 0) -> np.ndarray:
+    """The unit direction [world] a hand backs off a drawer's bar in: sideways, −``palm_normal``,
+    without the part along the drawer's ``rail`` (unit, the opening direction) that would move
+    the drawer: all of it off its stops, the outward part at its closed stop (``stop`` −1), the
+    inward part at its open stop (+1).  A part toward the stop the drawer rests against stays:
+    it cannot move the drawer, and outward it takes the fingertips off an open drawer's front.
+    A palm facing the front (−normal within 30° of the rail; never so on a bar) keeps −normal.
 
     Why: the hand takes the bar turned to it as the robot stands, and the robot and the
     cabinet each turn (the kitchen's variation).  With the palm 28° off the rail's normal,
-    −normal ran half along the rail (back · rail = 0.48): backing off the bar pulled a closed
-    drawer 7 mm open (close-drawer, walking robot, kitchen variation, scene seed 18)."""
+    −normal ran half along the rail (back · rail = +0.48): backing off the bar pulled a shut
+    drawer 7 mm open (close-drawer, walking robot, kitchen variation, scene seed 18).  Taken out
+    at the open stop too (back · rail = +0.14, open-drawer seed 12), the fingertips, moving along
+    the fingers toward the front, kicked the open drawer 18 mm shut."""
     back = -np.asarray(palm_normal, float)
     back = back / np.linalg.norm(back)
     r = np.asarray(rail, float) / np.linalg.norm(rail)
-    along = back - float(back @ r) * r
+    a = float(back @ r)
+    if a * stop > 0.0:  # toward the stop it rests against
+        return back
+    along = back - a * r
     n = float(np.linalg.norm(along))
     return along / n if n > 0.5 else back
 
@@ -770,13 +786,12 @@ def _rail_hook_floor(ctx: DecoderContext, obj: str, c_side: float) -> float:
     """The least closure a hand hooked on drawer ``obj``'s bar opens to while it backs off
     sideways (:func:`_open_off_rail`): ``c_side`` (:data:`RAIL_SIDE_OPEN` of the grasp's),
     because fingers straightened near an open drawer's front kick it shut; none (0) for a
-    drawer read within :data:`RAIL_AT_STOP_M` of its closed stop, which a finger can only
-    press onto the stop.  Why: held at 40 %, a thumb hooked behind a shut drawer's bar (10 N
-    against the way off, the palm 1.3 of its 3 cm off) still caught the bar as the hand then
-    moved out, and dragged the drawer 4 mm open (close-drawer, walking robot, kitchen
-    variation, scene seed 18)."""
-    art = ctx.environment.articulation(obj)
-    return 0.0 if ctx.world().articulations[obj].value - float(art.range[0]) < RAIL_AT_STOP_M else c_side
+    drawer at its closed stop (:func:`_drawer_stop`), which a finger can only press onto the
+    stop.  Why: held at 40 %, a thumb hooked behind a shut drawer's bar (10 N against the way
+    off, the palm 1.3 of its 3 cm off) still caught the bar as the hand then moved out, and
+    dragged the drawer 4 mm open (close-drawer, walking robot, kitchen variation, scene seed
+    18)."""
+    return 0.0 if _drawer_stop(ctx, obj) < 0 else c_side
 
 
 #: [m/(N·s)] how fast the hand gives way along a drawer's rail per newton it pushes or pulls
@@ -799,9 +814,8 @@ RAIL_HOOK_N = 4.0
 RAIL_SIDE_OPEN = 0.4
 #: [m] how far a hand opening off a drawer's bar moves away from the front, along the rail
 RAIL_OUT_M = 0.03
-#: [m] a drawer read this near its closed stop is shut: a finger straightening toward its
-#: front can only press it onto the stop, so a hand hooked on its bar opens on past
-#: :data:`RAIL_SIDE_OPEN` (:func:`_open_off_rail`)
+#: [m] a drawer read this near a stop rests against it (:func:`_drawer_stop`): the hand's
+#: push or pull toward that stop cannot move it
 RAIL_AT_STOP_M = 0.002
 #: [m/s] moving away from the front, a drawer coming out this fast with the hand is caught on
 #: a finger or the thumb: the hand holds there and opens (the joint's velocity, which the
