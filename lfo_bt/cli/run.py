@@ -30,9 +30,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--backend", default="mujoco", help="backend plugin (default: mujoco)")
     p.add_argument("--seed", type=int, default=None, help="seed of the scene's randomization")
     p.add_argument("--randomize", nargs="?", const=True, default=False, metavar="VARIATION",
-                   help="randomize the scene for --seed: the variation of the mount (the kitchen's on a walking robot: furniture "
-                        "±8 cm and ±10°, the robot's start ±10 cm and ±15°; a stand's ±1 cm on the fixed mount), or the one named "
-                        "(kitchen: `kitchen`, `stand`); see docs/randomization.md")
+                   help="randomize the scene for --seed: the variation named (kitchen: `kitchen`, furniture ±8 cm and ±10°, "
+                        "the robot's start ±10 cm and ±15°; `stand`, ±1 cm), or without a name the scene's default for the "
+                        "mount (the kitchen's: `stand` on both mounts, for now); see docs/randomization.md")
     p.add_argument(
         "--mount", choices=["mobile", "fixed"], default=None,
         help="the robot on its planar walking base (default, where the backend has one) or bolted to a stand; see docs/mobile-base.md",
