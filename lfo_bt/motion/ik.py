@@ -72,7 +72,7 @@ from lfo_bt.motion.ik_targets import (
     PostureTarget,
     rotation_angle,
 )
-from lfo_bt.motion.ik_tasks import HandTask, SegmentAxisTask, hand_residual
+from lfo_bt.motion.ik_tasks import FrameCache, HandTask, SegmentAxisTask, hand_residual
 from lfo_bt.model.posture import digitize
 from lfo_bt.motion.kinematics import ROBOT, RobotKinematics, load_kinematics
 
@@ -160,18 +160,22 @@ class IKProblem:
     moves_base: bool = False
     base_goal: np.ndarray | None = None  # where the base's regularization pulls (x, y, yaw); default: where it is
 
-    def update_tasks(self) -> None:
-        """Re-aim every task at the current configuration (after a step or a reseed)."""
+    def update_tasks(self) -> FrameCache:
+        """Re-aim every task at the current configuration (after a step or a reseed); returns
+        the frame poses read there, for more questions at the same configuration."""
+        frames = FrameCache(self.kin)
         for h in self.hand_tasks:
-            h.update()
+            h.update(frames)
         for sg in self.segment_tasks:
-            sg.update()
+            sg.update(frames)
+        return frames
 
-    def hands_close(self, fraction: float) -> bool:
-        """Every hand within ``fraction`` × its tolerances."""
+    def hands_close(self, fraction: float, frames: FrameCache | None = None) -> bool:
+        """Every hand within ``fraction`` × its tolerances (``frames``: poses already read at
+        the current configuration)."""
         o = self.options
         for t in self.hands:
-            r = hand_residual(self.kin, t)
+            r = hand_residual(self.kin, t, frames)
             if r.position_error > fraction * o.position_tolerance:
                 return False
             if t.orientation != "none" and r.orientation_error > fraction * o.orientation_tolerance:
@@ -326,16 +330,18 @@ def _iterate(pb: IKProblem, phase: str, n_max: int, tol: float, close: float = 0
     """Run up to ``n_max`` QP steps; True when the largest joint step fell below ``tol`` [rad]
     (or, with ``close`` > 0, when every hand is within ``close`` × its tolerance)."""
     o = pb.options
+    q_before = pb.q_moving()
     for i in range(1, n_max + 1):
-        q_before = pb.q_moving()
         try:
             pb.solver.solve(True)
         except RuntimeError as e:
             raise PlanningError(f"IK QP infeasible in phase {phase!r}, step {i} ({e}); {_describe_offenders(pb)}") from e
         pb.kin.robot.update_kinematics()
-        step = float(np.max(np.abs(pb.q_moving() - q_before)))
-        pb.update_tasks()
-        if i >= o.min_iterations and (step < tol or (close and step < CLOSE_CHECK_MAX_STEP_RAD and pb.hands_close(close))):
+        q_after = pb.q_moving()
+        step = float(np.max(np.abs(q_after - q_before)))
+        q_before = q_after  # nothing moves the model between two steps but the step itself
+        frames = pb.update_tasks()
+        if i >= o.min_iterations and (step < tol or (close and step < CLOSE_CHECK_MAX_STEP_RAD and pb.hands_close(close, frames))):
             return i, True
     return n_max, False
 
@@ -452,7 +458,8 @@ def solve_problem(pb: IKProblem) -> tuple[int, bool]:
     best: tuple[float, np.ndarray, np.ndarray] | None = None
     last_error: PlanningError | None = None
     try:
-        for k, seed in enumerate([None, *_restart_seeds(pb)]):
+        seeds = [None, *_restart_seeds(pb)]
+        for k, seed in enumerate(seeds):
             if seed is not None:
                 if not _apply_seed(pb, seed, best[1] if best else None, best[2] if best else None):
                     continue
@@ -464,11 +471,16 @@ def solve_problem(pb: IKProblem) -> tuple[int, bool]:
                 continue
             it += n
             err = pb.worst_error()
-            if pb.use_collisions and kin.self_collision_distance() < 0.0:
+            done = not pb.hand_tasks or pb.hands_close(1.0)
+            # the penalty only matters when this try is compared with another one: a first
+            # try that is also the last is the answer whatever its distance (and measuring
+            # it costs as much as a QP step)
+            compared = best is not None or not (done or k == len(seeds) - 1)
+            if pb.use_collisions and compared and kin.self_collision_distance() < 0.0:
                 err += PENETRATION_PENALTY_M
             if best is None or err < best[0]:
                 best = (err, kin.q(), kin.base_q())
-            if not pb.hand_tasks or pb.hands_close(1.0):
+            if done:
                 break
         if best is None:
             assert last_error is not None
@@ -509,10 +521,29 @@ def collect_result(pb: IKProblem, iterations: int, converged: bool) -> IKResult:
         iterations=iterations,
         converged=converged,
         reached=reached,
-        min_collision_distance=kin.self_collision_distance() if kin.with_collisions else math.inf,
         messages=msgs,
         base_q=kin.base_q(),
+        collision_distance=_collision_probe(kin),
     )
+
+
+def _collision_probe(kin: RobotKinematics) -> Callable[[], float]:
+    """A function measuring the self-collision distance at ``kin``'s configuration now, on a
+    model of its own (``kin`` moves on; the result may be read later, from another thread)."""
+    if not kin.with_collisions:
+        return lambda: math.inf
+    known = kin.known_self_collision_distance()
+    if known is not None:
+        return lambda: known  # already measured here (a try that was compared with another)
+    q_full, T_base = np.array(kin.robot.state.q), kin.T_world_base.copy()
+
+    def probe() -> float:
+        probe_kin = load_kinematics(with_collisions=True, robot=kin.description, mount=kin.mount)
+        probe_kin.robot.state.q = q_full.copy()
+        probe_kin.set_T_world_base(T_base)  # (and updates the kinematics)
+        return probe_kin.self_collision_distance()
+
+    return probe
 
 
 def _describe_offenders(pb: IKProblem) -> str:

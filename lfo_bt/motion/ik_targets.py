@@ -18,8 +18,9 @@ measures the residual to that nearest pose.
 
 from __future__ import annotations
 
+import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -341,6 +342,14 @@ class IKResult:
     iterations: int
     converged: bool  # steps became small before max_iterations
     reached: bool  # every hand within tolerance
-    min_collision_distance: float  # [m], inf without collision model
     messages: list[str] = field(default_factory=list)
     base_q: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (x [m], y [m], yaw [rad]) on a mobile mount
+    #: measures :attr:`min_collision_distance` at the solution when first asked
+    collision_distance: Callable[[], float] = field(default=lambda: math.inf, repr=False, compare=False)
+
+    @functools.cached_property
+    def min_collision_distance(self) -> float:
+        """Smallest distance between the checked self-collision pairs at the solution [m]
+        (inf without collision model).  Measured when first read, not by every solve: it
+        costs as much as a QP step, and a path's waypoints never read it."""
+        return float(self.collision_distance())

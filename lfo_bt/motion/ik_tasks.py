@@ -15,24 +15,63 @@ import numpy as np
 from lfo_bt.motion.ik_targets import HandResidual, HandTarget, PostureTarget, rotation_angle
 from lfo_bt.motion.kinematics import RobotKinematics
 
-__all__ = ["SegmentAxisTask", "HandTask", "hand_residual", "cross", "rotation_between", "basis_with_third"]
+__all__ = ["FrameCache", "SegmentAxisTask", "HandTask", "hand_residual", "cross", "rotation_between", "basis_with_third"]
+
+
+class FrameCache:
+    """World poses of frames at one configuration, each read from placo once.
+
+    Why: every QP step re-aims each task, and the tasks of one problem read the same frames
+    (the body frame for every segment task, the elbow for both segments of an arm); a read
+    through :meth:`RobotKinematics.T_world_frame` checks the name and copies each time.
+    Valid until the configuration changes: make a new one after every step.  The poses are
+    shared: read them, never write into them."""
+
+    __slots__ = ("_get", "_poses")
+
+    def __init__(self, kin: RobotKinematics):
+        self._get = kin.robot.get_T_world_frame
+        self._poses: dict[str, np.ndarray] = {}
+
+    def __call__(self, frame: str) -> np.ndarray:
+        T = self._poses.get(frame)
+        if T is None:
+            T = self._poses[frame] = np.array(self._get(frame))
+        return T
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """3-vector cross product (np.cross costs ~30 µs of axis handling per call here)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+    """3-vector cross product (np.cross costs ~30 µs of axis handling per call here).
+
+    On Python floats: the same IEEE products and differences as on numpy scalars, at a
+    fifth of the cost (each ``a[1]`` of an array is a numpy scalar object)."""
+    a0, a1, a2 = a.tolist() if isinstance(a, np.ndarray) else a
+    b0, b1, b2 = b.tolist() if isinstance(b, np.ndarray) else b
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+def _norm(v: np.ndarray) -> float:
+    """``np.linalg.norm`` of a 3-vector, bit for bit (it is ``sqrt(v.dot(v))`` there too), without
+    its argument handling (~4 µs a call)."""
+    return math.sqrt(v.dot(v))
+
+
+_I3 = np.eye(3)
+_I3.setflags(write=False)
+_X = np.array([1.0, 0.0, 0.0])
+_Y = np.array([0.0, 1.0, 0.0])
 
 
 def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Smallest rotation taking unit vector ``a`` onto unit vector ``b``."""
-    v = cross(a, b)
+    v0, v1, v2 = cross(a, b).tolist()
     c = float(a @ b)
     if c < -1.0 + 1e-9:  # opposite: half-turn about any axis normal to a
-        n = cross(a, np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0]))
+        n = cross(a, _X if abs(a[0]) < 0.9 else _Y)
         n /= np.linalg.norm(n)
         return 2.0 * np.outer(n, n) - np.eye(3)
-    K = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-    return np.eye(3) + K + K @ K / (1.0 + c)
+    K = np.array([[0.0, -v2, v1], [v2, 0.0, -v0], [-v1, v0, 0.0]])
+    return _I3 + K + K @ K / (1.0 + c)
 
 
 #: [rad] an axis target closer than this to the palm axis is turned this far aside
@@ -60,17 +99,17 @@ def axis_off_exact(current: np.ndarray, target: np.ndarray) -> np.ndarray:
 
 def basis_with_third(axis: np.ndarray) -> np.ndarray:
     """Rows: two unit vectors normal to ``axis``, then ``axis`` (an orthonormal basis)."""
-    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = cross(axis, helper)
-    e1 /= np.linalg.norm(e1)
+    e1 = cross(axis, _X if abs(axis[0]) < 0.9 else _Y)
+    e1 /= _norm(e1)
     return np.array([e1, cross(axis, e1), axis])
 
 
-def hand_residual(kin: RobotKinematics, t: HandTarget) -> HandResidual:
-    """How far the tool point and palm are from the nearest pose ``t`` allows."""
-    T = kin.T_world_frame(kin.palm_frame[t.side])
+def hand_residual(kin: RobotKinematics, t: HandTarget, frames: FrameCache | None = None) -> HandResidual:
+    """How far the tool point and palm are from the nearest pose ``t`` allows (``frames``:
+    poses already read at the current configuration)."""
+    T = kin.T_world_frame(kin.palm_frame[t.side]) if frames is None else frames(kin.palm_frame[t.side])
     p_tool = T[:3, :3] @ np.asarray(t.p_palm_tool) + T[:3, 3]
-    pos_err = float(np.linalg.norm(p_tool - t.nearest_position(p_tool)))
+    pos_err = _norm(p_tool - t.nearest_position(p_tool))
     if t.orientation == "full":
         ori = rotation_angle(t.nearest_rotation(T[:3, :3]).T @ T[:3, :3])
     elif t.orientation == "axis":
@@ -105,18 +144,21 @@ class SegmentAxisTask:
         self.name = f"{side}_{'upper_arm' if which == 0 else 'forearm'}_posture"
         self.weight = weight
         self.task.configure(self.name, "soft", weight)
+        for f in (kin.body_frame, self.a, self.b, self.frame):
+            kin.check_frame(f)
         self.update()
 
     def scale(self, factor: float) -> None:
         self.task.configure(self.name, "soft", self.weight * factor)
 
-    def update(self) -> None:
-        k = self.kin
-        R_body_world = k.T_world_frame(k.body_frame)[:3, :3].T
-        pa, pb = k.T_world_frame(self.a)[:3, 3], k.T_world_frame(self.b)[:3, 3]
+    def update(self, frames: FrameCache | None = None) -> None:
+        """Re-aim at the current configuration (``frames``: poses already read there)."""
+        f = FrameCache(self.kin) if frames is None else frames
+        R_body_world = f(self.kin.body_frame)[:3, :3].T
+        pa, pb = f(self.a)[:3, 3], f(self.b)[:3, 3]
         seg = R_body_world @ (pb - pa)
-        seg /= np.linalg.norm(seg)
-        R_body_link = R_body_world @ k.T_world_frame(self.frame)[:3, :3]
+        seg /= _norm(seg)
+        R_body_link = R_body_world @ f(self.frame)[:3, :3]
         self.task.R_a_b = rotation_between(seg, self.d_body) @ R_body_link
         self.task.mask.R_custom_world = basis_with_third(seg)
 
@@ -156,13 +198,15 @@ class HandTask:
             if self.axis is not None:
                 self.axis.configure(f"{t.side}_hand_axis", priority, t.orientation_weight * scale)
 
-    def update(self) -> None:
+    def update(self, frames: FrameCache | None = None) -> None:
+        """Re-aim at the current configuration when the target moves with it (``frames``:
+        poses already read there)."""
         if self.moving:
-            self._aim()
+            self._aim(frames)
 
-    def _aim(self) -> None:
+    def _aim(self, frames: FrameCache | None = None) -> None:
         t = self.t
-        T_palm = self.kin.T_world_frame(self.palm)
+        T_palm = self.kin.T_world_frame(self.palm) if frames is None else frames(self.palm)
         p_tool = T_palm[:3, :3] @ self.tool + T_palm[:3, 3]
         p_goal = t.nearest_position(p_tool)
         if self.frame_task is not None:

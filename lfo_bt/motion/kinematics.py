@@ -275,6 +275,13 @@ class RobotKinematics:
         up, fore = self.segment_vectors_body(side)
         return digitize(up), digitize(fore)
 
+    def known_self_collision_distance(self) -> float | None:
+        """:meth:`self_collision_distance` if it was already measured at this configuration, else None."""
+        memo = getattr(self, "_collision_memo", None)
+        if memo is not None and memo[0] == np.asarray(self.robot.state.q).tobytes():
+            return memo[1]
+        return None
+
     def self_collision_distance(self) -> float:
         """Smallest distance between checked collision pairs [m] (negative = penetration)."""
         if not self.with_collisions:
