@@ -128,13 +128,19 @@ def main() -> int:
     wb = _WB(kinematics=kin_m, options=path_ik_options(move_base=True))
     wb.set_q(zero)
     per_wp: list[float] = []
+    per_wp_cpu: list[float] = []
+    steps: list[int] = []
     for rep in range(2 if args.quick else 5):
         wb.set_q(zero)
         kin_m.set_base_q([0.0, 0.0, 0.0])
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         wb.solve_path([[t] for t in path_targets[:100]], pst)
         per_wp.append((time.perf_counter() - t0) / 100)
+        per_wp_cpu.append((time.process_time() - c0) / 100)
+        steps += wb.path_qp_steps
     rows["whole-body IK (base+waist+arm) per waypoint, 2 mm path [s]"] = stats(per_wp)
+    rows["  2 mm path, CPU time of this process, per waypoint [s]"] = stats(per_wp_cpu)
+    figures["  QP steps per waypoint, 2 mm path (mean)"] = float(np.mean(steps))
     # a door arc: the hand on a bar 0.36 m from a hinge in front-right, swept 90°
     from lfo_bt.motion.ik import GRASP_POINT_BAR
 
@@ -142,15 +148,21 @@ def main() -> int:
     T0 = pose_matrix([0.40, -0.44, 1.13], [0.7071, 0.0, 0.0, -0.7071])
     arc = arc_poses(T0, hinge, [0.0, 0.0, -1.0], math.radians(90), step=0.01)[1:]
     arc_wp: list[float] = []
+    arc_wp_cpu: list[float] = []
+    arc_steps: list[int] = []
     reached: list[int] = []
     for rep in range(2 if args.quick else 4):
         wb.set_q(zero)
         kin_m.set_base_q([0.0, 0.0, 0.0])
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         Qa, stop = wb.solve_path_prefix([[HandTarget.from_pose("right", T, GRASP_POINT_BAR["right"])] for T in arc], max_joint_step=0.35)
         arc_wp.append((time.perf_counter() - t0) / max(1, len(Qa)))
+        arc_wp_cpu.append((time.process_time() - c0) / max(1, len(Qa)))
+        arc_steps += wb.path_qp_steps
         reached.append(len(Qa))
     rows["whole-body IK per waypoint, 90° door arc [s]"] = stats(arc_wp)
+    rows["  door arc, CPU time of this process, per waypoint [s]"] = stats(arc_wp_cpu)
+    figures["  QP steps per waypoint, door arc (mean)"] = float(np.mean(arc_steps))
     figures["door arc waypoints reached (of %d)" % len(arc)] = min(reached)
 
     # toppra on a 100-waypoint IK path
@@ -198,14 +210,14 @@ def main() -> int:
     figures["mimicry IK failures"] = rep.failed
 
     # table
-    print(f"{'figure':55s} {'median':>10s} {'p95':>10s} {'p99':>10s} {'n':>5s}")
+    print(f"{'figure':62s} {'median':>10s} {'p95':>10s} {'p99':>10s} {'n':>5s}")
     for name, s in rows.items():
         unit_ms = name.endswith("[s]") and s["median"] < 0.5
         f = 1e3 if unit_ms else 1.0
         label = name.replace("[s]", "[ms]") if unit_ms else name
-        print(f"{label:55s} {s['median'] * f:10.3f} {s['p95'] * f:10.3f} {s['p99'] * f:10.3f} {s['n']:5d}")
+        print(f"{label:62s} {s['median'] * f:10.3f} {s['p95'] * f:10.3f} {s['p99'] * f:10.3f} {s['n']:5d}")
     for name, val in figures.items():
-        print(f"{name:55s} {val:10.2f}")
+        print(f"{name:62s} {val:10.2f}")
     if args.json:
         out = {}
         for name, s in rows.items():

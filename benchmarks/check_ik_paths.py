@@ -34,7 +34,8 @@ import sys
 import numpy as np
 
 
-def cases() -> dict[str, np.ndarray]:
+def cases(steps: dict[str, list[int]] | None = None) -> dict[str, np.ndarray]:
+    """The trajectories by case name (``steps``, when given, receives each path's QP steps per waypoint)."""
     from lfo_bt.errors import PlanningError
     from lfo_bt.motion.evaluation import sample_demonstrations
     from lfo_bt.motion.ik import GRASP_POINT_BAR, GRASP_POINT_CUP, HandTarget, PostureTarget, WholeBodyIK, solve_ik
@@ -42,6 +43,7 @@ def cases() -> dict[str, np.ndarray]:
     from lfo_bt.motion.primitives import arc_poses, path_ik_options
 
     out: dict[str, np.ndarray] = {}
+    steps = {} if steps is None else steps
     zero = np.zeros(len(CONTROLLED_JOINTS))
 
     kin = load_kinematics()
@@ -80,6 +82,7 @@ def cases() -> dict[str, np.ndarray]:
         out[name + ": stop"] = np.array([-1.0 if stop is None else float(stop[0])])
         out[name + ": yielded"] = np.array([float(i) for i, *_ in wb.posture_yielded])
         out[name + ": misfit"] = np.array([float(i) for i, _ in wb.posture_misfit])
+        steps[name] = list(getattr(wb, "path_qp_steps", []))  # (not in older commits)
 
     prefix("mobile, 2 mm path, posture, base free", [[t] for t in path[:60]], pst)
     hinge = np.array([0.50, -0.09, 1.13])
@@ -109,7 +112,8 @@ def main() -> int:
     g.add_argument("--compare", metavar="NPZ", help="compare with a reference written by --save")
     ap.add_argument("--tol", type=float, default=1e-9, help="largest |Δq| that counts as the same [rad or m]")
     args = ap.parse_args()
-    out = cases()
+    steps: dict[str, list[int]] = {}
+    out = cases(steps)
     if args.save:
         np.savez(args.save, **out)
         print(f"saved {len(out)} arrays to {args.save}")
@@ -133,6 +137,9 @@ def main() -> int:
         same = diff <= args.tol
         bad += not same
         print(f"{name:70s} {len(a):6d} {len(b):6d} {diff:10.2e}  {'yes' if same else 'NO'}")
+    for name, st in steps.items():
+        if st:
+            print(f"QP steps per waypoint, {name}: mean {np.mean(st):.2f}, median {np.median(st):.0f}, max {max(st)}")
     print("identical within tolerance" if not bad else f"{bad} case(s) differ")
     return 1 if bad else 0
 

@@ -55,6 +55,7 @@ A target that cannot be reached, or an infeasible QP, raises
 from __future__ import annotations
 
 import dataclasses
+import functools
 import logging
 import math
 from collections.abc import Callable, Mapping, Sequence
@@ -112,6 +113,16 @@ TRUST_REGION_DT_S = 0.01
 POSTURE_SEED_STEP_TOL_RAD = 1e-4
 #: hands are tested for "close enough" only once the largest step is below this [rad].
 CLOSE_CHECK_MAX_STEP_RAD = 1e-3
+#: the same for a warm start ("reach" skipped, :data:`WARM_START_WITHIN_M`) [rad]: none — the
+#: hand is tested after every step from ``min_iterations`` on.  The bound is there so a solve
+#: from afar does not stop while the arm sweeps through the target; a warm start moves a few
+#: millimetres, and what still moves once the hand is in is the redundancy (elbow, waist)
+#: settling toward the posture, which the next waypoint carries on (measured on the door arc:
+#: 12 more steps of 1e-2…1e-3 rad with the hand already within 0.01 mm).
+WARM_CLOSE_CHECK_MAX_STEP_RAD = math.inf
+#: a warm start not landed within this many "polish" steps is not next to its answer: it is
+#: solved again from the same start with the full phases (what a cold start does).
+WARM_POLISH_ITERATIONS = 10
 #: "polish" may stop early when every hand is within this fraction of its tolerance.
 POLISH_CLOSE_FRACTION = 0.2
 #: added to a try's error when it ends in self-collision: any collision-free answer wins [m].
@@ -129,6 +140,17 @@ POSTURE_YIELD_SCALES = (1.0, 0.25, 0.0)
 #: shoulder is 1.08 m high, a 1.58–1.88 m person's 1.29–1.54 m; a fridge handle at 1.13 m is
 #: below the person's shoulder and above the robot's).
 POSTURE_MISFIT_M = 0.08
+#: Along a path, a waypoint whose warm start (the previous waypoint's answer) has every hand
+#: within these of its target is landed by "polish" alone (``IKOptions.warm_start_within_m``).
+WARM_START_WITHIN_M = 0.02
+WARM_START_WITHIN_RAD = math.radians(6.0)
+
+
+@functools.lru_cache(maxsize=64)
+def _variant(options: IKOptions, **changes: Any) -> IKOptions:
+    """``dataclasses.replace(options, **changes)``, once per distinct pair (a path asks the
+    same variants at every waypoint; a replace costs ~30 µs)."""
+    return dataclasses.replace(options, **changes)
 
 
 def posture_misfit(kin: RobotKinematics, target: PostureTarget, pole_offset_deg: float) -> np.ndarray:
@@ -326,9 +348,11 @@ def build_problem(
 # --- solve ------------------------------------------------------------------------------------
 
 
-def _iterate(pb: IKProblem, phase: str, n_max: int, tol: float, close: float = 0.0) -> tuple[int, bool]:
+def _iterate(pb: IKProblem, phase: str, n_max: int, tol: float, close: float = 0.0,
+             close_step: float = CLOSE_CHECK_MAX_STEP_RAD) -> tuple[int, bool]:
     """Run up to ``n_max`` QP steps; True when the largest joint step fell below ``tol`` [rad]
-    (or, with ``close`` > 0, when every hand is within ``close`` × its tolerance)."""
+    (or, with ``close`` > 0, when every hand is within ``close`` × its tolerance after a step
+    below ``close_step`` [rad])."""
     o = pb.options
     q_before = pb.q_moving()
     for i in range(1, n_max + 1):
@@ -337,11 +361,12 @@ def _iterate(pb: IKProblem, phase: str, n_max: int, tol: float, close: float = 0
         except RuntimeError as e:
             raise PlanningError(f"IK QP infeasible in phase {phase!r}, step {i} ({e}); {_describe_offenders(pb)}") from e
         pb.kin.robot.update_kinematics()
+        pb.kin.ik_qp_steps += 1
         q_after = pb.q_moving()
         step = float(np.max(np.abs(q_after - q_before)))
         q_before = q_after  # nothing moves the model between two steps but the step itself
         frames = pb.update_tasks()
-        if i >= o.min_iterations and (step < tol or (close and step < CLOSE_CHECK_MAX_STEP_RAD and pb.hands_close(close, frames))):
+        if i >= o.min_iterations and (step < tol or (close and step < close_step and pb.hands_close(close, frames))):
             return i, True
     return n_max, False
 
@@ -393,17 +418,48 @@ def _phase_reach(pb: IKProblem) -> tuple[int, bool]:
     return _iterate(pb, "reach", pb.options.max_iterations, pb.options.reach_step_tolerance)
 
 
-def _phase_polish(pb: IKProblem) -> tuple[int, bool]:
+def _phase_polish(pb: IKProblem, warm: bool = False) -> tuple[int, bool]:
     """Posture and regularization weakened, so the posture costs (almost) no hand accuracy.
-    (A hard hand task was tried here: it oscillates near wrist singularities.)"""
+    (A hard hand task was tried here: it oscillates near wrist singularities.)  ``warm``: the
+    start was next to the answer and "reach" was skipped (:func:`_warm`)."""
     o = pb.options
     _set_weights(pb, 1.0, o.polish_factor, o.polish_regularization_factor)
+    if warm:
+        return _iterate(pb, "polish", min(o.polish_iterations, WARM_POLISH_ITERATIONS), o.step_tolerance,
+                        close=POLISH_CLOSE_FRACTION, close_step=WARM_CLOSE_CHECK_MAX_STEP_RAD)
     return _iterate(pb, "polish", o.polish_iterations, o.step_tolerance, close=POLISH_CLOSE_FRACTION)
+
+
+def _warm(pb: IKProblem) -> bool:
+    """Every hand starts within ``IKOptions.warm_start_within_m`` / ``_rad`` of its target."""
+    o = pb.options
+    if not (pb.hand_tasks and o.polish_iterations and o.warm_start_within_m > 0.0):
+        return False
+    for t in pb.hands:
+        r = hand_residual(pb.kin, t)
+        if r.position_error > o.warm_start_within_m or (t.orientation != "none" and r.orientation_error > o.warm_start_within_rad):
+            return False
+    return True
 
 
 def _run_phases(pb: IKProblem) -> tuple[int, bool]:
     _set_weights(pb, 1.0, 1.0, 1.0)
     its = _phase_posture(pb)
+    if _warm(pb):
+        q0, b0 = pb.kin.q(), pb.kin.base_q()
+        try:
+            n, conv = _phase_polish(pb, warm=True)
+        except PlanningError:
+            n, conv = 0, False
+        its += n
+        if pb.hands_close(POLISH_CLOSE_FRACTION):
+            return its, conv
+        # not landed from the warm start (as "polish" lands a hand): the full phases from the same start
+        pb.kin.set_q(q0)
+        if len(b0):
+            pb.kin.set_base_q(b0)
+        pb.update_tasks()
+        _set_weights(pb, 1.0, 1.0, 1.0)
     n, conv = _phase_reach(pb)
     its += n
     if pb.hand_tasks and pb.options.polish_iterations:
@@ -499,8 +555,9 @@ def solve_problem(pb: IKProblem) -> tuple[int, bool]:
 def collect_result(pb: IKProblem, iterations: int, converged: bool) -> IKResult:
     """Residuals, achieved posture codes and messages at the model's current configuration."""
     kin, o = pb.kin, pb.options
-    residuals = {t.side: hand_residual(kin, t) for t in pb.hands}
-    achieved = {s: kin.posture_codes(s) for s in kin.sides}
+    frames = FrameCache(kin)
+    residuals = {t.side: hand_residual(kin, t, frames) for t in pb.hands}
+    achieved = {s: kin.posture_codes(s, frames) for s in kin.sides}
     match = {p.side: all(c is None or c == a for c, a in zip(p.codes(), achieved[p.side])) for p in pb.postures}
     reached = all(
         r.position_error <= o.position_tolerance and (t.orientation == "none" or r.orientation_error <= o.orientation_tolerance)
@@ -626,6 +683,8 @@ class WholeBodyIK:
         #: itself does not fit the hand's target on the robot's body (:data:`POSTURE_MISFIT_M`):
         #: (index, wrist misfit [m, body frame])
         self.posture_misfit: list[tuple[int, np.ndarray]] = []
+        #: the last path's QP steps per waypoint tried (retries and yields included)
+        self.path_qp_steps: list[int] = []
 
     @property
     def q(self) -> np.ndarray:
@@ -676,12 +735,12 @@ class WholeBodyIK:
         if not self.moves_base(options):
             return self.solve(wp, pst, None, options)
         q0, b0 = self.kin.q(), self.kin.base_q()
-        res = self.solve(wp, pst, None, dataclasses.replace(options, raise_on_failure=False), base_goal)
+        res = self.solve(wp, pst, None, _variant(options, raise_on_failure=False), base_goal)
         if res.reached:
             return res
         self.kin.set_q(q0)
         self.kin.set_base_q(b0)
-        return self.solve(wp, pst, None, dataclasses.replace(options, base_regularization=min(options.base_regularization, options.base_regularization_reach)), base_goal)
+        return self.solve(wp, pst, None, _variant(options, base_regularization=min(options.base_regularization, options.base_regularization_reach)), base_goal)
 
     def solve_path(
         self,
@@ -724,13 +783,16 @@ class WholeBodyIK:
         first = options or self.options
         # after the first waypoint every solve is warm-started next to its answer: restarts
         # and posture seeding could only jump to another arm branch between two samples
-        following = dataclasses.replace(first, restarts=0, posture_seed_iterations=0)
+        following = dataclasses.replace(first, restarts=0, posture_seed_iterations=0,
+                                        warm_start_within_m=WARM_START_WITHIN_M, warm_start_within_rad=WARM_START_WITHIN_RAD)
         out: list[np.ndarray] = []
         prev = self.path_q(first)
         names = self.path_joints(first)
         self.posture_yielded = []
         self.posture_misfit = []
+        self.path_qp_steps = []
         for i, wp in enumerate(waypoints):
+            steps0 = self.kin.ik_qp_steps
             pst = list(postures[i] if per_wp else postures)  # type: ignore[index,arg-type]
             why = ""
             # issue 14: a waypoint the posture pulls off the branch (a jump, or no solution) is
@@ -739,7 +801,10 @@ class WholeBodyIK:
             for k, scale in enumerate(POSTURE_YIELD_SCALES if pst else (1.0,)):
                 if k:
                     self._restore(prev, first)
-                tried = [dataclasses.replace(p, weight=p.weight * scale) for p in pst] if scale > 0 else []
+                if scale == 1.0:
+                    tried = pst  # (a copy with weight × 1.0 is the same target)
+                else:
+                    tried = [dataclasses.replace(p, weight=p.weight * scale) for p in pst] if scale > 0 else []
                 try:
                     goal = None
                     if base_goals is not None and self.moves_base(first):
@@ -769,6 +834,7 @@ class WholeBodyIK:
                     self.posture_yielded.append((i, scale, why))
                 why = ""
                 break
+            self.path_qp_steps.append(self.kin.ik_qp_steps - steps0)
             if why:
                 return self._prefix(out, prev, i, why, first)
             self._note_misfit(i, pst, first)

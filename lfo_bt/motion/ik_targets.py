@@ -317,6 +317,12 @@ class IKOptions:
     #: reach): the 1e-2 that let the door open to 110° in NOTES
     base_regularization_reach: float = 1e-2
     base_max_step_m: float = 0.03  # largest base change per QP step [m] (and rad for yaw)
+    #: a start with every hand within this of its target [m] (and orientation within
+    #: ``warm_start_within_rad``) skips "reach" and is landed by "polish" alone: a warm start
+    #: next to the answer (a path's previous waypoint) has the arm's shape already, and "reach"
+    #: would pull the hand off toward the posture only for "polish" to bring it back.  0: never.
+    warm_start_within_m: float = 0.0
+    warm_start_within_rad: float = math.radians(6.0)
     restarts: int = 3  # extra tries from canonical arm seeds when the hand misses (≤ 3)
     raise_on_failure: bool = True
 

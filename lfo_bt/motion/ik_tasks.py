@@ -146,13 +146,23 @@ class SegmentAxisTask:
         self.task.configure(self.name, "soft", weight)
         for f in (kin.body_frame, self.a, self.b, self.frame):
             kin.check_frame(f)
+        self._on = True
         self.update()
+        self._on = weight != 0.0
 
     def scale(self, factor: float) -> None:
+        on = self.weight * factor != 0.0
+        if on and not self._on:
+            self._on = True
+            self.update()  # not re-aimed while its weight was 0
+        self._on = on
         self.task.configure(self.name, "soft", self.weight * factor)
 
     def update(self, frames: FrameCache | None = None) -> None:
-        """Re-aim at the current configuration (``frames``: poses already read there)."""
+        """Re-aim at the current configuration (``frames``: poses already read there); a task
+        at weight 0 adds nothing to the QP and is re-aimed when its weight comes back."""
+        if not self._on:
+            return
         f = FrameCache(self.kin) if frames is None else frames
         R_body_world = f(self.kin.body_frame)[:3, :3].T
         pa, pb = f(self.a)[:3, 3], f(self.b)[:3, 3]
@@ -177,6 +187,7 @@ class HandTask:
         #: whether the target moves with the configuration (a tool point off the palm origin
         #: under a position task, or a grasp's free directions); a fixed one is set once
         self.moving = t.orientation != "full" or t.roll_axis_palm is not None or t.slide_axis_world is not None
+        self._scale = 1.0
         if t.orientation == "full":
             self.frame_task = solver.add_frame_task(self.palm, np.eye(4))
             self.frame_task.configure(f"{t.side}_hand", "soft", t.position_weight, t.orientation_weight)
@@ -191,6 +202,9 @@ class HandTask:
     def configure(self, priority: str, scale: float = 1.0) -> None:
         """Switch between soft (weights × ``scale``) and hard (exact, in the QP's equalities)."""
         t = self.t
+        if scale != 0.0 and self._scale == 0.0 and self.moving:
+            self._aim()  # not re-aimed while its weight was 0
+        self._scale = scale
         if self.frame_task is not None:
             self.frame_task.configure(f"{t.side}_hand", priority, t.position_weight * scale, t.orientation_weight * scale)
         else:
@@ -201,7 +215,7 @@ class HandTask:
     def update(self, frames: FrameCache | None = None) -> None:
         """Re-aim at the current configuration when the target moves with it (``frames``:
         poses already read there)."""
-        if self.moving:
+        if self.moving and self._scale != 0.0:  # at weight 0 it adds nothing to the QP
             self._aim(frames)
 
     def _aim(self, frames: FrameCache | None = None) -> None:

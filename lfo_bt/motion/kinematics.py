@@ -42,7 +42,7 @@ import functools
 import math
 import threading
 import weakref
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -193,6 +193,8 @@ class RobotKinematics:
         self.T_world_base = np.eye(4)
         self.robot.set_T_world_fbase(self.T_world_base)
         self.robot.update_kinematics()
+        #: QP steps the IK has taken on this model so far (benchmarks read it: steps per waypoint)
+        self.ik_qp_steps = 0
 
     # -- state --
     def set_T_world_base(self, T_world_base: np.ndarray) -> None:
@@ -264,15 +266,18 @@ class RobotKinematics:
         return T[:3, :3] @ np.asarray(p_palm_tool, float) + T[:3, 3]
 
     # -- posture --
-    def segment_vectors_body(self, side: str) -> tuple[np.ndarray, np.ndarray]:
-        """Upper-arm and forearm vectors of ``side`` in the body frame (x fwd, y left, z up) [m]."""
-        sh, el, wr = (self.T_world_frame(f)[:3, 3] for f in self.segment_point_frames[side])
-        R_world_body = self.T_world_frame(self.body_frame)[:3, :3]
+    def segment_vectors_body(self, side: str, frames: Callable[[str], np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Upper-arm and forearm vectors of ``side`` in the body frame (x fwd, y left, z up) [m]
+        (``frames``: frame name → world pose already read at the current configuration, e.g. an
+        :class:`lfo_bt.motion.ik_tasks.FrameCache`)."""
+        T = self.T_world_frame if frames is None else frames
+        sh, el, wr = (T(f)[:3, 3] for f in self.segment_point_frames[side])
+        R_world_body = T(self.body_frame)[:3, :3]
         return R_world_body.T @ (el - sh), R_world_body.T @ (wr - el)
 
-    def posture_codes(self, side: str) -> tuple[Direction, Direction]:
+    def posture_codes(self, side: str, frames: Callable[[str], np.ndarray] | None = None) -> tuple[Direction, Direction]:
         """The 26-direction codes (upper arm, forearm) the ``side`` arm has now."""
-        up, fore = self.segment_vectors_body(side)
+        up, fore = self.segment_vectors_body(side, frames)
         return digitize(up), digitize(fore)
 
     def known_self_collision_distance(self) -> float | None:
