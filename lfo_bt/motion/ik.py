@@ -113,13 +113,14 @@ TRUST_REGION_DT_S = 0.01
 POSTURE_SEED_STEP_TOL_RAD = 1e-4
 #: hands are tested for "close enough" only once the largest step is below this [rad].
 CLOSE_CHECK_MAX_STEP_RAD = 1e-3
-#: the same for a warm start ("reach" skipped, :data:`WARM_START_WITHIN_M`) [rad]: none — the
-#: hand is tested after every step from ``min_iterations`` on.  The bound is there so a solve
-#: from afar does not stop while the arm sweeps through the target; a warm start moves a few
-#: millimetres, and what still moves once the hand is in is the redundancy (elbow, waist)
-#: settling toward the posture, which the next waypoint carries on (measured on the door arc:
-#: 12 more steps of 1e-2…1e-3 rad with the hand already within 0.01 mm).
-WARM_CLOSE_CHECK_MAX_STEP_RAD = math.inf
+#: the same for a warm start ("reach" skipped, :data:`WARM_START_WITHIN_M`) [rad]: ten times
+#: looser.  The bound is there so a solve from afar does not stop while the arm sweeps through
+#: the target; a warm start moves a few millimetres, and what still moves once the hand is in
+#: is the redundancy (elbow, waist) settling, which the next waypoint carries on (measured on
+#: the door arc: 12 more steps of 1e-2…1e-3 rad with the hand already within 0.01 mm).  No
+#: bound at all was tried: 2.9 instead of 4.2 steps a waypoint on the door arc, but the wipe
+#: of seed 2 (fixed stand) pressed in band 78 % of its stroke instead of 83 % (needs 80 %).
+WARM_CLOSE_CHECK_MAX_STEP_RAD = 1e-2
 #: a warm start not landed within this many "polish" steps is not next to its answer: it is
 #: solved again from the same start with the full phases (what a cold start does).
 WARM_POLISH_ITERATIONS = 10
