@@ -205,8 +205,8 @@ class IKProblem:
                 return False
         return True
 
-    def worst_error(self) -> float:
-        return max((hand_residual(self.kin, t).position_error for t in self.hands), default=0.0)
+    def worst_error(self, frames: FrameCache | None = None) -> float:
+        return max((hand_residual(self.kin, t, frames).position_error for t in self.hands), default=0.0)
 
     def q_moving(self) -> np.ndarray:
         """The configuration the steps change: controlled joints, then the base."""
@@ -255,18 +255,18 @@ def _new_solver(kin: RobotKinematics, options: IKOptions, active: Sequence[str])
     return solver
 
 
-def _add_hand_tasks(pb: IKProblem) -> None:
-    pb.hand_tasks = [HandTask(pb.solver, pb.kin, t) for t in pb.hands]
+def _add_hand_tasks(pb: IKProblem, frames: FrameCache | None = None) -> None:
+    pb.hand_tasks = [HandTask(pb.solver, pb.kin, t, frames) for t in pb.hands]
 
 
-def _add_posture_tasks(pb: IKProblem) -> None:
+def _add_posture_tasks(pb: IKProblem, frames: FrameCache | None = None) -> None:
     """Two segment-direction tasks (upper arm, forearm) per posture target (issue 14: a
     per-waypoint target with its own weight is one more :class:`PostureTarget`)."""
     o = pb.options
     for p in pb.postures:
         w = o.posture_weight * p.weight
         for which in (0, 1):
-            pb.segment_tasks.append(SegmentAxisTask(pb.solver, pb.kin, p, which, w, o.pole_offset_deg))
+            pb.segment_tasks.append(SegmentAxisTask(pb.solver, pb.kin, p, which, w, o.pole_offset_deg, frames))
 
 
 def _waist_weight(pb: IKProblem) -> float:
@@ -308,13 +308,15 @@ def _tighten_joint_limits(pb: IKProblem) -> None:
     robot, m = pb.kin.robot, pb.options.joint_limit_margin
     share = pb.options.waist_range_share
     waist = set(pb.kin.description.waist_joints) if share < 1.0 else set()
-    for n in pb.kin.controlled_joints:
-        lo, hi = robot.get_joint_limits(n)
-        pb.saved_limits[n] = (float(lo), float(hi))
+    q = pb.kin.q().tolist()
+    for n, v in zip(pb.kin.controlled_joints, q):
+        lo, hi = (float(x) for x in robot.get_joint_limits(n))
+        pb.saved_limits[n] = (lo, hi)
         a, b = (lo * share, hi * share) if n in waist and lo < 0.0 < hi else (lo + m, hi - m)
         robot.set_joint_limits(n, a, b)
-        v = robot.get_joint(n)
-        robot.set_joint(n, min(max(v, a), b))
+        inside = min(max(v, a), b)
+        if inside != v:  # (most starts are inside: no write)
+            robot.set_joint(n, inside)
     robot.update_kinematics()
 
 
@@ -338,8 +340,9 @@ def build_problem(
     pb = IKProblem(kin, _new_solver(kin, options, active), list(hands), list(postures), options, active)
     pb.moves_base = bool(kin.base_joints) and options.move_base
     pb.base_goal = None if base_goal is None else np.asarray(base_goal, float)
-    _add_hand_tasks(pb)
-    _add_posture_tasks(pb)
+    frames = FrameCache(kin)  # the start, as every task is first aimed at it
+    _add_hand_tasks(pb, frames)
+    _add_posture_tasks(pb, frames)
     _add_regularization(pb)
     _add_self_collision(pb)
     _tighten_joint_limits(pb)
@@ -436,8 +439,9 @@ def _warm(pb: IKProblem) -> bool:
     o = pb.options
     if not (pb.hand_tasks and o.polish_iterations and o.warm_start_within_m > 0.0):
         return False
+    frames = FrameCache(pb.kin)
     for t in pb.hands:
-        r = hand_residual(pb.kin, t)
+        r = hand_residual(pb.kin, t, frames)
         if r.position_error > o.warm_start_within_m or (t.orientation != "none" and r.orientation_error > o.warm_start_within_rad):
             return False
     return True
@@ -516,7 +520,9 @@ def solve_problem(pb: IKProblem) -> tuple[int, bool]:
     last_error: PlanningError | None = None
     try:
         seeds = [None, *_restart_seeds(pb)]
+        at_best = False  # the model is at the best try now
         for k, seed in enumerate(seeds):
+            at_best = False
             if seed is not None:
                 if not _apply_seed(pb, seed, best[1] if best else None, best[2] if best else None):
                     continue
@@ -527,8 +533,9 @@ def solve_problem(pb: IKProblem) -> tuple[int, bool]:
                 last_error = e
                 continue
             it += n
-            err = pb.worst_error()
-            done = not pb.hand_tasks or pb.hands_close(1.0)
+            frames = FrameCache(kin)
+            err = pb.worst_error(frames)
+            done = not pb.hand_tasks or pb.hands_close(1.0, frames)
             # the penalty only matters when this try is compared with another one: a first
             # try that is also the last is the answer whatever its distance (and measuring
             # it costs as much as a QP step)
@@ -537,14 +544,16 @@ def solve_problem(pb: IKProblem) -> tuple[int, bool]:
                 err += PENETRATION_PENALTY_M
             if best is None or err < best[0]:
                 best = (err, kin.q(), kin.base_q())
+                at_best = True
             if done:
                 break
         if best is None:
             assert last_error is not None
             raise last_error
-        kin.set_q(best[1])
-        if len(best[2]):
-            kin.set_base_q(best[2])
+        if not at_best:  # (writing the same values back would change nothing)
+            kin.set_q(best[1])
+            if len(best[2]):
+                kin.set_base_q(best[2])
     finally:
         _restore_joint_limits(pb)
     return it, converged
@@ -802,10 +811,7 @@ class WholeBodyIK:
             for k, scale in enumerate(POSTURE_YIELD_SCALES if pst else (1.0,)):
                 if k:
                     self._restore(prev, first)
-                if scale == 1.0:
-                    tried = pst  # (a copy with weight × 1.0 is the same target)
-                else:
-                    tried = [dataclasses.replace(p, weight=p.weight * scale) for p in pst] if scale > 0 else []
+                tried = [dataclasses.replace(p, weight=p.weight * scale) for p in pst] if scale > 0 else []
                 try:
                     goal = None
                     if base_goals is not None and self.moves_base(first):
@@ -850,7 +856,7 @@ class WholeBodyIK:
         if not pst:
             return
         p = pst[0]
-        achieved = self.kin.posture_codes(p.side)
+        achieved = self.kin.posture_codes(p.side, FrameCache(self.kin))
         wanted = [c if c is not None else digitize(p.direction_body(k, options.pole_offset_deg)) for k, c in enumerate(p.codes())]
         if list(achieved) == wanted:
             return

@@ -132,7 +132,8 @@ class SegmentAxisTask:
     simple approach).
     """
 
-    def __init__(self, solver, kin: RobotKinematics, target: PostureTarget, which: int, weight: float, pole_offset_deg: float):
+    def __init__(self, solver, kin: RobotKinematics, target: PostureTarget, which: int, weight: float, pole_offset_deg: float,
+                 frames: FrameCache | None = None):
         side = target.side
         self.kin = kin
         pts = kin.segment_point_frames[side]
@@ -147,7 +148,7 @@ class SegmentAxisTask:
         for f in (kin.body_frame, self.a, self.b, self.frame):
             kin.check_frame(f)
         self._on = True
-        self.update()
+        self.update(frames)
         self._on = weight != 0.0
 
     def scale(self, factor: float) -> None:
@@ -177,7 +178,7 @@ class HandTask:
     """The placo tasks of one hand target; re-aims the palm so the *tool point* hits the
     nearest pose the target's free directions allow."""
 
-    def __init__(self, solver, kin: RobotKinematics, t: HandTarget):
+    def __init__(self, solver, kin: RobotKinematics, t: HandTarget, frames: FrameCache | None = None):
         self.kin, self.t = kin, t
         self.palm = kin.palm_frame[t.side]
         self.tool = np.asarray(t.p_palm_tool)
@@ -197,7 +198,7 @@ class HandTask:
             if t.orientation == "axis":
                 self.axis = solver.add_axisalign_task(self.palm, t.axis_palm, t.axis_world)
                 self.axis.configure(f"{t.side}_hand_axis", "soft", t.orientation_weight)
-        self._aim()
+        self._aim(frames)
 
     def configure(self, priority: str, scale: float = 1.0) -> None:
         """Switch between soft (weights × ``scale``) and hard (exact, in the QP's equalities)."""
