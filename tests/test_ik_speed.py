@@ -94,7 +94,7 @@ def test_a_task_at_weight_zero_is_re_aimed_when_its_weight_comes_back():
         seg.scale(0.0)
         before_hand, before_seg = np.array(hand.pos.target_world), np.array(seg.task.R_a_b)
         q = kin.q()
-        q[CONTROLLED_JOINTS.index("right_elbow_joint")] += 0.4
+        q[CONTROLLED_JOINTS.index("right_shoulder_pitch_joint")] -= 0.4
         kin.set_q(q)
         pb.update_tasks()  # both at weight 0: left as they were
         assert np.array_equal(hand.pos.target_world, before_hand) and np.array_equal(seg.task.R_a_b, before_seg)
