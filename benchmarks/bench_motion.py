@@ -125,45 +125,48 @@ def main() -> int:
 
     kin_m = load_kinematics(mount="mobile")
     kin_m.set_T_world_base(pose_matrix([0.0, 0.0, 0.793]))
-    wb = _WB(kinematics=kin_m, options=path_ik_options(move_base=True))
-    wb.set_q(zero)
-    per_wp: list[float] = []
-    per_wp_cpu: list[float] = []
-    steps: list[int] = []
-    for rep in range(2 if args.quick else 5):
-        wb.set_q(zero)
-        kin_m.set_base_q([0.0, 0.0, 0.0])
-        t0, c0 = time.perf_counter(), time.process_time()
-        wb.solve_path([[t] for t in path_targets[:100]], pst)
-        per_wp.append((time.perf_counter() - t0) / 100)
-        per_wp_cpu.append((time.process_time() - c0) / 100)
-        steps += wb.path_qp_steps
-    rows["whole-body IK (base+waist+arm) per waypoint, 2 mm path [s]"] = stats(per_wp)
-    rows["  2 mm path, CPU time of this process, per waypoint [s]"] = stats(per_wp_cpu)
-    figures["  QP steps per waypoint, 2 mm path (mean)"] = float(np.mean(steps))
     # a door arc: the hand on a bar 0.36 m from a hinge in front-right, swept 90°
-    from lfo_bt.motion.ik import GRASP_POINT_BAR
+    from lfo_bt.motion.ik import GRASP_POINT_BAR, WARM_START_WITHIN_M, WARM_START_WITHIN_RAD
 
     hinge = np.array([0.50, -0.09, 1.13])
     T0 = pose_matrix([0.40, -0.44, 1.13], [0.7071, 0.0, 0.0, -0.7071])
     arc = arc_poses(T0, hinge, [0.0, 0.0, -1.0], math.radians(90), step=0.01)[1:]
-    arc_wp: list[float] = []
-    arc_wp_cpu: list[float] = []
-    arc_steps: list[int] = []
-    reached: list[int] = []
-    for rep in range(2 if args.quick else 4):
-        wb.set_q(zero)
-        kin_m.set_base_q([0.0, 0.0, 0.0])
-        t0, c0 = time.perf_counter(), time.process_time()
-        Qa, stop = wb.solve_path_prefix([[HandTarget.from_pose("right", T, GRASP_POINT_BAR["right"])] for T in arc], max_joint_step=0.35)
-        arc_wp.append((time.perf_counter() - t0) / max(1, len(Qa)))
-        arc_wp_cpu.append((time.process_time() - c0) / max(1, len(Qa)))
-        arc_steps += wb.path_qp_steps
-        reached.append(len(Qa))
-    rows["whole-body IK per waypoint, 90° door arc [s]"] = stats(arc_wp)
-    rows["  door arc, CPU time of this process, per waypoint [s]"] = stats(arc_wp_cpu)
-    figures["  QP steps per waypoint, door arc (mean)"] = float(np.mean(arc_steps))
-    figures["door arc waypoints reached (of %d)" % len(arc)] = min(reached)
+    # the default path options, and with the warm start (docs/speed.md; off by default)
+    variants = {"": path_ik_options(move_base=True),
+                ", warm start": path_ik_options(move_base=True, warm_start_within_m=WARM_START_WITHIN_M, warm_start_within_rad=WARM_START_WITHIN_RAD)}
+    for tag, opts in variants.items():
+        wb = _WB(kinematics=kin_m, options=opts)
+        per_wp: list[float] = []
+        per_wp_cpu: list[float] = []
+        steps: list[int] = []
+        for rep in range(2 if args.quick else 5):
+            wb.set_q(zero)
+            kin_m.set_base_q([0.0, 0.0, 0.0])
+            t0, c0 = time.perf_counter(), time.process_time()
+            wb.solve_path([[t] for t in path_targets[:100]], pst)
+            per_wp.append((time.perf_counter() - t0) / 100)
+            per_wp_cpu.append((time.process_time() - c0) / 100)
+            steps += wb.path_qp_steps
+        rows[f"whole-body IK (base+waist+arm) per waypoint, 2 mm path{tag} [s]"] = stats(per_wp)
+        rows[f"  2 mm path{tag}, CPU time of this process, per waypoint [s]"] = stats(per_wp_cpu)
+        figures[f"  QP steps per waypoint, 2 mm path{tag} (mean)"] = float(np.mean(steps))
+        arc_wp: list[float] = []
+        arc_wp_cpu: list[float] = []
+        arc_steps: list[int] = []
+        reached: list[int] = []
+        for rep in range(2 if args.quick else 4):
+            wb.set_q(zero)
+            kin_m.set_base_q([0.0, 0.0, 0.0])
+            t0, c0 = time.perf_counter(), time.process_time()
+            Qa, stop = wb.solve_path_prefix([[HandTarget.from_pose("right", T, GRASP_POINT_BAR["right"])] for T in arc], max_joint_step=0.35)
+            arc_wp.append((time.perf_counter() - t0) / max(1, len(Qa)))
+            arc_wp_cpu.append((time.process_time() - c0) / max(1, len(Qa)))
+            arc_steps += wb.path_qp_steps
+            reached.append(len(Qa))
+        rows[f"whole-body IK per waypoint, 90° door arc{tag} [s]"] = stats(arc_wp)
+        rows[f"  door arc{tag}, CPU time of this process, per waypoint [s]"] = stats(arc_wp_cpu)
+        figures[f"  QP steps per waypoint, door arc{tag} (mean)"] = float(np.mean(arc_steps))
+        figures[f"door arc{tag}: waypoints reached (of {len(arc)})"] = min(reached)
 
     # toppra on a 100-waypoint IK path
     from lfo_bt.motion.ik import WholeBodyIK

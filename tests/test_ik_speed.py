@@ -1,7 +1,9 @@
 """The IK's speed work keeps what it answers (issue 13 item 7).
 
-* along a path, a waypoint warm-started next to its answer is landed by "polish" alone, in a
-  few QP steps, and still lands the hand within the polish's fraction of the tolerance;
+* with the warm start on (``IKOptions.warm_start_within_m``, off by default), a path's waypoint
+  warm-started next to its answer is landed by "polish" alone, in a few QP steps, and still
+  lands the hand within the polish's fraction of the tolerance; off, the path takes the old
+  number of steps (the default plans exactly as before: benchmarks/check_ik_paths.py);
 * the self-collision distance of a result, measured only when read, is the distance at the
   solution;
 * a task at weight 0 is not re-aimed, and is re-aimed when its weight comes back.
@@ -46,7 +48,8 @@ def test_path_waypoints_take_few_steps_and_land_the_hand(kin_mobile):
     away and back at every waypoint: ~17 QP steps), and a door arc (1 cm, 3° a waypoint)."""
     ys = np.linspace(-0.28, -0.12, 41)
     path = [HandTarget.from_pose("right", pose_matrix([0.30, y, 0.86]), GRASP_POINT_CUP["right"]) for y in ys]
-    wb = WholeBodyIK(kinematics=kin_mobile, options=path_ik_options(move_base=True))
+    wb = WholeBodyIK(kinematics=kin_mobile, options=path_ik_options(move_base=True, warm_start_within_m=ikm.WARM_START_WITHIN_M,
+                                                                    warm_start_within_rad=ikm.WARM_START_WITHIN_RAD))
     wb.set_q(np.zeros(len(CONTROLLED_JOINTS)))
     kin_mobile.set_base_q([0.0, 0.0, 0.0])
     Q = wb.solve_path([[t] for t in path], [PostureTarget("right", "place-low", "forward-middle")])
@@ -66,6 +69,12 @@ def test_path_waypoints_take_few_steps_and_land_the_hand(kin_mobile):
     pos, ori = _hand_errors(kin_mobile, wb, Qa, arc)
     assert pos <= ikm.POLISH_CLOSE_FRACTION * 1e-3 + 1e-6 and ori <= math.radians(1.0)
     assert float(np.max(np.abs(np.diff(Qa, axis=0)))) <= 0.35
+
+    wb.options = path_ik_options(move_base=True)  # the default: no warm start
+    wb.set_q(np.zeros(len(CONTROLLED_JOINTS)))
+    kin_mobile.set_base_q([0.0, 0.0, 0.0])
+    wb.solve_path([[t] for t in path], [PostureTarget("right", "place-low", "forward-middle")])
+    assert np.mean(wb.path_qp_steps[1:]) > 10.0, wb.path_qp_steps
 
 
 def test_collision_distance_is_measured_at_the_solution_when_read():

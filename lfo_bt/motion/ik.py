@@ -18,7 +18,9 @@ regularization, self-collision, limit margins); :func:`solve_problem` runs the p
 * "reach" (hand + posture),
 * "polish" (posture and regularization weakened so the hand lands to < 0.2 mm) —
 
-from the start and, when the hand misses, from a few canonical arm seeds; and
+from the start and, when the hand misses, from a few canonical arm seeds (with
+``IKOptions.warm_start_within_m`` > 0, off by default, a start already next to its target —
+a path's previous waypoint — skips "reach": docs/speed.md, "The IK per waypoint"); and
 :func:`collect_result` measures what was reached.  :func:`solve_ik` is the three in a row.
 Each QP step is bounded (``IKOptions.max_step``) so the linearized self-collision
 constraint stays valid between steps.
@@ -141,8 +143,10 @@ POSTURE_YIELD_SCALES = (1.0, 0.25, 0.0)
 #: shoulder is 1.08 m high, a 1.58–1.88 m person's 1.29–1.54 m; a fridge handle at 1.13 m is
 #: below the person's shoulder and above the robot's).
 POSTURE_MISFIT_M = 0.08
-#: Along a path, a waypoint whose warm start (the previous waypoint's answer) has every hand
-#: within these of its target is landed by "polish" alone (``IKOptions.warm_start_within_m``).
+#: The warm start measured in docs/speed.md (``IKOptions(warm_start_within_m=..., warm_start_within_rad=...)``):
+#: along a path, a waypoint whose start (the previous waypoint's answer) has every hand within
+#: these of its target is landed by "polish" alone.  Off by default: it changes the planned
+#: paths, and five tests that hold today's paths to sub-millimetre detail fail with it.
 WARM_START_WITHIN_M = 0.02
 WARM_START_WITHIN_RAD = math.radians(6.0)
 
@@ -793,8 +797,7 @@ class WholeBodyIK:
         first = options or self.options
         # after the first waypoint every solve is warm-started next to its answer: restarts
         # and posture seeding could only jump to another arm branch between two samples
-        following = dataclasses.replace(first, restarts=0, posture_seed_iterations=0,
-                                        warm_start_within_m=WARM_START_WITHIN_M, warm_start_within_rad=WARM_START_WITHIN_RAD)
+        following = dataclasses.replace(first, restarts=0, posture_seed_iterations=0)
         out: list[np.ndarray] = []
         prev = self.path_q(first)
         names = self.path_joints(first)
