@@ -18,7 +18,9 @@ regularization, self-collision, limit margins); :func:`solve_problem` runs the p
 * "reach" (hand + posture),
 * "polish" (posture and regularization weakened so the hand lands to < 0.2 mm) —
 
-from the start and, when the hand misses, from a few canonical arm seeds; and
+from the start and, when the hand misses, from a few canonical arm seeds (with
+``IKOptions.warm_start_within_m`` > 0, off by default, a start already next to its target —
+a path's previous waypoint — skips "reach": docs/speed.md, "The IK per waypoint"); and
 :func:`collect_result` measures what was reached.  :func:`solve_ik` is the three in a row.
 Each QP step is bounded (``IKOptions.max_step``) so the linearized self-collision
 constraint stays valid between steps.
@@ -55,6 +57,7 @@ A target that cannot be reached, or an infeasible QP, raises
 from __future__ import annotations
 
 import dataclasses
+import functools
 import logging
 import math
 from collections.abc import Callable, Mapping, Sequence
@@ -72,7 +75,7 @@ from lfo_bt.motion.ik_targets import (
     PostureTarget,
     rotation_angle,
 )
-from lfo_bt.motion.ik_tasks import HandTask, SegmentAxisTask, hand_residual
+from lfo_bt.motion.ik_tasks import FrameCache, HandTask, SegmentAxisTask, hand_residual
 from lfo_bt.model.posture import digitize
 from lfo_bt.motion.kinematics import ROBOT, RobotKinematics, load_kinematics
 
@@ -112,6 +115,17 @@ TRUST_REGION_DT_S = 0.01
 POSTURE_SEED_STEP_TOL_RAD = 1e-4
 #: hands are tested for "close enough" only once the largest step is below this [rad].
 CLOSE_CHECK_MAX_STEP_RAD = 1e-3
+#: the same for a warm start ("reach" skipped, :data:`WARM_START_WITHIN_M`) [rad]: ten times
+#: looser.  The bound is there so a solve from afar does not stop while the arm sweeps through
+#: the target; a warm start moves a few millimetres, and what still moves once the hand is in
+#: is the redundancy (elbow, waist) settling, which the next waypoint carries on (measured on
+#: the door arc: 12 more steps of 1e-2…1e-3 rad with the hand already within 0.01 mm).  No
+#: bound at all was tried: 2.9 instead of 4.2 steps a waypoint on the door arc, but the wipe
+#: of seed 2 (fixed stand) pressed in band 78 % of its stroke instead of 83 % (needs 80 %).
+WARM_CLOSE_CHECK_MAX_STEP_RAD = 1e-2
+#: a warm start not landed within this many "polish" steps is not next to its answer: it is
+#: solved again from the same start with the full phases (what a cold start does).
+WARM_POLISH_ITERATIONS = 10
 #: "polish" may stop early when every hand is within this fraction of its tolerance.
 POLISH_CLOSE_FRACTION = 0.2
 #: added to a try's error when it ends in self-collision: any collision-free answer wins [m].
@@ -129,6 +143,19 @@ POSTURE_YIELD_SCALES = (1.0, 0.25, 0.0)
 #: shoulder is 1.08 m high, a 1.58–1.88 m person's 1.29–1.54 m; a fridge handle at 1.13 m is
 #: below the person's shoulder and above the robot's).
 POSTURE_MISFIT_M = 0.08
+#: The warm start measured in docs/speed.md (``IKOptions(warm_start_within_m=..., warm_start_within_rad=...)``):
+#: along a path, a waypoint whose start (the previous waypoint's answer) has every hand within
+#: these of its target is landed by "polish" alone.  Off by default: it changes the planned
+#: paths, and five tests that hold today's paths to sub-millimetre detail fail with it.
+WARM_START_WITHIN_M = 0.02
+WARM_START_WITHIN_RAD = math.radians(6.0)
+
+
+@functools.lru_cache(maxsize=64)
+def _variant(options: IKOptions, **changes: Any) -> IKOptions:
+    """``dataclasses.replace(options, **changes)``, once per distinct pair (a path asks the
+    same variants at every waypoint; a replace costs ~30 µs)."""
+    return dataclasses.replace(options, **changes)
 
 
 def posture_misfit(kin: RobotKinematics, target: PostureTarget, pole_offset_deg: float) -> np.ndarray:
@@ -160,26 +187,30 @@ class IKProblem:
     moves_base: bool = False
     base_goal: np.ndarray | None = None  # where the base's regularization pulls (x, y, yaw); default: where it is
 
-    def update_tasks(self) -> None:
-        """Re-aim every task at the current configuration (after a step or a reseed)."""
+    def update_tasks(self) -> FrameCache:
+        """Re-aim every task at the current configuration (after a step or a reseed); returns
+        the frame poses read there, for more questions at the same configuration."""
+        frames = FrameCache(self.kin)
         for h in self.hand_tasks:
-            h.update()
+            h.update(frames)
         for sg in self.segment_tasks:
-            sg.update()
+            sg.update(frames)
+        return frames
 
-    def hands_close(self, fraction: float) -> bool:
-        """Every hand within ``fraction`` × its tolerances."""
+    def hands_close(self, fraction: float, frames: FrameCache | None = None) -> bool:
+        """Every hand within ``fraction`` × its tolerances (``frames``: poses already read at
+        the current configuration)."""
         o = self.options
         for t in self.hands:
-            r = hand_residual(self.kin, t)
+            r = hand_residual(self.kin, t, frames)
             if r.position_error > fraction * o.position_tolerance:
                 return False
             if t.orientation != "none" and r.orientation_error > fraction * o.orientation_tolerance:
                 return False
         return True
 
-    def worst_error(self) -> float:
-        return max((hand_residual(self.kin, t).position_error for t in self.hands), default=0.0)
+    def worst_error(self, frames: FrameCache | None = None) -> float:
+        return max((hand_residual(self.kin, t, frames).position_error for t in self.hands), default=0.0)
 
     def q_moving(self) -> np.ndarray:
         """The configuration the steps change: controlled joints, then the base."""
@@ -228,18 +259,18 @@ def _new_solver(kin: RobotKinematics, options: IKOptions, active: Sequence[str])
     return solver
 
 
-def _add_hand_tasks(pb: IKProblem) -> None:
-    pb.hand_tasks = [HandTask(pb.solver, pb.kin, t) for t in pb.hands]
+def _add_hand_tasks(pb: IKProblem, frames: FrameCache | None = None) -> None:
+    pb.hand_tasks = [HandTask(pb.solver, pb.kin, t, frames) for t in pb.hands]
 
 
-def _add_posture_tasks(pb: IKProblem) -> None:
+def _add_posture_tasks(pb: IKProblem, frames: FrameCache | None = None) -> None:
     """Two segment-direction tasks (upper arm, forearm) per posture target (issue 14: a
     per-waypoint target with its own weight is one more :class:`PostureTarget`)."""
     o = pb.options
     for p in pb.postures:
         w = o.posture_weight * p.weight
         for which in (0, 1):
-            pb.segment_tasks.append(SegmentAxisTask(pb.solver, pb.kin, p, which, w, o.pole_offset_deg))
+            pb.segment_tasks.append(SegmentAxisTask(pb.solver, pb.kin, p, which, w, o.pole_offset_deg, frames))
 
 
 def _waist_weight(pb: IKProblem) -> float:
@@ -281,13 +312,15 @@ def _tighten_joint_limits(pb: IKProblem) -> None:
     robot, m = pb.kin.robot, pb.options.joint_limit_margin
     share = pb.options.waist_range_share
     waist = set(pb.kin.description.waist_joints) if share < 1.0 else set()
-    for n in pb.kin.controlled_joints:
-        lo, hi = robot.get_joint_limits(n)
-        pb.saved_limits[n] = (float(lo), float(hi))
+    q = pb.kin.q().tolist()
+    for n, v in zip(pb.kin.controlled_joints, q):
+        lo, hi = (float(x) for x in robot.get_joint_limits(n))
+        pb.saved_limits[n] = (lo, hi)
         a, b = (lo * share, hi * share) if n in waist and lo < 0.0 < hi else (lo + m, hi - m)
         robot.set_joint_limits(n, a, b)
-        v = robot.get_joint(n)
-        robot.set_joint(n, min(max(v, a), b))
+        inside = min(max(v, a), b)
+        if inside != v:  # (most starts are inside: no write)
+            robot.set_joint(n, inside)
     robot.update_kinematics()
 
 
@@ -311,8 +344,9 @@ def build_problem(
     pb = IKProblem(kin, _new_solver(kin, options, active), list(hands), list(postures), options, active)
     pb.moves_base = bool(kin.base_joints) and options.move_base
     pb.base_goal = None if base_goal is None else np.asarray(base_goal, float)
-    _add_hand_tasks(pb)
-    _add_posture_tasks(pb)
+    frames = FrameCache(kin)  # the start, as every task is first aimed at it
+    _add_hand_tasks(pb, frames)
+    _add_posture_tasks(pb, frames)
     _add_regularization(pb)
     _add_self_collision(pb)
     _tighten_joint_limits(pb)
@@ -322,20 +356,25 @@ def build_problem(
 # --- solve ------------------------------------------------------------------------------------
 
 
-def _iterate(pb: IKProblem, phase: str, n_max: int, tol: float, close: float = 0.0) -> tuple[int, bool]:
+def _iterate(pb: IKProblem, phase: str, n_max: int, tol: float, close: float = 0.0,
+             close_step: float = CLOSE_CHECK_MAX_STEP_RAD) -> tuple[int, bool]:
     """Run up to ``n_max`` QP steps; True when the largest joint step fell below ``tol`` [rad]
-    (or, with ``close`` > 0, when every hand is within ``close`` × its tolerance)."""
+    (or, with ``close`` > 0, when every hand is within ``close`` × its tolerance after a step
+    below ``close_step`` [rad])."""
     o = pb.options
+    q_before = pb.q_moving()
     for i in range(1, n_max + 1):
-        q_before = pb.q_moving()
         try:
             pb.solver.solve(True)
         except RuntimeError as e:
             raise PlanningError(f"IK QP infeasible in phase {phase!r}, step {i} ({e}); {_describe_offenders(pb)}") from e
         pb.kin.robot.update_kinematics()
-        step = float(np.max(np.abs(pb.q_moving() - q_before)))
-        pb.update_tasks()
-        if i >= o.min_iterations and (step < tol or (close and step < CLOSE_CHECK_MAX_STEP_RAD and pb.hands_close(close))):
+        pb.kin.ik_qp_steps += 1
+        q_after = pb.q_moving()
+        step = float(np.max(np.abs(q_after - q_before)))
+        q_before = q_after  # nothing moves the model between two steps but the step itself
+        frames = pb.update_tasks()
+        if i >= o.min_iterations and (step < tol or (close and step < close_step and pb.hands_close(close, frames))):
             return i, True
     return n_max, False
 
@@ -387,17 +426,49 @@ def _phase_reach(pb: IKProblem) -> tuple[int, bool]:
     return _iterate(pb, "reach", pb.options.max_iterations, pb.options.reach_step_tolerance)
 
 
-def _phase_polish(pb: IKProblem) -> tuple[int, bool]:
+def _phase_polish(pb: IKProblem, warm: bool = False) -> tuple[int, bool]:
     """Posture and regularization weakened, so the posture costs (almost) no hand accuracy.
-    (A hard hand task was tried here: it oscillates near wrist singularities.)"""
+    (A hard hand task was tried here: it oscillates near wrist singularities.)  ``warm``: the
+    start was next to the answer and "reach" was skipped (:func:`_warm`)."""
     o = pb.options
     _set_weights(pb, 1.0, o.polish_factor, o.polish_regularization_factor)
+    if warm:
+        return _iterate(pb, "polish", min(o.polish_iterations, WARM_POLISH_ITERATIONS), o.step_tolerance,
+                        close=POLISH_CLOSE_FRACTION, close_step=WARM_CLOSE_CHECK_MAX_STEP_RAD)
     return _iterate(pb, "polish", o.polish_iterations, o.step_tolerance, close=POLISH_CLOSE_FRACTION)
+
+
+def _warm(pb: IKProblem) -> bool:
+    """Every hand starts within ``IKOptions.warm_start_within_m`` / ``_rad`` of its target."""
+    o = pb.options
+    if not (pb.hand_tasks and o.polish_iterations and o.warm_start_within_m > 0.0):
+        return False
+    frames = FrameCache(pb.kin)
+    for t in pb.hands:
+        r = hand_residual(pb.kin, t, frames)
+        if r.position_error > o.warm_start_within_m or (t.orientation != "none" and r.orientation_error > o.warm_start_within_rad):
+            return False
+    return True
 
 
 def _run_phases(pb: IKProblem) -> tuple[int, bool]:
     _set_weights(pb, 1.0, 1.0, 1.0)
     its = _phase_posture(pb)
+    if _warm(pb):
+        q0, b0 = pb.kin.q(), pb.kin.base_q()
+        try:
+            n, conv = _phase_polish(pb, warm=True)
+        except PlanningError:
+            n, conv = 0, False
+        its += n
+        if pb.hands_close(POLISH_CLOSE_FRACTION):
+            return its, conv
+        # not landed from the warm start (as "polish" lands a hand): the full phases from the same start
+        pb.kin.set_q(q0)
+        if len(b0):
+            pb.kin.set_base_q(b0)
+        pb.update_tasks()
+        _set_weights(pb, 1.0, 1.0, 1.0)
     n, conv = _phase_reach(pb)
     its += n
     if pb.hand_tasks and pb.options.polish_iterations:
@@ -452,7 +523,10 @@ def solve_problem(pb: IKProblem) -> tuple[int, bool]:
     best: tuple[float, np.ndarray, np.ndarray] | None = None
     last_error: PlanningError | None = None
     try:
-        for k, seed in enumerate([None, *_restart_seeds(pb)]):
+        seeds = [None, *_restart_seeds(pb)]
+        at_best = False  # the model is at the best try now
+        for k, seed in enumerate(seeds):
+            at_best = False
             if seed is not None:
                 if not _apply_seed(pb, seed, best[1] if best else None, best[2] if best else None):
                     continue
@@ -463,19 +537,27 @@ def solve_problem(pb: IKProblem) -> tuple[int, bool]:
                 last_error = e
                 continue
             it += n
-            err = pb.worst_error()
-            if pb.use_collisions and kin.self_collision_distance() < 0.0:
+            frames = FrameCache(kin)
+            err = pb.worst_error(frames)
+            done = not pb.hand_tasks or pb.hands_close(1.0, frames)
+            # the penalty only matters when this try is compared with another one: a first
+            # try that is also the last is the answer whatever its distance (and measuring
+            # it costs as much as a QP step)
+            compared = best is not None or not (done or k == len(seeds) - 1)
+            if pb.use_collisions and compared and kin.self_collision_distance() < 0.0:
                 err += PENETRATION_PENALTY_M
             if best is None or err < best[0]:
                 best = (err, kin.q(), kin.base_q())
-            if not pb.hand_tasks or pb.hands_close(1.0):
+                at_best = True
+            if done:
                 break
         if best is None:
             assert last_error is not None
             raise last_error
-        kin.set_q(best[1])
-        if len(best[2]):
-            kin.set_base_q(best[2])
+        if not at_best:  # (writing the same values back would change nothing)
+            kin.set_q(best[1])
+            if len(best[2]):
+                kin.set_base_q(best[2])
     finally:
         _restore_joint_limits(pb)
     return it, converged
@@ -487,8 +569,9 @@ def solve_problem(pb: IKProblem) -> tuple[int, bool]:
 def collect_result(pb: IKProblem, iterations: int, converged: bool) -> IKResult:
     """Residuals, achieved posture codes and messages at the model's current configuration."""
     kin, o = pb.kin, pb.options
-    residuals = {t.side: hand_residual(kin, t) for t in pb.hands}
-    achieved = {s: kin.posture_codes(s) for s in kin.sides}
+    frames = FrameCache(kin)
+    residuals = {t.side: hand_residual(kin, t, frames) for t in pb.hands}
+    achieved = {s: kin.posture_codes(s, frames) for s in kin.sides}
     match = {p.side: all(c is None or c == a for c, a in zip(p.codes(), achieved[p.side])) for p in pb.postures}
     reached = all(
         r.position_error <= o.position_tolerance and (t.orientation == "none" or r.orientation_error <= o.orientation_tolerance)
@@ -509,10 +592,29 @@ def collect_result(pb: IKProblem, iterations: int, converged: bool) -> IKResult:
         iterations=iterations,
         converged=converged,
         reached=reached,
-        min_collision_distance=kin.self_collision_distance() if kin.with_collisions else math.inf,
         messages=msgs,
         base_q=kin.base_q(),
+        collision_distance=_collision_probe(kin),
     )
+
+
+def _collision_probe(kin: RobotKinematics) -> Callable[[], float]:
+    """A function measuring the self-collision distance at ``kin``'s configuration now, on a
+    model of its own (``kin`` moves on; the result may be read later, from another thread)."""
+    if not kin.with_collisions:
+        return lambda: math.inf
+    known = kin.known_self_collision_distance()
+    if known is not None:
+        return lambda: known  # already measured here (a try that was compared with another)
+    q_full, T_base = np.array(kin.robot.state.q), kin.T_world_base.copy()
+
+    def probe() -> float:
+        probe_kin = load_kinematics(with_collisions=True, robot=kin.description, mount=kin.mount)
+        probe_kin.robot.state.q = q_full.copy()
+        probe_kin.set_T_world_base(T_base)  # (and updates the kinematics)
+        return probe_kin.self_collision_distance()
+
+    return probe
 
 
 def _describe_offenders(pb: IKProblem) -> str:
@@ -595,6 +697,8 @@ class WholeBodyIK:
         #: itself does not fit the hand's target on the robot's body (:data:`POSTURE_MISFIT_M`):
         #: (index, wrist misfit [m, body frame])
         self.posture_misfit: list[tuple[int, np.ndarray]] = []
+        #: the last path's QP steps per waypoint tried (retries and yields included)
+        self.path_qp_steps: list[int] = []
 
     @property
     def q(self) -> np.ndarray:
@@ -645,12 +749,12 @@ class WholeBodyIK:
         if not self.moves_base(options):
             return self.solve(wp, pst, None, options)
         q0, b0 = self.kin.q(), self.kin.base_q()
-        res = self.solve(wp, pst, None, dataclasses.replace(options, raise_on_failure=False), base_goal)
+        res = self.solve(wp, pst, None, _variant(options, raise_on_failure=False), base_goal)
         if res.reached:
             return res
         self.kin.set_q(q0)
         self.kin.set_base_q(b0)
-        return self.solve(wp, pst, None, dataclasses.replace(options, base_regularization=min(options.base_regularization, options.base_regularization_reach)), base_goal)
+        return self.solve(wp, pst, None, _variant(options, base_regularization=min(options.base_regularization, options.base_regularization_reach)), base_goal)
 
     def solve_path(
         self,
@@ -699,7 +803,9 @@ class WholeBodyIK:
         names = self.path_joints(first)
         self.posture_yielded = []
         self.posture_misfit = []
+        self.path_qp_steps = []
         for i, wp in enumerate(waypoints):
+            steps0 = self.kin.ik_qp_steps
             pst = list(postures[i] if per_wp else postures)  # type: ignore[index,arg-type]
             why = ""
             # issue 14: a waypoint the posture pulls off the branch (a jump, or no solution) is
@@ -738,6 +844,7 @@ class WholeBodyIK:
                     self.posture_yielded.append((i, scale, why))
                 why = ""
                 break
+            self.path_qp_steps.append(self.kin.ik_qp_steps - steps0)
             if why:
                 return self._prefix(out, prev, i, why, first)
             self._note_misfit(i, pst, first)
@@ -752,7 +859,7 @@ class WholeBodyIK:
         if not pst:
             return
         p = pst[0]
-        achieved = self.kin.posture_codes(p.side)
+        achieved = self.kin.posture_codes(p.side, FrameCache(self.kin))
         wanted = [c if c is not None else digitize(p.direction_body(k, options.pole_offset_deg)) for k, c in enumerate(p.codes())]
         if list(achieved) == wanted:
             return

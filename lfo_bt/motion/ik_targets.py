@@ -18,8 +18,9 @@ measures the residual to that nearest pose.
 
 from __future__ import annotations
 
+import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -316,6 +317,12 @@ class IKOptions:
     #: reach): the 1e-2 that let the door open to 110° in NOTES
     base_regularization_reach: float = 1e-2
     base_max_step_m: float = 0.03  # largest base change per QP step [m] (and rad for yaw)
+    #: a start with every hand within this of its target [m] (and orientation within
+    #: ``warm_start_within_rad``) skips "reach" and is landed by "polish" alone: a warm start
+    #: next to the answer (a path's previous waypoint) has the arm's shape already, and "reach"
+    #: would pull the hand off toward the posture only for "polish" to bring it back.  0: never.
+    warm_start_within_m: float = 0.0
+    warm_start_within_rad: float = math.radians(6.0)
     restarts: int = 3  # extra tries from canonical arm seeds when the hand misses (≤ 3)
     raise_on_failure: bool = True
 
@@ -341,6 +348,14 @@ class IKResult:
     iterations: int
     converged: bool  # steps became small before max_iterations
     reached: bool  # every hand within tolerance
-    min_collision_distance: float  # [m], inf without collision model
     messages: list[str] = field(default_factory=list)
     base_q: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (x [m], y [m], yaw [rad]) on a mobile mount
+    #: measures :attr:`min_collision_distance` at the solution when first asked
+    collision_distance: Callable[[], float] = field(default=lambda: math.inf, repr=False, compare=False)
+
+    @functools.cached_property
+    def min_collision_distance(self) -> float:
+        """Smallest distance between the checked self-collision pairs at the solution [m]
+        (inf without collision model).  Measured when first read, not by every solve: it
+        costs as much as a QP step, and a path's waypoints never read it."""
+        return float(self.collision_distance())
