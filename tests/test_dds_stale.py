@@ -63,7 +63,9 @@ def test_emulator_killed_mid_carry_is_a_stale_state_failure_with_nothing_sent_af
     r = json.loads(report.read_text())
     assert r["outcome"] == "failure"
     m = re.fullmatch(r"robot state stale: (\d+\.\d) ms since the last rt/lowstate \(watchdog 50 ms\)", r["reason"])
-    assert m and 50 < float(m.group(1)) < 500, r["reason"]
+    # the watchdog calls a state stale once its age is over 50 ms; the reason rounds it to 0.1 ms,
+    # so an age of 50.04 ms reads "50.0" (a clean-clone CI run, 2026-12-17)
+    assert m and 50 <= float(m.group(1)) < 500, r["reason"]
     names = {n["name"]: n for n in r["nodes"]}
     assert names["NC-NC"]["status"] == "FAILURE"
     assert "FAILURE: robot state stale" in "".join(out)
